@@ -1,0 +1,239 @@
+/* ----------------------------------------------------------------------
+   cellsph - SPH-DEM plant cell model for LAMMPS.  GPL-2.0-or-later.
+
+   compute cell/geometry: polygon geometry of the wall ring.  The ring order
+   is recovered from the bonds between wall atoms, not assumed from atom
+   IDs; every rank gathers the (few hundred) wall atoms, so the result is
+   the same on every rank and for every domain decomposition.
+------------------------------------------------------------------------- */
+
+#include "compute_cell_geometry.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "group.h"
+#include "update.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <utility>
+
+using namespace LAMMPS_NS;
+
+/* ---------------------------------------------------------------------- */
+
+ComputeCellGeometry::ComputeCellGeometry(LAMMPS *lmp, int narg, char **arg) :
+    Compute(lmp, narg, arg)
+{
+  if (narg != 4) error->all(FLERR, "Illegal compute cell/geometry command: expected 'compute ID wallgroup cell/geometry fluidgroup'");
+  fluidgroup = group->find(arg[3]);
+  if (fluidgroup < 0) error->all(FLERR, "Compute cell/geometry: fluid group {} does not exist", arg[3]);
+  fluidbit = group->bitmask[fluidgroup];
+
+  if (!atom->molecular) error->all(FLERR, "Compute cell/geometry needs an atom style with bonds (e.g. angle)");
+  if (domain->dimension != 2) error->all(FLERR, "Compute cell/geometry requires dimension 2");
+
+  vector_flag = 1;
+  size_vector = NVALUES;
+  extvector = 0;
+  vector = new double[NVALUES];
+  for (int k = 0; k < NVALUES; k++) vector[k] = 0.0;
+}
+
+ComputeCellGeometry::~ComputeCellGeometry()
+{
+  delete[] vector;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void ComputeCellGeometry::init()
+{
+  fluidgroup = group->find(group->names[fluidgroup]);
+  if (fluidgroup < 0) error->all(FLERR, "Compute cell/geometry: fluid group was deleted");
+  fluidbit = group->bitmask[fluidgroup];
+}
+
+/* ----------------------------------------------------------------------
+   gather every wall atom (tag, position) and every bond between wall atoms
+   to all ranks, then walk the ring from the smallest tag towards its
+   smaller-tagged neighbour (a deterministic order on any rank count)
+------------------------------------------------------------------------- */
+
+void ComputeCellGeometry::gather_ring()
+{
+  const int nlocal = atom->nlocal;
+  const int *mask = atom->mask;
+  const tagint *tag = atom->tag;
+  double **x = atom->x;
+
+  // per local wall atom: tag, x, y, then its stored bond partners (up to 2 counted)
+  std::vector<double> mine;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    mine.push_back((double) tag[i]);
+    mine.push_back(x[i][0]);
+    mine.push_back(x[i][1]);
+    int nb = atom->num_bond[i];
+    mine.push_back((double) nb);
+    for (int m = 0; m < nb; m++) mine.push_back((double) atom->bond_atom[i][m]);
+  }
+
+  int nme = (int) mine.size();
+  std::vector<int> counts(comm->nprocs), displs(comm->nprocs);
+  MPI_Allgather(&nme, 1, MPI_INT, counts.data(), 1, MPI_INT, world);
+  int ntot = 0;
+  for (int p = 0; p < comm->nprocs; p++) {
+    displs[p] = ntot;
+    ntot += counts[p];
+  }
+  std::vector<double> all(ntot);
+  MPI_Allgatherv(mine.data(), nme, MPI_DOUBLE, all.data(), counts.data(), displs.data(),
+                 MPI_DOUBLE, world);
+
+  // tags are exact in a double up to 2^53
+  std::map<tagint, std::pair<double, double>> pos;
+  std::vector<std::pair<tagint, tagint>> bonds;
+  for (int k = 0; k < ntot;) {
+    tagint t = (tagint) all[k];
+    pos[t] = {all[k + 1], all[k + 2]};
+    int nb = (int) all[k + 3];
+    for (int m = 0; m < nb; m++) bonds.emplace_back(t, (tagint) all[k + 4 + m]);
+    k += 4 + nb;
+  }
+  const int nwall = (int) pos.size();
+  if (nwall < 3) error->all(FLERR, "Compute cell/geometry: wall group has {} atoms, need at least 3", nwall);
+
+  std::map<tagint, std::vector<tagint>> adj;
+  for (auto &b : bonds) {
+    if (!pos.count(b.second)) continue;    // bond to an atom outside the wall group
+    adj[b.first].push_back(b.second);
+    adj[b.second].push_back(b.first);
+  }
+  for (auto &p : pos) {
+    auto &nbr = adj[p.first];
+    std::sort(nbr.begin(), nbr.end());
+    nbr.erase(std::unique(nbr.begin(), nbr.end()), nbr.end());
+    if (nbr.size() != 2)
+      error->all(FLERR,
+                 "Compute cell/geometry: wall atom {} has {} bonded wall neighbours; the wall must be "
+                 "one closed ring", p.first, nbr.size());
+  }
+
+  ring.assign(2 * nwall, 0.0);
+  tagint start = pos.begin()->first;
+  tagint prev = start, cur = start;
+  double xc = pos[start].first, yc = pos[start].second;
+  for (int n = 0; n < nwall; n++) {
+    if (n > 0 && cur == start)
+      error->all(FLERR, "Compute cell/geometry: the wall ring closes after {} of {} atoms; the wall "
+                 "must be one closed ring", n, nwall);
+    ring[2 * n] = xc;
+    ring[2 * n + 1] = yc;
+    auto &nbr = adj[cur];
+    tagint next = (n == 0) ? nbr[0] : (nbr[0] == prev ? nbr[1] : nbr[0]);
+    // unwrap: the next vertex is the minimum image of its stored position
+    double dx = pos[next].first - pos[cur].first;
+    double dy = pos[next].second - pos[cur].second, dz = 0.0;
+    domain->minimum_image(FLERR, dx, dy, dz);
+    xc += dx;
+    yc += dy;
+    prev = cur;
+    cur = next;
+  }
+  if (cur != start)
+    error->all(FLERR, "Compute cell/geometry: the wall bonds do not form one closed ring of {} atoms", nwall);
+}
+
+/* ---------------------------------------------------------------------- */
+
+double ComputeCellGeometry::fluid_mass()
+{
+  const int nlocal = atom->nlocal;
+  const int *mask = atom->mask;
+  double m = 0.0;
+  if (atom->rmass) {
+    for (int i = 0; i < nlocal; i++)
+      if (mask[i] & fluidbit) m += atom->rmass[i];
+  } else {
+    for (int i = 0; i < nlocal; i++)
+      if (mask[i] & fluidbit) m += atom->mass[atom->type[i]];
+  }
+  double all = 0.0;
+  MPI_Allreduce(&m, &all, 1, MPI_DOUBLE, MPI_SUM, world);
+  return all;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void ComputeCellGeometry::compute_vector()
+{
+  invoked_vector = update->ntimestep;
+  gather_ring();
+
+  const int n = (int) ring.size() / 2;
+  // shift to the vertex mean so the moment sums do not cancel catastrophically
+  double ox = 0.0, oy = 0.0;
+  for (int k = 0; k < n; k++) {
+    ox += ring[2 * k];
+    oy += ring[2 * k + 1];
+  }
+  ox /= n;
+  oy /= n;
+
+  // shoelace sums: area, first and second moments of area, perimeter
+  double a2 = 0.0, sx = 0.0, sy = 0.0, sxx = 0.0, syy = 0.0, sxy = 0.0, per = 0.0;
+  for (int k = 0; k < n; k++) {
+    int l = (k + 1) % n;
+    double xi = ring[2 * k] - ox, yi = ring[2 * k + 1] - oy;
+    double xj = ring[2 * l] - ox, yj = ring[2 * l + 1] - oy;
+    double c = xi * yj - xj * yi;
+    a2 += c;
+    sx += (xi + xj) * c;
+    sy += (yi + yj) * c;
+    sxx += (xi * xi + xi * xj + xj * xj) * c;
+    syy += (yi * yi + yi * yj + yj * yj) * c;
+    sxy += (xi * yj + 2.0 * xi * yi + 2.0 * xj * yj + xj * yi) * c;
+    per += std::sqrt((xj - xi) * (xj - xi) + (yj - yi) * (yj - yi));
+  }
+  // orientation-free: a clockwise ring gives negative signed sums throughout
+  const double sgn = (a2 < 0.0) ? -1.0 : 1.0;
+  const double area = 0.5 * a2 * sgn;
+  const double cx = sx * sgn / (6.0 * area), cy = sy * sgn / (6.0 * area);
+  // central second moments: int x^2, int y^2, int xy over the polygon
+  const double ixx = sxx * sgn / 12.0 - area * cx * cx;
+  const double iyy = syy * sgn / 12.0 - area * cy * cy;
+  const double ixy = sxy * sgn / 24.0 - area * cx * cy;
+
+  // ellipse of equal area and second moments: eigenvalues l1 >= l2 of the
+  // moment tensor are pi a^3 b / 4 and pi a b^3 / 4, so a/b = sqrt(l1/l2)
+  const double tr = 0.5 * (ixx + iyy);
+  const double dif = std::sqrt(0.25 * (ixx - iyy) * (ixx - iyy) + ixy * ixy);
+  const double l1 = tr + dif, l2 = tr - dif;
+  double el = 0.0, major = 0.0, minor = 0.0;
+  if (l2 > 0.0) {
+    el = std::sqrt(l1 / l2);
+    const double ab = area / M_PI;
+    const double a = std::sqrt(ab * std::sqrt(l1 / l2));
+    major = 2.0 * a;
+    minor = 2.0 * ab / a;
+  }
+
+  const double diam = std::sqrt(4.0 * area / M_PI);
+  vector[AREA] = area;
+  vector[PERIMETER] = per;
+  vector[DIAMETER] = diam;
+  vector[ROUNDNESS] = 4.0 * M_PI * area / (per * per);
+  vector[ELONGATION] = el;
+  vector[COMPACTNESS] = (major > 0.0) ? diam / major : 0.0;
+  vector[XCENTROID] = cx + ox;
+  vector[YCENTROID] = cy + oy;
+  vector[NWALL] = (double) n;
+  vector[NFLUID] = (double) group->count(fluidgroup);
+  vector[FLUIDMASS] = fluid_mass();
+  vector[MAJOR] = major;
+  vector[MINOR] = minor;
+}

@@ -1,0 +1,51 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   cellsph - SPH-DEM plant cell model for LAMMPS.  GPL-2.0-or-later.
+------------------------------------------------------------------------- */
+
+#ifdef COMPUTE_CLASS
+// clang-format off
+ComputeStyle(cell/geometry,ComputeCellGeometry);
+// clang-format on
+#else
+
+#ifndef CELLSPH_COMPUTE_CELL_GEOMETRY_H
+#define CELLSPH_COMPUTE_CELL_GEOMETRY_H
+
+#include "compute.h"
+
+#include <vector>
+
+namespace LAMMPS_NS {
+
+// Geometry of the cell outlined by the wall ring (the compute's group), in the
+// ImageJ sense of the paper (Section 3): area, perimeter, Feret-equivalent
+// diameter, roundness, elongation, compactness, centroid; plus fluid counts.
+class ComputeCellGeometry : public Compute {
+ public:
+  // entries of the global vector (0-based); doc/styles/compute_cell_geometry.md
+  enum {
+    AREA = 0, PERIMETER, DIAMETER, ROUNDNESS, ELONGATION, COMPACTNESS,
+    XCENTROID, YCENTROID, NWALL, NFLUID, FLUIDMASS, MAJOR, MINOR, NVALUES
+  };
+
+  ComputeCellGeometry(class LAMMPS *, int, char **);
+  ~ComputeCellGeometry() override;
+  void init() override;
+  void compute_vector() override;
+
+  // wall vertices of the last compute_vector() call, in ring order, unwrapped
+  // so that consecutive vertices are minimum images of each other
+  const std::vector<double> &ring_xy() const { return ring; }
+
+ private:
+  int fluidgroup, fluidbit;
+  std::vector<double> ring;    // x0 y0 x1 y1 ... in ring order
+
+  void gather_ring();
+  double fluid_mass();
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif

@@ -1,0 +1,39 @@
+"""The plugin is found with no 'plugin load' line: lmp launcher, mpiexec -n 2, Python module."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from cellsph.plugin import plugin_path, plugin_styles
+from conftest import run_lmp
+
+EXPECTED = {("compute", "cell/geometry")}
+
+
+def _deck(tmp_path: Path) -> Path:
+    deck = tmp_path / "list.lmp"
+    deck.write_text("plugin list\nregion b block 0 1 0 1 0 1\ncreate_box 1 b\n")
+    return deck
+
+
+def test_plugin_built_in_package_dir() -> None:
+    assert plugin_path().is_file() and plugin_path().name.endswith("plugin.so")
+
+
+def test_lmp_launcher_autoloads(tmp_path) -> None:
+    out = run_lmp(_deck(tmp_path)).stdout
+    for style, name in EXPECTED:
+        assert f"{style} style plugin {name}" in out, out
+
+
+def test_mpiexec_two_ranks_autoloads(tmp_path) -> None:
+    out = run_lmp(_deck(tmp_path), nprocs=2).stdout
+    assert "1 by 1 by 2 MPI processor grid" in out, out
+    for style, name in EXPECTED:
+        assert f"{style} style plugin {name}" in out, out
+
+
+def test_python_module_sees_styles(lmp_factory) -> None:
+    lmp = lmp_factory()
+    assert EXPECTED <= set(plugin_styles(lmp))
+    assert lmp.has_style("compute", "cell/geometry")
