@@ -1,0 +1,346 @@
+/* ----------------------------------------------------------------------
+   cellsph - SPH-DEM plant cell model for LAMMPS.  GPL-2.0-or-later.
+
+   bond_style cellwall/neohookean: the cell wall element of Karunasena et al.
+   (2014), Eq. 2-4.  See docs/styles/bond_cellwall_neohookean.md.
+------------------------------------------------------------------------- */
+
+#include "bond_cellwall_neohookean.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "force.h"
+#include "memory.h"
+#include "neighbor.h"
+
+#include <cfloat>
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+
+namespace {
+// 8-point Gauss-Legendre rule on [-1, 1]
+const double GL_X[4] = {0.1834346424956498, 0.5255324099163290, 0.7966664774136267,
+                        0.9602898564975363};
+const double GL_W[4] = {0.3626837833783620, 0.3137066458778873, 0.2223810344533745,
+                        0.1012285362903763};
+
+// 1/(alpha^2 lam^5) of Eq. 2 with alpha^2 = (beta + sqrt(beta^2 + 4 (1-beta)/lam^6))/2 (Eq. 3);
+// beta + s > 0 for 0 <= beta <= 1, so no cancellation
+inline double lateral_term(double lam, double b, double *alpha2)
+{
+  const double l3 = lam * lam * lam;
+  const double s = std::sqrt(b * b + 4.0 * (1.0 - b) / (l3 * l3));
+  const double a2 = 0.5 * (b + s);
+  if (alpha2) *alpha2 = a2;
+  return 1.0 / (a2 * l3 * lam * lam);
+}
+}    // namespace
+
+/* ---------------------------------------------------------------------- */
+
+BondCellwallNeohookean::BondCellwallNeohookean(LAMMPS *_lmp) :
+    Bond(_lmp), G(nullptr), Z0(nullptr), T0(nullptr), L0(nullptr), beta(nullptr), gamma(nullptr)
+{
+  writedata = 1;
+  for (double &s : stat) s = 0.0;
+}
+
+BondCellwallNeohookean::~BondCellwallNeohookean()
+{
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(G);
+    memory->destroy(Z0);
+    memory->destroy(T0);
+    memory->destroy(L0);
+    memory->destroy(beta);
+    memory->destroy(gamma);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+double BondCellwallNeohookean::tension(int t, double lam, double *alpha) const
+{
+  double a2;
+  const double lat = lateral_term(lam, beta[t], &a2);
+  if (alpha) *alpha = std::sqrt(a2);
+  return G[t] * Z0[t] * T0[t] * (lam - lat);
+}
+
+/* ----------------------------------------------------------------------
+   E(lam) = L0 * integral_1^lam F_e(l) dl: no elementary closed form for
+   general beta, so composite 8-point Gauss-Legendre on panels no wider than
+   1/8 of their smallest stretch.  The integrand's singularities (l = 0 and
+   the complex roots of beta^2 l^6 + 4(1-beta) = 0) then lie far outside each
+   panel's Bernstein ellipse: relative error ~1e-15 (checked by the tests).
+------------------------------------------------------------------------- */
+
+double BondCellwallNeohookean::energy_of(int t, double lam) const
+{
+  if (lam == 1.0) return 0.0;
+  const double lo = (lam < 1.0) ? lam : 1.0;
+  const double span = lam - 1.0;
+  const int npanel = 1 + (int) (std::fabs(span) / (0.125 * lo));
+  const double h = span / npanel;
+  const double b = beta[t];
+  double sum = 0.0;
+  for (int p = 0; p < npanel; p++) {
+    const double c = 1.0 + (p + 0.5) * h;
+    double ps = 0.0;
+    for (int k = 0; k < 4; k++) {
+      const double d = 0.5 * h * GL_X[k];
+      const double lp = c + d, lm = c - d;
+      ps += GL_W[k] * ((lp - lateral_term(lp, b, nullptr)) + (lm - lateral_term(lm, b, nullptr)));
+    }
+    sum += 0.5 * h * ps;
+  }
+  return G[t] * Z0[t] * T0[t] * L0[t] * sum;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void BondCellwallNeohookean::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+
+  double **x = atom->x;
+  double **v = atom->v;
+  double **f = atom->f;
+  int **bondlist = neighbor->bondlist;
+  const int nbondlist = neighbor->nbondlist;
+  const int nlocal = atom->nlocal;
+  const int newton_bond = force->newton_bond;
+
+  // sums for the global statistics; every bond counts once over all ranks:
+  // with newton_bond on each bond is in exactly one rank's list, with it off
+  // a bond is listed by the owner of each atom, so each listing weighs 1/2 per owned atom
+  double sum[5] = {0.0, 0.0, 0.0, 0.0, 0.0};    // alpha*lam, lam, F_e, Z0*alpha*lam, count
+  double ext[2] = {-DBL_MAX, -DBL_MAX};         // max lam, -min lam
+
+  for (int n = 0; n < nbondlist; n++) {
+    const int i1 = bondlist[n][0];
+    const int i2 = bondlist[n][1];
+    const int type = bondlist[n][2];
+
+    const double delx = x[i1][0] - x[i2][0];
+    const double dely = x[i1][1] - x[i2][1];
+    const double delz = x[i1][2] - x[i2][2];
+    const double rsq = delx * delx + dely * dely + delz * delz;
+    if (rsq == 0.0)
+      error->one(FLERR, "Bond cellwall/neohookean: atoms {} and {} coincide", atom->tag[i1],
+                 atom->tag[i2]);
+    const double r = std::sqrt(rsq);
+    const double lam = r / L0[type];
+    double alpha;
+    const double fe = tension(type, lam, &alpha);
+
+    // dashpot along the element: -gamma (v_rel . e) e; dissipates gamma (v_rel . e)^2 >= 0
+    double fd = 0.0;
+    if (gamma[type] > 0.0) {
+      const double vr = ((v[i1][0] - v[i2][0]) * delx + (v[i1][1] - v[i2][1]) * dely +
+                         (v[i1][2] - v[i2][2]) * delz) / r;
+      fd = gamma[type] * vr;
+    }
+    const double fbond = -(fe + fd) / r;
+
+    if (newton_bond || i1 < nlocal) {
+      f[i1][0] += delx * fbond;
+      f[i1][1] += dely * fbond;
+      f[i1][2] += delz * fbond;
+    }
+    if (newton_bond || i2 < nlocal) {
+      f[i2][0] -= delx * fbond;
+      f[i2][1] -= dely * fbond;
+      f[i2][2] -= delz * fbond;
+    }
+
+    double ebond = 0.0;
+    if (eflag) ebond = energy_of(type, lam);
+    if (evflag) ev_tally(i1, i2, nlocal, newton_bond, ebond, fbond, delx, dely, delz);
+
+    const double w = newton_bond ? 1.0 : 0.5 * ((i1 < nlocal) + (i2 < nlocal));
+    sum[0] += w * alpha * lam;
+    sum[1] += w * lam;
+    sum[2] += w * fe;
+    sum[3] += w * Z0[type] * alpha * lam;
+    sum[4] += w;
+    if (lam > ext[0]) ext[0] = lam;
+    if (-lam > ext[1]) ext[1] = -lam;
+  }
+
+  double all[5], allext[2];
+  MPI_Allreduce(sum, all, 5, MPI_DOUBLE, MPI_SUM, world);
+  MPI_Allreduce(ext, allext, 2, MPI_DOUBLE, MPI_MAX, world);
+  const double nb = std::round(all[4]);
+  if (nb > 0.0) {
+    stat[S_HEIGHT_STRETCH] = all[0] / all[4];
+    stat[S_MEAN_STRETCH] = all[1] / all[4];
+    stat[S_MEAN_TENSION] = all[2] / all[4];
+    stat[S_HEIGHT] = all[3] / all[4];
+    stat[S_MAX_STRETCH] = allext[0];
+    stat[S_MIN_STRETCH] = -allext[1];
+  }
+  stat[S_NBONDS] = nb;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void BondCellwallNeohookean::allocate()
+{
+  allocated = 1;
+  const int np1 = atom->nbondtypes + 1;
+  memory->create(G, np1, "bond:G");
+  memory->create(Z0, np1, "bond:Z0");
+  memory->create(T0, np1, "bond:T0");
+  memory->create(L0, np1, "bond:L0");
+  memory->create(beta, np1, "bond:beta");
+  memory->create(gamma, np1, "bond:gamma");
+  memory->create(setflag, np1, "bond:setflag");
+  for (int i = 1; i < np1; i++) setflag[i] = 0;
+}
+
+/* ----------------------------------------------------------------------
+   bond_coeff N G Z0 T0 L0 [beta [gamma]]
+------------------------------------------------------------------------- */
+
+void BondCellwallNeohookean::coeff(int narg, char **arg)
+{
+  if (narg < 5 || narg > 7)
+    error->all(FLERR, "Incorrect args for bond coefficients: expected 'bond_coeff N G Z0 T0 L0 "
+               "[beta [gamma]]' for bond style cellwall/neohookean");
+  if (!allocated) allocate();
+
+  int ilo, ihi;
+  utils::bounds(FLERR, arg[0], 1, atom->nbondtypes, ilo, ihi, error);
+
+  const double G_one = utils::numeric(FLERR, arg[1], false, lmp);
+  const double Z0_one = utils::numeric(FLERR, arg[2], false, lmp);
+  const double T0_one = utils::numeric(FLERR, arg[3], false, lmp);
+  const double L0_one = utils::numeric(FLERR, arg[4], false, lmp);
+  const double beta_one = (narg > 5) ? utils::numeric(FLERR, arg[5], false, lmp) : 0.5;
+  const double gamma_one = (narg > 6) ? utils::numeric(FLERR, arg[6], false, lmp) : 0.0;
+
+  if (!(G_one > 0.0)) error->all(FLERR, "Bond cellwall/neohookean: G = {} must be > 0", G_one);
+  if (!(Z0_one > 0.0)) error->all(FLERR, "Bond cellwall/neohookean: Z0 = {} must be > 0", Z0_one);
+  if (!(T0_one > 0.0)) error->all(FLERR, "Bond cellwall/neohookean: T0 = {} must be > 0", T0_one);
+  if (!(L0_one > 0.0)) error->all(FLERR, "Bond cellwall/neohookean: L0 = {} must be > 0", L0_one);
+  // Eq. 3 needs beta^2 - 4(beta-1)/lam^6 >= 0 at every stretch: 0 <= beta <= 1
+  if (!(beta_one >= 0.0 && beta_one <= 1.0))
+    error->all(FLERR, "Bond cellwall/neohookean: beta = {} must lie in [0, 1]", beta_one);
+  if (!(gamma_one >= 0.0))
+    error->all(FLERR, "Bond cellwall/neohookean: gamma = {} must be >= 0", gamma_one);
+
+  int count = 0;
+  for (int i = ilo; i <= ihi; i++) {
+    G[i] = G_one;
+    Z0[i] = Z0_one;
+    T0[i] = T0_one;
+    L0[i] = L0_one;
+    beta[i] = beta_one;
+    gamma[i] = gamma_one;
+    setflag[i] = 1;
+    count++;
+  }
+  if (count == 0) error->all(FLERR, "Incorrect args for bond coefficients");
+}
+
+/* ---------------------------------------------------------------------- */
+
+void BondCellwallNeohookean::init_style()
+{
+  // the dashpot needs the velocity of ghost bond partners
+  bool damped = false;
+  for (int i = 1; i <= atom->nbondtypes; i++)
+    if (setflag[i] && gamma[i] > 0.0) damped = true;
+  if (damped && !comm->ghost_velocity)
+    error->all(FLERR, "Bond cellwall/neohookean with gamma > 0 requires 'comm_modify vel yes'");
+}
+
+double BondCellwallNeohookean::equilibrium_distance(int i)
+{
+  return L0[i];
+}
+
+/* ---------------------------------------------------------------------- */
+
+void BondCellwallNeohookean::write_restart(FILE *fp)
+{
+  const int n = atom->nbondtypes;
+  fwrite(&G[1], sizeof(double), n, fp);
+  fwrite(&Z0[1], sizeof(double), n, fp);
+  fwrite(&T0[1], sizeof(double), n, fp);
+  fwrite(&L0[1], sizeof(double), n, fp);
+  fwrite(&beta[1], sizeof(double), n, fp);
+  fwrite(&gamma[1], sizeof(double), n, fp);
+}
+
+void BondCellwallNeohookean::read_restart(FILE *fp)
+{
+  allocate();
+  const int n = atom->nbondtypes;
+  if (comm->me == 0) {
+    utils::sfread(FLERR, &G[1], sizeof(double), n, fp, nullptr, error);
+    utils::sfread(FLERR, &Z0[1], sizeof(double), n, fp, nullptr, error);
+    utils::sfread(FLERR, &T0[1], sizeof(double), n, fp, nullptr, error);
+    utils::sfread(FLERR, &L0[1], sizeof(double), n, fp, nullptr, error);
+    utils::sfread(FLERR, &beta[1], sizeof(double), n, fp, nullptr, error);
+    utils::sfread(FLERR, &gamma[1], sizeof(double), n, fp, nullptr, error);
+  }
+  MPI_Bcast(&G[1], n, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&Z0[1], n, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&T0[1], n, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&L0[1], n, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&beta[1], n, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&gamma[1], n, MPI_DOUBLE, 0, world);
+  for (int i = 1; i <= n; i++) setflag[i] = 1;
+}
+
+void BondCellwallNeohookean::write_data(FILE *fp)
+{
+  // %.17g: a data file round trip reproduces every coefficient bit for bit
+  for (int i = 1; i <= atom->nbondtypes; i++)
+    fprintf(fp, "%d %.17g %.17g %.17g %.17g %.17g %.17g\n", i, G[i], Z0[i], T0[i], L0[i], beta[i],
+            gamma[i]);
+}
+
+/* ----------------------------------------------------------------------
+   elastic part only (single() has no velocities to damp)
+------------------------------------------------------------------------- */
+
+double BondCellwallNeohookean::single(int type, double rsq, int /*i*/, int /*j*/, double &fforce)
+{
+  const double r = std::sqrt(rsq);
+  if (r == 0.0) {
+    fforce = 0.0;
+    return 0.0;
+  }
+  const double lam = r / L0[type];
+  fforce = -tension(type, lam) / r;
+  return energy_of(type, lam);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void *BondCellwallNeohookean::extract(const char *str, int &dim)
+{
+  dim = 0;
+  if (strcmp(str, "height_stretch") == 0) return (void *) &stat[S_HEIGHT_STRETCH];
+  if (strcmp(str, "mean_stretch") == 0) return (void *) &stat[S_MEAN_STRETCH];
+  if (strcmp(str, "mean_tension") == 0) return (void *) &stat[S_MEAN_TENSION];
+  if (strcmp(str, "height") == 0) return (void *) &stat[S_HEIGHT];
+  if (strcmp(str, "min_stretch") == 0) return (void *) &stat[S_MIN_STRETCH];
+  if (strcmp(str, "max_stretch") == 0) return (void *) &stat[S_MAX_STRETCH];
+  if (strcmp(str, "nbonds") == 0) return (void *) &stat[S_NBONDS];
+  dim = 1;
+  if (strcmp(str, "G") == 0) return (void *) G;
+  if (strcmp(str, "Z0") == 0) return (void *) Z0;
+  if (strcmp(str, "T0") == 0) return (void *) T0;
+  if (strcmp(str, "L0") == 0) return (void *) L0;
+  if (strcmp(str, "beta") == 0) return (void *) beta;
+  if (strcmp(str, "gamma") == 0) return (void *) gamma;
+  return nullptr;
+}

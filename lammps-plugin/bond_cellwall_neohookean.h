@@ -1,0 +1,56 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   cellsph - SPH-DEM plant cell model for LAMMPS.  GPL-2.0-or-later.
+------------------------------------------------------------------------- */
+
+#ifdef BOND_CLASS
+// clang-format off
+BondStyle(cellwall/neohookean,BondCellwallNeohookean);
+// clang-format on
+#else
+
+#ifndef CELLSPH_BOND_CELLWALL_NEOHOOKEAN_H
+#define CELLSPH_BOND_CELLWALL_NEOHOOKEAN_H
+
+#include "bond.h"
+
+namespace LAMMPS_NS {
+
+// Neo-Hookean wall element of Karunasena et al. (2014), Eq. 2-4: tension
+// F_e = G Z0 T0 (lam - 1/(alpha^2 lam^5)), alpha from Eq. 3, plus a dashpot
+// -gamma (v_rel . e) e along the element.  Every compute() also reduces the
+// mean of alpha*lam, lam, F_e (and min/max lam) over all bonds of all ranks:
+// the cell height Z = Z0 <alpha lam> that the fluid needs (architecture.md).
+class BondCellwallNeohookean : public Bond {
+ public:
+  // global statistics of the last compute(), in this order (extract / compute cellwall/tension)
+  enum { S_HEIGHT_STRETCH = 0, S_MEAN_STRETCH, S_MEAN_TENSION, S_HEIGHT, S_MIN_STRETCH,
+         S_MAX_STRETCH, S_NBONDS, NSTATS };
+
+  BondCellwallNeohookean(class LAMMPS *);
+  ~BondCellwallNeohookean() override;
+  void compute(int, int) override;
+  void coeff(int, char **) override;
+  void init_style() override;
+  double equilibrium_distance(int) override;
+  void write_restart(FILE *) override;
+  void read_restart(FILE *) override;
+  void write_data(FILE *) override;
+  double single(int, double, int, int, double &) override;
+  void *extract(const char *, int &) override;
+
+  const double *stats() const { return stat; }
+
+  // tension (N) and stored energy (J) of one element of type t at stretch lam
+  double tension(int t, double lam, double *alpha = nullptr) const;
+  double energy_of(int t, double lam) const;
+
+ protected:
+  double *G, *Z0, *T0, *L0, *beta, *gamma;
+  double stat[NSTATS];
+  void allocate();
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif
