@@ -1,0 +1,228 @@
+/* ----------------------------------------------------------------------
+   cellsph - SPH-DEM plant cell model for LAMMPS.  GPL-2.0-or-later.
+
+   angle_style cellwall/bending: wall bending stiffness, Eq. 7 of Karunasena
+   et al. (2014).  See docs/styles/angle_cellwall_bending.md.
+------------------------------------------------------------------------- */
+
+#include "angle_cellwall_bending.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "force.h"
+#include "memory.h"
+#include "neighbor.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+
+namespace {
+constexpr double PI = 3.14159265358979323846;
+}
+
+AngleCellwallBending::AngleCellwallBending(LAMMPS *_lmp) :
+    Angle(_lmp), kb(nullptr), theta_ref(nullptr)
+{
+  writedata = 1;
+}
+
+AngleCellwallBending::~AngleCellwallBending()
+{
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(kb);
+    memory->destroy(theta_ref);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   dtheta wrapped into (-pi, pi]; up to DTHETA_CAP the Eq. 7 torque
+   k_b tan(dtheta/2) from E = -2 k_b ln cos(dtheta/2); beyond, the torque is
+   held at its cap value and E grows linearly, so E stays the integral of the
+   torque (C1) and nothing diverges as |dtheta| -> pi.  E(pi) = E(-pi), so
+   the wrap keeps E continuous.
+------------------------------------------------------------------------- */
+
+void AngleCellwallBending::joint(int t, double theta, double &e, double &torque) const
+{
+  double d = theta - theta_ref[t];
+  while (d > PI) d -= 2.0 * PI;
+  while (d <= -PI) d += 2.0 * PI;
+  const double ad = std::fabs(d);
+  const double sgn = (d < 0.0) ? -1.0 : 1.0;
+  if (ad <= DTHETA_CAP) {
+    e = -2.0 * kb[t] * std::log(std::cos(0.5 * d));
+    torque = kb[t] * std::tan(0.5 * d);
+  } else {
+    const double tcap = kb[t] * std::tan(0.5 * DTHETA_CAP);
+    e = -2.0 * kb[t] * std::log(std::cos(0.5 * DTHETA_CAP)) + tcap * (ad - DTHETA_CAP);
+    torque = sgn * tcap;
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void AngleCellwallBending::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+
+  double **x = atom->x;
+  double **f = atom->f;
+  int **anglelist = neighbor->anglelist;
+  const int nanglelist = neighbor->nanglelist;
+  const int nlocal = atom->nlocal;
+  const int newton_bond = force->newton_bond;
+
+  double f1[3], f3[3];
+  for (int n = 0; n < nanglelist; n++) {
+    const int i1 = anglelist[n][0];
+    const int i2 = anglelist[n][1];
+    const int i3 = anglelist[n][2];
+    const int type = anglelist[n][3];
+
+    // elements a = x2 - x1 and b = x3 - x2 (the neighbour lists hold closest images)
+    const double ax = x[i2][0] - x[i1][0], ay = x[i2][1] - x[i1][1];
+    const double bx = x[i3][0] - x[i2][0], by = x[i3][1] - x[i2][1];
+    const double aa = ax * ax + ay * ay, bb = bx * bx + by * by;
+    if (aa == 0.0 || bb == 0.0)
+      error->one(FLERR, "Angle cellwall/bending: coincident atoms at joint {}", atom->tag[i2]);
+    const double theta = std::atan2(ax * by - ay * bx, ax * bx + ay * by);
+
+    double eangle, torque;
+    joint(type, theta, eangle, torque);
+    if (!eflag) eangle = 0.0;
+
+    // F = -torque * grad(theta): |F| = torque/L, normal to each element
+    f1[0] = torque * ay / aa;
+    f1[1] = -torque * ax / aa;
+    f1[2] = 0.0;
+    f3[0] = torque * by / bb;
+    f3[1] = -torque * bx / bb;
+    f3[2] = 0.0;
+
+    if (newton_bond || i1 < nlocal) {
+      f[i1][0] += f1[0];
+      f[i1][1] += f1[1];
+    }
+    if (newton_bond || i2 < nlocal) {
+      f[i2][0] -= f1[0] + f3[0];
+      f[i2][1] -= f1[1] + f3[1];
+    }
+    if (newton_bond || i3 < nlocal) {
+      f[i3][0] += f3[0];
+      f[i3][1] += f3[1];
+    }
+    if (evflag)
+      ev_tally(i1, i2, i3, nlocal, newton_bond, eangle, f1, f3, -ax, -ay, 0.0, bx, by, 0.0);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void AngleCellwallBending::allocate()
+{
+  allocated = 1;
+  const int np1 = atom->nangletypes + 1;
+  memory->create(kb, np1, "angle:kb");
+  memory->create(theta_ref, np1, "angle:theta_ref");
+  memory->create(setflag, np1, "angle:setflag");
+  for (int i = 1; i < np1; i++) setflag[i] = 0;
+}
+
+/* ----------------------------------------------------------------------
+   angle_coeff N k_b theta_ref(degrees)
+------------------------------------------------------------------------- */
+
+void AngleCellwallBending::coeff(int narg, char **arg)
+{
+  if (narg != 3)
+    error->all(FLERR, "Incorrect args for angle coefficients: expected 'angle_coeff N kb "
+               "theta_ref' for angle style cellwall/bending");
+  if (!allocated) allocate();
+
+  int ilo, ihi;
+  utils::bounds(FLERR, arg[0], 1, atom->nangletypes, ilo, ihi, error);
+  const double kb_one = utils::numeric(FLERR, arg[1], false, lmp);
+  const double th_one = utils::numeric(FLERR, arg[2], false, lmp);
+  if (!(kb_one >= 0.0)) error->all(FLERR, "Angle cellwall/bending: kb = {} must be >= 0", kb_one);
+  if (!(std::fabs(th_one) < 180.0))
+    error->all(FLERR, "Angle cellwall/bending: theta_ref = {} degrees must lie in (-180, 180)",
+               th_one);
+
+  int count = 0;
+  for (int i = ilo; i <= ihi; i++) {
+    kb[i] = kb_one;
+    theta_ref[i] = th_one * PI / 180.0;
+    setflag[i] = 1;
+    count++;
+  }
+  if (count == 0) error->all(FLERR, "Incorrect args for angle coefficients");
+}
+
+void AngleCellwallBending::init_style()
+{
+  // the signed turning angle needs the plane's normal: the xy plane of a 2-D system
+  if (domain->dimension != 2) error->all(FLERR, "Angle style cellwall/bending requires dimension 2");
+}
+
+// LAMMPS' convention: the interior angle at the middle atom, radians
+double AngleCellwallBending::equilibrium_angle(int i)
+{
+  return PI - std::fabs(theta_ref[i]);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void AngleCellwallBending::write_restart(FILE *fp)
+{
+  fwrite(&kb[1], sizeof(double), atom->nangletypes, fp);
+  fwrite(&theta_ref[1], sizeof(double), atom->nangletypes, fp);
+}
+
+void AngleCellwallBending::read_restart(FILE *fp)
+{
+  allocate();
+  const int n = atom->nangletypes;
+  if (comm->me == 0) {
+    utils::sfread(FLERR, &kb[1], sizeof(double), n, fp, nullptr, error);
+    utils::sfread(FLERR, &theta_ref[1], sizeof(double), n, fp, nullptr, error);
+  }
+  MPI_Bcast(&kb[1], n, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&theta_ref[1], n, MPI_DOUBLE, 0, world);
+  for (int i = 1; i <= n; i++) setflag[i] = 1;
+}
+
+void AngleCellwallBending::write_data(FILE *fp)
+{
+  // degrees, as the coefficient is given; %.17g so a round trip is (near) exact
+  for (int i = 1; i <= atom->nangletypes; i++)
+    fprintf(fp, "%d %.17g %.17g\n", i, kb[i], theta_ref[i] * 180.0 / PI);
+}
+
+/* ---------------------------------------------------------------------- */
+
+double AngleCellwallBending::single(int type, int i1, int i2, int i3)
+{
+  double **x = atom->x;
+  double a[3] = {x[i2][0] - x[i1][0], x[i2][1] - x[i1][1], x[i2][2] - x[i1][2]};
+  double b[3] = {x[i3][0] - x[i2][0], x[i3][1] - x[i2][1], x[i3][2] - x[i2][2]};
+  domain->minimum_image(FLERR, a);
+  domain->minimum_image(FLERR, b);
+  if (a[0] * a[0] + a[1] * a[1] == 0.0 || b[0] * b[0] + b[1] * b[1] == 0.0) return 0.0;
+  const double theta = std::atan2(a[0] * b[1] - a[1] * b[0], a[0] * b[0] + a[1] * b[1]);
+  double e, torque;
+  joint(type, theta, e, torque);
+  return e;
+}
+
+void *AngleCellwallBending::extract(const char *str, int &dim)
+{
+  dim = 1;
+  if (strcmp(str, "kb") == 0) return (void *) kb;
+  if (strcmp(str, "theta_ref") == 0) return (void *) theta_ref;
+  return nullptr;
+}

@@ -1,0 +1,49 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   cellsph - SPH-DEM plant cell model for LAMMPS.  GPL-2.0-or-later.
+------------------------------------------------------------------------- */
+
+#ifdef ANGLE_CLASS
+// clang-format off
+AngleStyle(cellwall/bending,AngleCellwallBending);
+// clang-format on
+#else
+
+#ifndef CELLSPH_ANGLE_CELLWALL_BENDING_H
+#define CELLSPH_ANGLE_CELLWALL_BENDING_H
+
+#include "angle.h"
+
+namespace LAMMPS_NS {
+
+// Wall bending stiffness of Karunasena et al. (2014), Eq. 7, read as the
+// conservative joint energy E = -2 k_b ln cos(dtheta/2), dtheta = theta - theta_ref,
+// theta the signed external (turning) angle in the xy plane at the middle atom.
+// The torque k_b tan(dtheta/2) becomes forces torque/L normal to each element.
+class AngleCellwallBending : public Angle {
+ public:
+  AngleCellwallBending(class LAMMPS *);
+  ~AngleCellwallBending() override;
+  void compute(int, int) override;
+  void coeff(int, char **) override;
+  void init_style() override;
+  double equilibrium_angle(int) override;
+  void write_restart(FILE *) override;
+  void read_restart(FILE *) override;
+  void write_data(FILE *) override;
+  double single(int, int, int, int) override;
+  void *extract(const char *, int &) override;
+
+  // |dtheta| beyond which the torque is held at its value there (energy linear)
+  static constexpr double DTHETA_CAP = 0.9 * 3.14159265358979323846;
+
+ protected:
+  double *kb, *theta_ref;    // N m / rad, radians (coefficient given in degrees)
+  void allocate();
+  // energy (J) and torque dE/dtheta (N m) of a joint of type t at signed turning angle theta
+  void joint(int t, double theta, double &e, double &torque) const;
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif

@@ -1,0 +1,85 @@
+"""angle_style cellwall/bending: Eq. 7 as E = -2 k_b ln cos(dtheta/2), torque k_b tan(dtheta/2)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from conftest import lmp_error, run_lmp
+from wall_helpers import X0, custom_cell, energy_forces, fd_check, open_system
+
+KB = 1e-11
+CAP = 0.9 * math.pi
+
+
+def trimer(lmp_factory, tmp_path, theta_deg: float, ref_deg: float = 3.6, l1: float = X0, l2: float = 1.1 * X0):
+    th = math.radians(theta_deg)
+    xy = np.array([[0.0, 0.0], [l1, 0.0], [l1 + l2 * math.cos(th), l2 * math.sin(th)]])
+    xy -= xy.mean(axis=0)
+    cell = custom_cell(xy, [2, 2, 2], bonds=[[1, 2], [2, 3]], angles=[[1, 2, 3]])
+    lmp = open_system(lmp_factory, cell, tmp_path, [
+        "bond_style zero", "bond_coeff *", "angle_style cellwall/bending", f"angle_coeff 1 {KB} {ref_deg}",
+        f"pair_style zero {X0}", "pair_coeff * *"])
+    return lmp, xy
+
+
+def expected(theta_deg: float, ref_deg: float) -> tuple[float, float]:
+    d = math.radians(theta_deg - ref_deg)
+    if abs(d) <= CAP:
+        return -2 * KB * math.log(math.cos(d / 2)), KB * math.tan(d / 2)
+    tc = KB * math.tan(CAP / 2)
+    return -2 * KB * math.log(math.cos(CAP / 2)) + tc * (abs(d) - CAP), math.copysign(tc, d)
+
+
+@pytest.mark.parametrize("theta", [3.6, 10.0, -20.0, 45.0, 90.0, 150.0, 170.0, -175.0])
+def test_analytic(lmp_factory, tmp_path, theta: float) -> None:
+    lmp, xy = trimer(lmp_factory, tmp_path, theta)
+    pe, f = energy_forces(lmp)
+    e_ref, tau = expected(theta, 3.6)
+    assert pe == pytest.approx(e_ref, rel=1e-12, abs=1e-30)
+    th = math.radians(theta)
+    l1, l2 = X0, 1.1 * X0
+    # torque / L normal to each element (Eq. 7), equal and opposite on its two atoms
+    f1 = np.array([0.0, -tau / l1])
+    f3 = (tau / l2) * np.array([math.sin(th), -math.cos(th)])
+    scale = abs(tau) / X0 + 1e-300
+    np.testing.assert_allclose(f[0, :2], f1, rtol=1e-12, atol=1e-13 * scale)
+    np.testing.assert_allclose(f[2, :2], f3, rtol=1e-12, atol=1e-13 * scale)
+    np.testing.assert_allclose(f.sum(axis=0), 0.0, atol=1e-14 * scale)
+    # zero net torque about the origin (z component)
+    tz = np.sum(xy[:, 0] * f[:, 1] - xy[:, 1] * f[:, 0])
+    assert abs(tz) < 1e-14 * scale * X0
+    # single() through compute angle/local
+    lmp.command("compute al all angle/local eng")
+    lmp.command("run 0")
+    assert float(np.atleast_1d(lmp.numpy.extract_compute("al", 2, 1))[0]) == pytest.approx(e_ref, rel=1e-12, abs=1e-30)
+
+
+def test_hand_values() -> None:
+    # dtheta = 60 deg: E = -2 kb ln cos 30 deg = 2.8768e-12 J, torque = kb tan 30 deg = 5.7735e-12 N m
+    e, t = expected(63.6, 3.6)
+    assert e == pytest.approx(2.876820724517809e-12, rel=1e-12)
+    assert t == pytest.approx(5.773502691896258e-12, rel=1e-12)
+
+
+@pytest.mark.parametrize("theta", [3.6, 12.0, -30.0, 100.0, 171.0, -172.0])
+def test_finite_difference(lmp_factory, tmp_path, theta: float) -> None:
+    lmp, xy = trimer(lmp_factory, tmp_path, theta)
+    if theta == 3.6:   # at the reference the force vanishes: perturb to get a scale
+        xy = xy.copy()
+        xy[2, 1] += 0.05 * X0
+    assert fd_check(lmp, xy, [0, 1, 2], h=1e-6 * X0) < 1e-6
+
+
+@pytest.mark.parametrize("args,name", [("-1e-11 3.6", "kb"), ("1e-11 180", "theta_ref"), ("1e-11 -200", "theta_ref")])
+def test_bad_coefficients(tmp_path, args: str, name: str) -> None:
+    deck = tmp_path / "bad.lmp"
+    deck.write_text("units si\ndimension 2\nboundary f f p\natom_style angle\n"
+                    "region b block -1e-4 1e-4 -1e-4 1e-4 -1e-6 1e-6 units box\n"
+                    "create_box 2 b bond/types 1 angle/types 1\n"
+                    f"angle_style cellwall/bending\nangle_coeff 1 {args}\n")
+    proc = run_lmp(deck, check=False)
+    err = lmp_error(proc)
+    assert proc.returncode != 0 and f"{name} = " in err, err
