@@ -1,0 +1,471 @@
+/* ----------------------------------------------------------------------
+   cellsph - SPH-DEM plant cell model for LAMMPS.  GPL-2.0-or-later.
+
+   pair_style cellwall/lj: wall-fluid and wall-wall contacts, Eq. 5-6 of
+   Karunasena et al. (2014), with optional virtual particles at the midpoints
+   of wall elements.  See docs/styles/pair_cellwall_lj.md.
+------------------------------------------------------------------------- */
+
+#include "pair_cellwall_lj.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "force.h"
+#include "memory.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <utility>
+
+using namespace LAMMPS_NS;
+
+namespace {
+// phi(s) = (r0/s)^4/4 - (r0/s)^8/8: d phi/ds = [(r0/s)^8 - (r0/s)^4]/s, phi(r0) = 1/8
+inline double phi(double r0, double r)
+{
+  const double q2 = (r0 * r0) / (r * r);
+  const double q4 = q2 * q2;
+  return 0.25 * q4 - 0.125 * q4 * q4;
+}
+}    // namespace
+
+/* ---------------------------------------------------------------------- */
+
+PairCellwallLJ::PairCellwallLJ(LAMMPS *_lmp) : Pair(_lmp), cut_global(0.0), virtual_flag(0)
+{
+  writedata = 1;
+  restartinfo = 1;
+  f0rep = f0att = r0 = cut_att = cut = nullptr;
+}
+
+PairCellwallLJ::~PairCellwallLJ()
+{
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(cutsq);
+    memory->destroy(f0rep);
+    memory->destroy(f0att);
+    memory->destroy(r0);
+    memory->destroy(cut_att);
+    memory->destroy(cut);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   force magnitude F (> 0 repulsive) of the direct law at distance r for the
+   type pair (i,j); returns the energy U(r) = integral_r^cut F ds
+------------------------------------------------------------------------- */
+
+double PairCellwallLJ::pair_force(int i, int j, double r, double &fmag) const
+{
+  const double a = r0[i][j];
+  const double q2 = (a * a) / (r * r);
+  const double q4 = q2 * q2;
+  const double g = (q4 * q4 - q4) / r;
+  const bool att = f0att[i][j] > 0.0 && cut_att[i][j] > a;
+  if (r <= a) {
+    fmag = f0rep[i][j] * g;
+    double e = f0rep[i][j] * (0.125 - phi(a, r));
+    if (att) e += f0att[i][j] * (phi(a, cut_att[i][j]) - 0.125);
+    return e;
+  }
+  if (att && r < cut_att[i][j]) {
+    fmag = f0att[i][j] * g;
+    return f0att[i][j] * (phi(a, cut_att[i][j]) - phi(a, r));
+  }
+  fmag = 0.0;
+  return 0.0;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairCellwallLJ::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+
+  double **x = atom->x;
+  double **f = atom->f;
+  const int *type = atom->type;
+  const tagint *tag = atom->tag;
+  const int nlocal = atom->nlocal;
+  const int newton_pair = force->newton_pair;
+  const double *special_lj = force->special_lj;
+  const bigint ntagv = (bigint) vstart.size() - 1;
+
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double xtmp = x[i][0], ytmp = x[i][1], ztmp = x[i][2];
+    const int itype = type[i];
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+
+    for (int jj = 0; jj < jnum; jj++) {
+      int j = jlist[jj];
+      const double factor_lj = special_lj[sbmask(j)];
+      j &= NEIGHMASK;
+      const int jtype = type[j];
+      const double delx = xtmp - x[j][0];
+      const double dely = ytmp - x[j][1];
+      const double delz = ztmp - x[j][2];
+      const double rsq = delx * delx + dely * dely + delz * delz;
+      if (rsq >= cutsq[itype][jtype]) continue;
+      const double r = std::sqrt(rsq);
+
+      // direct contact of the pair
+      if (factor_lj > 0.0 && r > 0.0) {
+        double fmag;
+        double evdwl = pair_force(itype, jtype, r, fmag);
+        if (fmag != 0.0 || evdwl != 0.0) {
+          const double fpair = factor_lj * fmag / r;
+          f[i][0] += delx * fpair;
+          f[i][1] += dely * fpair;
+          f[i][2] += delz * fpair;
+          if (newton_pair || j < nlocal) {
+            f[j][0] -= delx * fpair;
+            f[j][1] -= dely * fpair;
+            f[j][2] -= delz * fpair;
+          }
+          if (eflag) evdwl *= factor_lj;
+          if (evflag) ev_tally(i, j, nlocal, newton_pair, evdwl, 0.0, fpair, delx, dely, delz);
+        }
+      }
+
+      // virtual particles: the midpoint of element (w, p) with tag[w] < tag[p] and
+      // type[p] = type[w] repels atom o of another type.  Each (o, element) is met
+      // exactly once: through the one listing of the pair (o, w) with w the lower ID end.
+      if (!virtual_flag || itype == jtype || f0rep[itype][jtype] <= 0.0) continue;
+      const double a = r0[itype][jtype];
+      for (int side = 0; side < 2; side++) {
+        const int w = side ? j : i;
+        const int o = side ? i : j;
+        const tagint tw = tag[w];
+        if (tw > ntagv - 1 || tw < 0) continue;
+        for (bigint m = vstart[tw]; m < vstart[tw + 1]; m++) {
+          int p = atom->map(vpartner[m]);
+          if (p < 0) continue;    // not within the ghost cut-off: its midpoint is out of range
+          p = domain->closest_image(w, p);
+          if (type[p] != type[w]) continue;
+          const double ex = x[p][0] - x[w][0], ey = x[p][1] - x[w][1], ez = x[p][2] - x[w][2];
+          const double mx = x[w][0] + 0.5 * ex, my = x[w][1] + 0.5 * ey, mz = x[w][2] + 0.5 * ez;
+          const double dx = x[o][0] - mx, dy = x[o][1] - my, dz = x[o][2] - mz;
+          const double dsq = dx * dx + dy * dy + dz * dz;
+          if (dsq >= a * a || dsq == 0.0) continue;
+          // the pair (o, w) is listed only while |o - w| < 2 r0 + skin: elements up to 2 r0
+          if (ex * ex + ey * ey + ez * ez > 4.0 * a * a)
+            error->one(FLERR, "Pair cellwall/lj virtual: element {}-{} is longer than 2 r0 = {}",
+                       tw, vpartner[m], 2.0 * a);
+          const double d = std::sqrt(dsq);
+          const double q2 = (a * a) / dsq;
+          const double q4 = q2 * q2;
+          const double fv = f0rep[itype][jtype] * (q4 * q4 - q4) / dsq;    // F/d
+          const double fx = dx * fv, fy = dy * fv, fz = dz * fv;
+          f[o][0] += fx;
+          f[o][1] += fy;
+          f[o][2] += fz;
+          f[w][0] -= 0.5 * fx;
+          f[w][1] -= 0.5 * fy;
+          f[w][2] -= 0.5 * fz;
+          f[p][0] -= 0.5 * fx;
+          f[p][1] -= 0.5 * fy;
+          f[p][2] -= 0.5 * fz;
+          if (evflag) {
+            const double e = eflag ? f0rep[itype][jtype] * (0.125 - phi(a, d)) : 0.0;
+            // like a pair (o, midpoint); the midpoint's share split between w and p
+            if (eflag_global) eng_vdwl += e;
+            if (eflag_atom) {
+              eatom[o] += 0.5 * e;
+              eatom[w] += 0.25 * e;
+              eatom[p] += 0.25 * e;
+            }
+            if (vflag_either) {
+              const double v[6] = {dx * fx, dy * fy, dz * fz, dx * fy, dx * fz, dy * fz};
+              if (vflag_global)
+                for (int k = 0; k < 6; k++) virial[k] += v[k];
+              if (vflag_atom)
+                for (int k = 0; k < 6; k++) {
+                  vatom[o][k] += 0.5 * v[k];
+                  vatom[w][k] += 0.25 * v[k];
+                  vatom[p][k] += 0.25 * v[k];
+                }
+            }
+          }
+        }
+      }
+    }
+  }
+
+  if (vflag_fdotr) virial_fdotr_compute();
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairCellwallLJ::allocate()
+{
+  allocated = 1;
+  const int np1 = atom->ntypes + 1;
+  memory->create(setflag, np1, np1, "pair:setflag");
+  for (int i = 1; i < np1; i++)
+    for (int j = i; j < np1; j++) setflag[i][j] = 0;
+  memory->create(cutsq, np1, np1, "pair:cutsq");
+  memory->create(f0rep, np1, np1, "pair:f0rep");
+  memory->create(f0att, np1, np1, "pair:f0att");
+  memory->create(r0, np1, np1, "pair:r0");
+  memory->create(cut_att, np1, np1, "pair:cut_att");
+  memory->create(cut, np1, np1, "pair:cut");
+}
+
+/* ----------------------------------------------------------------------
+   pair_style cellwall/lj cutoff [virtual yes|no]
+------------------------------------------------------------------------- */
+
+void PairCellwallLJ::settings(int narg, char **arg)
+{
+  if (narg < 1)
+    error->all(FLERR, "Illegal pair_style cellwall/lj command: expected 'pair_style cellwall/lj "
+               "cutoff [virtual yes|no]'");
+  cut_global = utils::numeric(FLERR, arg[0], false, lmp);
+  if (!(cut_global > 0.0))
+    error->all(FLERR, "Pair cellwall/lj: cutoff = {} must be > 0", cut_global);
+  virtual_flag = 0;
+  int iarg = 1;
+  while (iarg < narg) {
+    if (strcmp(arg[iarg], "virtual") == 0) {
+      if (iarg + 2 > narg) error->all(FLERR, "Pair cellwall/lj: missing value after 'virtual'");
+      virtual_flag = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+      iarg += 2;
+    } else
+      error->all(FLERR, "Pair cellwall/lj: unknown keyword {}", arg[iarg]);
+  }
+  // reset per-pair cut-offs that followed the old global one
+  if (allocated)
+    for (int i = 1; i <= atom->ntypes; i++)
+      for (int j = i; j <= atom->ntypes; j++)
+        if (setflag[i][j]) cut_att[i][j] = cut_global;
+}
+
+/* ----------------------------------------------------------------------
+   pair_coeff I J f0_rep f0_att r0 [cut]
+------------------------------------------------------------------------- */
+
+void PairCellwallLJ::coeff(int narg, char **arg)
+{
+  if (narg < 5 || narg > 6)
+    error->all(FLERR, "Incorrect args for pair coefficients: expected 'pair_coeff I J f0_rep "
+               "f0_att r0 [cut]' for pair style cellwall/lj");
+  if (!allocated) allocate();
+
+  int ilo, ihi, jlo, jhi;
+  utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
+  utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
+
+  const double rep = utils::numeric(FLERR, arg[2], false, lmp);
+  const double att = utils::numeric(FLERR, arg[3], false, lmp);
+  const double a = utils::numeric(FLERR, arg[4], false, lmp);
+  const double c = (narg == 6) ? utils::numeric(FLERR, arg[5], false, lmp) : cut_global;
+  if (!(rep >= 0.0)) error->all(FLERR, "Pair cellwall/lj: f0_rep = {} must be >= 0", rep);
+  if (!(att >= 0.0)) error->all(FLERR, "Pair cellwall/lj: f0_att = {} must be >= 0", att);
+  if (!(a > 0.0)) error->all(FLERR, "Pair cellwall/lj: r0 = {} must be > 0", a);
+  if (!(c > 0.0)) error->all(FLERR, "Pair cellwall/lj: cut = {} must be > 0", c);
+  if (att > 0.0 && !(c > a))
+    error->all(FLERR, "Pair cellwall/lj: cut = {} must exceed r0 = {} when f0_att > 0", c, a);
+
+  int count = 0;
+  for (int i = ilo; i <= ihi; i++) {
+    for (int j = std::max(jlo, i); j <= jhi; j++) {
+      f0rep[i][j] = rep;
+      f0att[i][j] = att;
+      r0[i][j] = a;
+      cut_att[i][j] = c;
+      setflag[i][j] = 1;
+      count++;
+    }
+  }
+  if (count == 0) error->all(FLERR, "Incorrect args for pair coefficients");
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairCellwallLJ::init_style()
+{
+  neighbor->add_request(this);
+  vstart.clear();
+  vpartner.clear();
+  if (virtual_flag) {
+    if (!atom->molecular) error->all(FLERR, "Pair cellwall/lj virtual yes needs an atom style with bonds");
+    // forces on the element's atoms may fall on ghosts: they must be reverse-communicated
+    if (!force->newton_pair) error->all(FLERR, "Pair cellwall/lj virtual yes requires newton_pair on");
+    if (atom->map_style == Atom::MAP_NONE)
+      error->all(FLERR, "Pair cellwall/lj virtual yes requires an atom map (atom_modify map array)");
+    gather_elements();
+  }
+}
+
+/* ----------------------------------------------------------------------
+   every rank gets all bonds as (lower ID, higher ID) pairs; the bonds are
+   fixed during a run, and a cell has a few hundred of them
+------------------------------------------------------------------------- */
+
+void PairCellwallLJ::gather_elements()
+{
+  std::vector<tagint> mine;
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal; i++)
+    for (int m = 0; m < atom->num_bond[i]; m++) {
+      const tagint a = atom->tag[i], b = atom->bond_atom[i][m];
+      mine.push_back(std::min(a, b));
+      mine.push_back(std::max(a, b));
+    }
+  int nme = (int) mine.size();
+  std::vector<int> counts(comm->nprocs), displs(comm->nprocs);
+  MPI_Allgather(&nme, 1, MPI_INT, counts.data(), 1, MPI_INT, world);
+  int ntot = 0;
+  for (int p = 0; p < comm->nprocs; p++) {
+    displs[p] = ntot;
+    ntot += counts[p];
+  }
+  std::vector<tagint> all(ntot);
+  MPI_Allgatherv(mine.data(), nme, MPI_LMP_TAGINT, all.data(), counts.data(), displs.data(),
+                 MPI_LMP_TAGINT, world);
+
+  std::vector<std::pair<tagint, tagint>> el;
+  for (int k = 0; k < ntot; k += 2) el.emplace_back(all[k], all[k + 1]);
+  std::sort(el.begin(), el.end());
+  el.erase(std::unique(el.begin(), el.end()), el.end());    // newton_bond off lists bonds twice
+
+  tagint tmax = 0;
+  for (auto &e : el) tmax = std::max(tmax, e.first);
+  vstart.assign(tmax + 2, 0);
+  for (auto &e : el) vstart[e.first + 1]++;
+  for (tagint t = 0; t <= tmax; t++) vstart[t + 1] += vstart[t];
+  vpartner.resize(el.size());
+  for (size_t k = 0; k < el.size(); k++) vpartner[k] = el[k].second;    // sorted: CSR order
+}
+
+/* ---------------------------------------------------------------------- */
+
+double PairCellwallLJ::init_one(int i, int j)
+{
+  if (setflag[i][j] == 0)
+    error->all(FLERR, "Pair cellwall/lj: coefficients for type pair {} {} are not set (no mixing)",
+               i, j);
+  double c = r0[i][j];
+  if (f0att[i][j] > 0.0) c = std::max(c, cut_att[i][j]);
+  // virtual midpoints: the pair (o, w) must be listed while the midpoint of an element of
+  // length up to 2 r0 is within r0 of o, i.e. |o - w| < 2 r0
+  if (virtual_flag && i != j && f0rep[i][j] > 0.0) c = std::max(c, 2.0 * r0[i][j]);
+  cut[i][j] = c;
+
+  f0rep[j][i] = f0rep[i][j];
+  f0att[j][i] = f0att[i][j];
+  r0[j][i] = r0[i][j];
+  cut_att[j][i] = cut_att[i][j];
+  cut[j][i] = c;
+  return c;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairCellwallLJ::write_restart(FILE *fp)
+{
+  write_restart_settings(fp);
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) {
+      fwrite(&setflag[i][j], sizeof(int), 1, fp);
+      if (setflag[i][j]) {
+        fwrite(&f0rep[i][j], sizeof(double), 1, fp);
+        fwrite(&f0att[i][j], sizeof(double), 1, fp);
+        fwrite(&r0[i][j], sizeof(double), 1, fp);
+        fwrite(&cut_att[i][j], sizeof(double), 1, fp);
+      }
+    }
+}
+
+void PairCellwallLJ::read_restart(FILE *fp)
+{
+  read_restart_settings(fp);
+  allocate();
+  const int me = comm->me;
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) {
+      if (me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
+      MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
+      if (setflag[i][j]) {
+        if (me == 0) {
+          utils::sfread(FLERR, &f0rep[i][j], sizeof(double), 1, fp, nullptr, error);
+          utils::sfread(FLERR, &f0att[i][j], sizeof(double), 1, fp, nullptr, error);
+          utils::sfread(FLERR, &r0[i][j], sizeof(double), 1, fp, nullptr, error);
+          utils::sfread(FLERR, &cut_att[i][j], sizeof(double), 1, fp, nullptr, error);
+        }
+        MPI_Bcast(&f0rep[i][j], 1, MPI_DOUBLE, 0, world);
+        MPI_Bcast(&f0att[i][j], 1, MPI_DOUBLE, 0, world);
+        MPI_Bcast(&r0[i][j], 1, MPI_DOUBLE, 0, world);
+        MPI_Bcast(&cut_att[i][j], 1, MPI_DOUBLE, 0, world);
+      }
+    }
+}
+
+void PairCellwallLJ::write_restart_settings(FILE *fp)
+{
+  fwrite(&cut_global, sizeof(double), 1, fp);
+  fwrite(&virtual_flag, sizeof(int), 1, fp);
+}
+
+void PairCellwallLJ::read_restart_settings(FILE *fp)
+{
+  if (comm->me == 0) {
+    utils::sfread(FLERR, &cut_global, sizeof(double), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &virtual_flag, sizeof(int), 1, fp, nullptr, error);
+  }
+  MPI_Bcast(&cut_global, 1, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&virtual_flag, 1, MPI_INT, 0, world);
+}
+
+void PairCellwallLJ::write_data(FILE *fp)
+{
+  for (int i = 1; i <= atom->ntypes; i++)
+    fprintf(fp, "%d %.17g %.17g %.17g %.17g\n", i, f0rep[i][i], f0att[i][i], r0[i][i],
+            cut_att[i][i]);
+}
+
+void PairCellwallLJ::write_data_all(FILE *fp)
+{
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++)
+      fprintf(fp, "%d %d %.17g %.17g %.17g %.17g\n", i, j, f0rep[i][j], f0att[i][j], r0[i][j],
+              cut_att[i][j]);
+}
+
+/* ----------------------------------------------------------------------
+   direct contact only (the virtual particles are not a pair property)
+------------------------------------------------------------------------- */
+
+double PairCellwallLJ::single(int /*i*/, int /*j*/, int itype, int jtype, double rsq,
+                              double /*factor_coul*/, double factor_lj, double &fforce)
+{
+  fforce = 0.0;
+  if (rsq <= 0.0) return 0.0;
+  const double r = std::sqrt(rsq);
+  double fmag;
+  const double e = pair_force(itype, jtype, r, fmag);
+  fforce = factor_lj * fmag / r;
+  return factor_lj * e;
+}
+
+void *PairCellwallLJ::extract(const char *str, int &dim)
+{
+  dim = 2;
+  if (strcmp(str, "f0_rep") == 0) return (void *) f0rep;
+  if (strcmp(str, "f0_att") == 0) return (void *) f0att;
+  if (strcmp(str, "r0") == 0) return (void *) r0;
+  return nullptr;
+}

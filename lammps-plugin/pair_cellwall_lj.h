@@ -1,0 +1,62 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   cellsph - SPH-DEM plant cell model for LAMMPS.  GPL-2.0-or-later.
+------------------------------------------------------------------------- */
+
+#ifdef PAIR_CLASS
+// clang-format off
+PairStyle(cellwall/lj,PairCellwallLJ);
+// clang-format on
+#else
+
+#ifndef CELLSPH_PAIR_CELLWALL_LJ_H
+#define CELLSPH_PAIR_CELLWALL_LJ_H
+
+#include "pair.h"
+
+#include <vector>
+
+namespace LAMMPS_NS {
+
+// LJ-type wall contacts of Karunasena et al. (2014), Eq. 5-6: repulsion
+// F = f0_rep [(r0/r)^8 - (r0/r)^4] / r for r <= r0 (fluid-wall f0_rf, non-bonded
+// wall-wall f0_rw) and the same law with f0_att for r0 < r < cut (wall-fluid
+// attraction).  Optional massless virtual particles at the midpoints of wall
+// elements (Section 2.4) repel atoms of other types; their force is shared
+// equally by the element's two atoms.
+class PairCellwallLJ : public Pair {
+ public:
+  PairCellwallLJ(class LAMMPS *);
+  ~PairCellwallLJ() override;
+  void compute(int, int) override;
+  void settings(int, char **) override;
+  void coeff(int, char **) override;
+  void init_style() override;
+  double init_one(int, int) override;
+  void write_restart(FILE *) override;
+  void read_restart(FILE *) override;
+  void write_restart_settings(FILE *) override;
+  void read_restart_settings(FILE *) override;
+  void write_data(FILE *) override;
+  void write_data_all(FILE *) override;
+  double single(int, int, int, int, double, double, double, double &) override;
+  void *extract(const char *, int &) override;
+
+ protected:
+  double cut_global;
+  int virtual_flag;
+  double **f0rep, **f0att, **r0, **cut_att, **cut;
+
+  // wall elements for the virtual particles: for every atom ID, the IDs of its
+  // bond partners with a larger ID (CSR), replicated on all ranks at init
+  std::vector<bigint> vstart;
+  std::vector<tagint> vpartner;
+
+  void allocate();
+  void gather_elements();
+  double pair_force(int, int, double, double &) const;
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif

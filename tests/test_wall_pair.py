@@ -1,0 +1,179 @@
+"""pair_style cellwall/lj: Eq. 5-6 contacts, attraction beyond r0, virtual midpoint particles."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from conftest import lmp_error, run_lmp
+from wall_helpers import F0A, F0RF, F0RW, X0, custom_cell, data_file, energy_forces, fd_check, open_system
+
+CUT = 2.6 * X0     # 2 h0: the SPH support
+
+
+def law(r: float, f0: float, r0: float = X0) -> float:
+    """|F| of Eq. 6 in the dimensionally consistent reading, > 0 repulsive."""
+    return f0 * ((r0 / r) ** 8 - (r0 / r) ** 4) / r
+
+
+def phi(r: float, r0: float = X0) -> float:
+    return (r0 / r) ** 4 / 4 - (r0 / r) ** 8 / 8
+
+
+def pair_styles(f0a: float = F0A, virtual: bool = False) -> list[str]:
+    v = " virtual yes" if virtual else ""
+    return ["bond_style zero", "bond_coeff *", "angle_style zero", "angle_coeff *",
+            "special_bonds lj 0 1 1",
+            f"pair_style cellwall/lj {CUT!r}{v}", f"pair_coeff 1 1 0 0 {X0!r}",
+            f"pair_coeff 1 2 {F0RF} {f0a} {X0!r}", f"pair_coeff 2 2 {F0RW} 0 {X0!r}"]
+
+
+def two(lmp_factory, tmp_path, r: float, types=(1, 2), bonded: bool = False, f0a: float = F0A):
+    e = np.array([math.cos(0.4), math.sin(0.4)])
+    xy = np.array([-0.5 * r * e, 0.5 * r * e])
+    cell = custom_cell(xy, list(types), bonds=[[1, 2]] if bonded else [])
+    return open_system(lmp_factory, cell, tmp_path, pair_styles(f0a)), xy, e
+
+
+def test_hand_values() -> None:
+    # r = r0/2: F = f0 (2^8 - 2^4)/r = 240 f0 / (r0/2) = 480 f0 / r0
+    assert law(0.5 * X0, F0RF) == pytest.approx(480 * F0RF / X0, rel=1e-14)
+    assert law(X0, F0RF) == 0.0
+    # the attraction's largest pull, at r = 2^(1/4) r0: |F| = f0/(4 r)
+    rm = 2**0.25 * X0
+    assert law(rm, F0A) == pytest.approx(-F0A / (4 * rm), rel=1e-14)
+
+
+@pytest.mark.parametrize("rr", [0.6, 0.9, 1.0, 1.2, 1.8, 2.5, 2.7])
+def test_fluid_wall_analytic(lmp_factory, tmp_path, rr: float) -> None:
+    r = rr * X0
+    lmp, xy, e = two(lmp_factory, tmp_path, r)
+    pe, f = energy_forces(lmp)
+    if r <= X0:
+        fm = law(r, F0RF)
+        eref = F0RF * (0.125 - phi(r)) + F0A * (phi(CUT) - 0.125)
+    elif r < CUT:
+        fm = law(r, F0A)
+        eref = F0A * (phi(CUT) - phi(r))
+    else:
+        fm, eref = 0.0, 0.0
+    # atom 2 (wall) is pushed along +e when repelled
+    np.testing.assert_allclose(f[1, :2], fm * e, rtol=1e-12, atol=1e-30)
+    np.testing.assert_allclose(f[0, :2], -fm * e, rtol=1e-12, atol=1e-30)
+    assert pe == pytest.approx(eref, rel=1e-12, abs=1e-40)
+    lmp.command("compute pl all pair/local eng force")
+    lmp.command("run 0")
+    if r < CUT:
+        loc = np.atleast_2d(lmp.numpy.extract_compute("pl", 2, 2))[0]
+        assert loc[0] == pytest.approx(eref, rel=1e-12, abs=1e-40)
+
+
+@pytest.mark.parametrize("rr", [0.5, 0.8, 1.3])
+def test_wall_wall_repulsion_only_if_not_bonded(lmp_factory, tmp_path, rr: float) -> None:
+    r = rr * X0
+    lmp, _, e = two(lmp_factory, tmp_path, r, types=(2, 2))
+    _, f = energy_forces(lmp)
+    fm = law(r, F0RW) if r <= X0 else 0.0       # f0_a of 2 2 is 0: no wall-wall attraction
+    np.testing.assert_allclose(f[1, :2], fm * e, rtol=1e-12, atol=1e-30)
+    lmp2, _, _ = two(lmp_factory, tmp_path / "b" if (tmp_path / "b").mkdir() is None else tmp_path, r,
+                     types=(2, 2), bonded=True)
+    _, f2 = energy_forces(lmp2)
+    assert np.all(f2 == 0.0)                    # special_bonds lj 0: bonded neighbours do not touch
+
+
+def test_without_wfaf(lmp_factory, tmp_path) -> None:
+    """f0_a = 0 switches the attraction off (the paper's runs without WFAF)."""
+    lmp, _, _ = two(lmp_factory, tmp_path, 1.5 * X0, f0a=0.0)
+    pe, f = energy_forces(lmp)
+    assert np.all(f == 0.0) and pe == 0.0
+
+
+@pytest.mark.parametrize("rr", [0.55, 0.85, 1.1, 1.5, 2.2])
+def test_finite_difference(lmp_factory, tmp_path, rr: float) -> None:
+    lmp, xy, _ = two(lmp_factory, tmp_path, rr * X0)
+    assert fd_check(lmp, xy, [0, 1], h=1e-6 * X0) < 1e-6
+
+
+def element_and_fluid(d: float, shift: tuple[float, float] = (0.0, 0.0), s: float = 0.3):
+    """Wall element (atoms 1, 2) of length X0 on the x axis, fluid atom 3 at (s X0, d)."""
+    xy = np.array([[-0.5 * X0, 0.0], [0.5 * X0, 0.0], [s * X0, d]]) + np.asarray(shift)
+    return custom_cell(xy, [2, 2, 1], bonds=[[1, 2]]), xy
+
+
+@pytest.mark.parametrize("dd", [0.4, 0.7, 0.95])
+def test_virtual_midpoint(lmp_factory, tmp_path, dd: float) -> None:
+    cell, xy = element_and_fluid(dd * X0)
+    lmp = open_system(lmp_factory, cell, tmp_path, pair_styles(f0a=0.0, virtual=True))
+    pe, f = energy_forces(lmp)
+    # reference: the two direct contacts plus the midpoint's repulsion, split equally
+    fref = np.zeros((3, 2))
+    eref = 0.0
+    for k, pos in ((0, xy[0]), (1, xy[1])):
+        dv = xy[2] - pos
+        r = np.linalg.norm(dv)
+        if r <= X0:
+            fv = law(r, F0RF) * dv / r
+            fref[2] += fv
+            fref[k] -= fv
+            eref += F0RF * (0.125 - phi(r))
+    mid = 0.5 * (xy[0] + xy[1])
+    dv = xy[2] - mid
+    r = np.linalg.norm(dv)
+    fv = law(r, F0RF) * dv / r
+    fref[2] += fv
+    fref[0] -= 0.5 * fv
+    fref[1] -= 0.5 * fv
+    eref += F0RF * (0.125 - phi(r))
+    np.testing.assert_allclose(f[:, :2], fref, rtol=1e-12, atol=1e-12 * np.abs(fref).max())
+    assert pe == pytest.approx(eref, rel=1e-12)
+    assert fd_check(lmp, xy, [0, 1, 2], h=1e-6 * X0) < 1e-6
+
+
+def test_virtual_across_periodic_boundary(lmp_factory, tmp_path) -> None:
+    """An element cut by a periodic boundary gives the same forces as the same element inside the box."""
+    def run(shift: float) -> np.ndarray:
+        cell, xy = element_and_fluid(0.6 * X0, s=0.2)
+        xy[:, 0] += shift
+        half = cell.spec.d0
+        xy[:, 0] = (xy[:, 0] + half) % (2 * half) - half      # wrap into the box
+        cell.xy[:] = xy
+        path = data_file(cell, tmp_path / f"p{shift}.data")
+        lmp = lmp_factory()
+        for c in ["units si", "dimension 2", "boundary p p p", "atom_style angle", "atom_modify map array",
+                  "newton on", f"neighbor {0.3 * X0!r} bin",
+                  "fix cellprops all property/atom rmass d_rho ghost yes",
+                  f"read_data {path} fix cellprops NULL CellProperties"] + pair_styles(0.0, True):
+            lmp.command(c)
+        lmp.command("thermo_style custom step pe")
+        return energy_forces(lmp)[1]
+    inside = run(0.0)
+    # put the boundary (x = +-D0) between atoms 1 and 2 and the fluid atom next to it
+    cut = run(150e-6 - 0.1 * X0)
+    np.testing.assert_allclose(cut, inside, rtol=1e-9, atol=1e-9 * np.abs(inside).max())
+    assert np.abs(inside).max() > 0
+
+
+BAD = [("f0_rep", "-1e-12 0 4.7e-6"), ("f0_att", "1e-12 -2e-12 4.7e-6"), ("r0", "1e-12 2e-12 0"),
+       ("cut", "1e-12 0 4.7e-6 -1"), ("cut", "1e-12 2e-12 4.7e-6 4.0e-6")]
+
+
+@pytest.mark.parametrize("name,args", BAD)
+def test_bad_coefficients(tmp_path, name: str, args: str) -> None:
+    deck = tmp_path / "bad.lmp"
+    deck.write_text("units si\ndimension 2\nboundary f f p\natom_style angle\n"
+                    "region b block -1e-4 1e-4 -1e-4 1e-4 -1e-6 1e-6 units box\n"
+                    "create_box 2 b bond/types 1 angle/types 1\n"
+                    f"pair_style cellwall/lj 1.2e-5\npair_coeff 1 2 {args}\n")
+    proc = run_lmp(deck, check=False)
+    err = lmp_error(proc)
+    assert proc.returncode != 0 and f"{name} = " in err, err
+
+
+def test_bad_cutoff_setting(tmp_path) -> None:
+    deck = tmp_path / "bad.lmp"
+    deck.write_text("units si\ndimension 2\nboundary f f p\natom_style angle\n"
+                    "region b block -1e-4 1e-4 -1e-4 1e-4 -1e-6 1e-6 units box\n"
+                    "create_box 2 b bond/types 1 angle/types 1\npair_style cellwall/lj 0\n")
+    assert "cutoff = 0" in lmp_error(run_lmp(deck, check=False))
