@@ -9,6 +9,7 @@
 #include "pair_cellwall_lj.h"
 
 #include "atom.h"
+#include "bond.h"
 #include "comm.h"
 #include "domain.h"
 #include "error.h"
@@ -40,7 +41,8 @@ PairCellwallLJ::PairCellwallLJ(LAMMPS *_lmp) : Pair(_lmp), cut_global(0.0), virt
 {
   writedata = 1;
   restartinfo = 1;
-  f0rep = f0att = r0 = cut_att = cut = nullptr;
+  f0rep = f0att = r0 = r0v = cut_att = cut = nullptr;
+  lmax = 0.0;
 }
 
 PairCellwallLJ::~PairCellwallLJ()
@@ -51,6 +53,7 @@ PairCellwallLJ::~PairCellwallLJ()
     memory->destroy(f0rep);
     memory->destroy(f0att);
     memory->destroy(r0);
+    memory->destroy(r0v);
     memory->destroy(cut_att);
     memory->destroy(cut);
   }
@@ -144,7 +147,7 @@ void PairCellwallLJ::compute(int eflag, int vflag)
       // type[p] = type[w] repels atom o of another type.  Each (o, element) is met
       // exactly once: through the one listing of the pair (o, w) with w the lower ID end.
       if (!virtual_flag || itype == jtype || f0rep[itype][jtype] <= 0.0) continue;
-      const double a = r0[itype][jtype];
+      const double a = r0v[itype][jtype];
       for (int side = 0; side < 2; side++) {
         const int w = side ? j : i;
         const int o = side ? i : j;
@@ -160,10 +163,10 @@ void PairCellwallLJ::compute(int eflag, int vflag)
           const double dx = x[o][0] - mx, dy = x[o][1] - my, dz = x[o][2] - mz;
           const double dsq = dx * dx + dy * dy + dz * dz;
           if (dsq >= a * a || dsq == 0.0) continue;
-          // the pair (o, w) is listed only while |o - w| < 2 r0 + skin: elements up to 2 r0
-          if (ex * ex + ey * ey + ez * ez > 4.0 * a * a)
-            error->one(FLERR, "Pair cellwall/lj virtual: element {}-{} is longer than 2 r0 = {}",
-                       tw, vpartner[m], 2.0 * a);
+          // the pair (o, w) is listed only while |o - w| < r0v + lmax/2 (+ skin)
+          if (ex * ex + ey * ey + ez * ez > lmax * lmax)
+            error->one(FLERR, "Pair cellwall/lj virtual: element {}-{} is longer than {} = "
+                       "1.5 x the bond equilibrium length", tw, vpartner[m], lmax);
           const double d = std::sqrt(dsq);
           const double q2 = (a * a) / dsq;
           const double q4 = q2 * q2;
@@ -220,6 +223,7 @@ void PairCellwallLJ::allocate()
   memory->create(f0rep, np1, np1, "pair:f0rep");
   memory->create(f0att, np1, np1, "pair:f0att");
   memory->create(r0, np1, np1, "pair:r0");
+  memory->create(r0v, np1, np1, "pair:r0v");
   memory->create(cut_att, np1, np1, "pair:cut_att");
   memory->create(cut, np1, np1, "pair:cut");
 }
@@ -254,14 +258,14 @@ void PairCellwallLJ::settings(int narg, char **arg)
 }
 
 /* ----------------------------------------------------------------------
-   pair_coeff I J f0_rep f0_att r0 [cut]
+   pair_coeff I J f0_rep f0_att r0 [cut [r0_virtual]]
 ------------------------------------------------------------------------- */
 
 void PairCellwallLJ::coeff(int narg, char **arg)
 {
-  if (narg < 5 || narg > 6)
+  if (narg < 5 || narg > 7)
     error->all(FLERR, "Incorrect args for pair coefficients: expected 'pair_coeff I J f0_rep "
-               "f0_att r0 [cut]' for pair style cellwall/lj");
+               "f0_att r0 [cut [r0_virtual]]' for pair style cellwall/lj");
   if (!allocated) allocate();
 
   int ilo, ihi, jlo, jhi;
@@ -271,11 +275,13 @@ void PairCellwallLJ::coeff(int narg, char **arg)
   const double rep = utils::numeric(FLERR, arg[2], false, lmp);
   const double att = utils::numeric(FLERR, arg[3], false, lmp);
   const double a = utils::numeric(FLERR, arg[4], false, lmp);
-  const double c = (narg == 6) ? utils::numeric(FLERR, arg[5], false, lmp) : cut_global;
+  const double c = (narg >= 6) ? utils::numeric(FLERR, arg[5], false, lmp) : cut_global;
+  const double av = (narg == 7) ? utils::numeric(FLERR, arg[6], false, lmp) : a;
   if (!(rep >= 0.0)) error->all(FLERR, "Pair cellwall/lj: f0_rep = {} must be >= 0", rep);
   if (!(att >= 0.0)) error->all(FLERR, "Pair cellwall/lj: f0_att = {} must be >= 0", att);
   if (!(a > 0.0)) error->all(FLERR, "Pair cellwall/lj: r0 = {} must be > 0", a);
   if (!(c > 0.0)) error->all(FLERR, "Pair cellwall/lj: cut = {} must be > 0", c);
+  if (!(av > 0.0)) error->all(FLERR, "Pair cellwall/lj: r0_virtual = {} must be > 0", av);
   if (att > 0.0 && !(c > a))
     error->all(FLERR, "Pair cellwall/lj: cut = {} must exceed r0 = {} when f0_att > 0", c, a);
 
@@ -285,6 +291,7 @@ void PairCellwallLJ::coeff(int narg, char **arg)
       f0rep[i][j] = rep;
       f0att[i][j] = att;
       r0[i][j] = a;
+      r0v[i][j] = av;
       cut_att[i][j] = c;
       setflag[i][j] = 1;
       count++;
@@ -307,6 +314,13 @@ void PairCellwallLJ::init_style()
     if (atom->map_style == Atom::MAP_NONE)
       error->all(FLERR, "Pair cellwall/lj virtual yes requires an atom map (atom_modify map array)");
     gather_elements();
+    // elements longer than lmax would need a longer neighbour cut-off than init_one() asks for
+    if (!force->bond) error->all(FLERR, "Pair cellwall/lj virtual yes needs a bond style");
+    lmax = 0.0;
+    for (int b = 1; b <= atom->nbondtypes; b++)
+      lmax = std::max(lmax, 1.5 * force->bond->equilibrium_distance(b));
+    if (!(lmax > 0.0))
+      error->all(FLERR, "Pair cellwall/lj virtual yes: bond equilibrium lengths must be > 0");
   }
 }
 
@@ -361,13 +375,14 @@ double PairCellwallLJ::init_one(int i, int j)
   double c = r0[i][j];
   if (f0att[i][j] > 0.0) c = std::max(c, cut_att[i][j]);
   // virtual midpoints: the pair (o, w) must be listed while the midpoint of an element of
-  // length up to 2 r0 is within r0 of o, i.e. |o - w| < 2 r0
-  if (virtual_flag && i != j && f0rep[i][j] > 0.0) c = std::max(c, 2.0 * r0[i][j]);
+  // length up to lmax is within r0v of o, i.e. |o - w| < r0v + lmax/2
+  if (virtual_flag && i != j && f0rep[i][j] > 0.0) c = std::max(c, r0v[i][j] + 0.5 * lmax);
   cut[i][j] = c;
 
   f0rep[j][i] = f0rep[i][j];
   f0att[j][i] = f0att[i][j];
   r0[j][i] = r0[i][j];
+  r0v[j][i] = r0v[i][j];
   cut_att[j][i] = cut_att[i][j];
   cut[j][i] = c;
   return c;
@@ -386,6 +401,7 @@ void PairCellwallLJ::write_restart(FILE *fp)
         fwrite(&f0att[i][j], sizeof(double), 1, fp);
         fwrite(&r0[i][j], sizeof(double), 1, fp);
         fwrite(&cut_att[i][j], sizeof(double), 1, fp);
+        fwrite(&r0v[i][j], sizeof(double), 1, fp);
       }
     }
 }
@@ -405,11 +421,13 @@ void PairCellwallLJ::read_restart(FILE *fp)
           utils::sfread(FLERR, &f0att[i][j], sizeof(double), 1, fp, nullptr, error);
           utils::sfread(FLERR, &r0[i][j], sizeof(double), 1, fp, nullptr, error);
           utils::sfread(FLERR, &cut_att[i][j], sizeof(double), 1, fp, nullptr, error);
+          utils::sfread(FLERR, &r0v[i][j], sizeof(double), 1, fp, nullptr, error);
         }
         MPI_Bcast(&f0rep[i][j], 1, MPI_DOUBLE, 0, world);
         MPI_Bcast(&f0att[i][j], 1, MPI_DOUBLE, 0, world);
         MPI_Bcast(&r0[i][j], 1, MPI_DOUBLE, 0, world);
         MPI_Bcast(&cut_att[i][j], 1, MPI_DOUBLE, 0, world);
+        MPI_Bcast(&r0v[i][j], 1, MPI_DOUBLE, 0, world);
       }
     }
 }
@@ -433,16 +451,16 @@ void PairCellwallLJ::read_restart_settings(FILE *fp)
 void PairCellwallLJ::write_data(FILE *fp)
 {
   for (int i = 1; i <= atom->ntypes; i++)
-    fprintf(fp, "%d %.17g %.17g %.17g %.17g\n", i, f0rep[i][i], f0att[i][i], r0[i][i],
-            cut_att[i][i]);
+    fprintf(fp, "%d %.17g %.17g %.17g %.17g %.17g\n", i, f0rep[i][i], f0att[i][i], r0[i][i],
+            cut_att[i][i], r0v[i][i]);
 }
 
 void PairCellwallLJ::write_data_all(FILE *fp)
 {
   for (int i = 1; i <= atom->ntypes; i++)
     for (int j = i; j <= atom->ntypes; j++)
-      fprintf(fp, "%d %d %.17g %.17g %.17g %.17g\n", i, j, f0rep[i][j], f0att[i][j], r0[i][j],
-              cut_att[i][j]);
+      fprintf(fp, "%d %d %.17g %.17g %.17g %.17g %.17g\n", i, j, f0rep[i][j], f0att[i][j],
+              r0[i][j], cut_att[i][j], r0v[i][j]);
 }
 
 /* ----------------------------------------------------------------------
@@ -467,5 +485,6 @@ void *PairCellwallLJ::extract(const char *str, int &dim)
   if (strcmp(str, "f0_rep") == 0) return (void *) f0rep;
   if (strcmp(str, "f0_att") == 0) return (void *) f0att;
   if (strcmp(str, "r0") == 0) return (void *) r0;
+  if (strcmp(str, "r0_virtual") == 0) return (void *) r0v;
   return nullptr;
 }

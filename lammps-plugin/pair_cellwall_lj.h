@@ -44,7 +44,8 @@ class PairCellwallLJ : public Pair {
  protected:
   double cut_global;
   int virtual_flag;
-  double **f0rep, **f0att, **r0, **cut_att, **cut;
+  double **f0rep, **f0att, **r0, **r0v, **cut_att, **cut;
+  double lmax;    // longest element the virtual-particle search covers
 
   // wall elements for the virtual particles: for every atom ID, the IDs of its
   // bond partners with a larger ID (CSR), replicated on all ranks at init

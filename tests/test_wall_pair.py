@@ -22,12 +22,12 @@ def phi(r: float, r0: float = X0) -> float:
     return (r0 / r) ** 4 / 4 - (r0 / r) ** 8 / 8
 
 
-def pair_styles(f0a: float = F0A, virtual: bool = False) -> list[str]:
+def pair_styles(f0a: float = F0A, virtual: bool = False, r0v: float = X0) -> list[str]:
     v = " virtual yes" if virtual else ""
-    return ["bond_style zero", "bond_coeff *", "angle_style zero", "angle_coeff *",
+    return ["bond_style zero", f"bond_coeff * {X0!r}", "angle_style zero", "angle_coeff *",
             "special_bonds lj 0 1 1",
             f"pair_style cellwall/lj {CUT!r}{v}", f"pair_coeff 1 1 0 0 {X0!r}",
-            f"pair_coeff 1 2 {F0RF} {f0a} {X0!r}", f"pair_coeff 2 2 {F0RW} 0 {X0!r}"]
+            f"pair_coeff 1 2 {F0RF} {f0a} {X0!r} {CUT!r} {r0v!r}", f"pair_coeff 2 2 {F0RW} 0 {X0!r}"]
 
 
 def two(lmp_factory, tmp_path, r: float, types=(1, 2), bonded: bool = False, f0a: float = F0A):
@@ -102,10 +102,10 @@ def element_and_fluid(d: float, shift: tuple[float, float] = (0.0, 0.0), s: floa
     return custom_cell(xy, [2, 2, 1], bonds=[[1, 2]]), xy
 
 
-@pytest.mark.parametrize("dd", [0.4, 0.7, 0.95])
-def test_virtual_midpoint(lmp_factory, tmp_path, dd: float) -> None:
+@pytest.mark.parametrize("dd,r0v", [(0.4, 1.0), (0.7, 1.0), (0.95, 1.0), (0.3, 0.5), (0.6, 0.5)])
+def test_virtual_midpoint(lmp_factory, tmp_path, dd: float, r0v: float) -> None:
     cell, xy = element_and_fluid(dd * X0)
-    lmp = open_system(lmp_factory, cell, tmp_path, pair_styles(f0a=0.0, virtual=True))
+    lmp = open_system(lmp_factory, cell, tmp_path, pair_styles(f0a=0.0, virtual=True, r0v=r0v * X0))
     pe, f = energy_forces(lmp)
     # reference: the two direct contacts plus the midpoint's repulsion, split equally
     fref = np.zeros((3, 2))
@@ -121,11 +121,12 @@ def test_virtual_midpoint(lmp_factory, tmp_path, dd: float) -> None:
     mid = 0.5 * (xy[0] + xy[1])
     dv = xy[2] - mid
     r = np.linalg.norm(dv)
-    fv = law(r, F0RF) * dv / r
-    fref[2] += fv
-    fref[0] -= 0.5 * fv
-    fref[1] -= 0.5 * fv
-    eref += F0RF * (0.125 - phi(r))
+    if r <= r0v * X0:
+        fv = law(r, F0RF, r0v * X0) * dv / r
+        fref[2] += fv
+        fref[0] -= 0.5 * fv
+        fref[1] -= 0.5 * fv
+        eref += F0RF * (0.125 - phi(r, r0v * X0))
     np.testing.assert_allclose(f[:, :2], fref, rtol=1e-12, atol=1e-12 * np.abs(fref).max())
     assert pe == pytest.approx(eref, rel=1e-12)
     assert fd_check(lmp, xy, [0, 1, 2], h=1e-6 * X0) < 1e-6
@@ -156,7 +157,8 @@ def test_virtual_across_periodic_boundary(lmp_factory, tmp_path) -> None:
 
 
 BAD = [("f0_rep", "-1e-12 0 4.7e-6"), ("f0_att", "1e-12 -2e-12 4.7e-6"), ("r0", "1e-12 2e-12 0"),
-       ("cut", "1e-12 0 4.7e-6 -1"), ("cut", "1e-12 2e-12 4.7e-6 4.0e-6")]
+       ("cut", "1e-12 0 4.7e-6 -1"), ("cut", "1e-12 2e-12 4.7e-6 4.0e-6"),
+       ("r0_virtual", "1e-12 2e-12 4.7e-6 1.2e-5 0")]
 
 
 @pytest.mark.parametrize("name,args", BAD)
