@@ -148,6 +148,8 @@ void PairCellwallLJ::compute(int eflag, int vflag)
       // exactly once: through the one listing of the pair (o, w) with w the lower ID end.
       if (!virtual_flag || itype == jtype || f0rep[itype][jtype] <= 0.0) continue;
       const double a = r0v[itype][jtype];
+      // a midpoint within r0v of o needs |o - w| < r0v + lmax/2
+      if (r >= a + 0.5 * lmax) continue;
       for (int side = 0; side < 2; side++) {
         const int w = side ? j : i;
         const int o = side ? i : j;
@@ -372,7 +374,8 @@ double PairCellwallLJ::init_one(int i, int j)
   if (setflag[i][j] == 0)
     error->all(FLERR, "Pair cellwall/lj: coefficients for type pair {} {} are not set (no mixing)",
                i, j);
-  double c = r0[i][j];
+  // a pair with every term off needs no neighbours at all
+  double c = (f0rep[i][j] > 0.0) ? r0[i][j] : 0.0;
   if (f0att[i][j] > 0.0) c = std::max(c, cut_att[i][j]);
   // virtual midpoints: the pair (o, w) must be listed while the midpoint of an element of
   // length up to lmax is within r0v of o, i.e. |o - w| < r0v + lmax/2
