@@ -25,7 +25,7 @@ constexpr double PI = 3.14159265358979323846;
 }
 
 AngleCellwallBending::AngleCellwallBending(LAMMPS *_lmp) :
-    Angle(_lmp), kb(nullptr), theta_ref(nullptr)
+    Angle(_lmp), kb(nullptr), theta_ref(nullptr), theta_deg(nullptr)
 {
   writedata = 1;
 }
@@ -36,6 +36,7 @@ AngleCellwallBending::~AngleCellwallBending()
     memory->destroy(setflag);
     memory->destroy(kb);
     memory->destroy(theta_ref);
+    memory->destroy(theta_deg);
   }
 }
 
@@ -129,6 +130,7 @@ void AngleCellwallBending::allocate()
   const int np1 = atom->nangletypes + 1;
   memory->create(kb, np1, "angle:kb");
   memory->create(theta_ref, np1, "angle:theta_ref");
+  memory->create(theta_deg, np1, "angle:theta_deg");
   memory->create(setflag, np1, "angle:setflag");
   for (int i = 1; i < np1; i++) setflag[i] = 0;
 }
@@ -157,6 +159,7 @@ void AngleCellwallBending::coeff(int narg, char **arg)
   for (int i = ilo; i <= ihi; i++) {
     kb[i] = kb_one;
     theta_ref[i] = th_one * PI / 180.0;
+    theta_deg[i] = th_one;
     setflag[i] = 1;
     count++;
   }
@@ -193,14 +196,17 @@ void AngleCellwallBending::read_restart(FILE *fp)
   }
   MPI_Bcast(&kb[1], n, MPI_DOUBLE, 0, world);
   MPI_Bcast(&theta_ref[1], n, MPI_DOUBLE, 0, world);
-  for (int i = 1; i <= n; i++) setflag[i] = 1;
+  for (int i = 1; i <= n; i++) {
+    theta_deg[i] = theta_ref[i] * 180.0 / PI;
+    setflag[i] = 1;
+  }
 }
 
 void AngleCellwallBending::write_data(FILE *fp)
 {
-  // degrees, as the coefficient is given; %.17g so a round trip is (near) exact
+  // the degrees as given (not converted back from radians), %.17g: a round trip is exact
   for (int i = 1; i <= atom->nangletypes; i++)
-    fprintf(fp, "%d %.17g %.17g\n", i, kb[i], theta_ref[i] * 180.0 / PI);
+    fprintf(fp, "%d %.17g %.17g\n", i, kb[i], theta_deg[i]);
 }
 
 /* ---------------------------------------------------------------------- */

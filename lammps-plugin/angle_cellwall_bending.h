@@ -38,6 +38,7 @@ class AngleCellwallBending : public Angle {
 
  protected:
   double *kb, *theta_ref;    // N m / rad, radians (coefficient given in degrees)
+  double *theta_deg;         // theta_ref as given, for write_data
   void allocate();
   // energy (J) and torque dE/dtheta (N m) of a joint of type t at signed turning angle theta
   void joint(int t, double theta, double &e, double &torque) const;
