@@ -25,7 +25,7 @@ constexpr double PI = 3.14159265358979323846;
 }
 
 AngleCellwallBending::AngleCellwallBending(LAMMPS *_lmp) :
-    Angle(_lmp), kb(nullptr), theta_ref(nullptr), theta_deg(nullptr)
+    Angle(_lmp), kb(nullptr), theta_ref(nullptr), theta_deg(nullptr), cref(nullptr), sref(nullptr)
 {
   writedata = 1;
 }
@@ -37,31 +37,37 @@ AngleCellwallBending::~AngleCellwallBending()
     memory->destroy(kb);
     memory->destroy(theta_ref);
     memory->destroy(theta_deg);
+    memory->destroy(cref);
+    memory->destroy(sref);
   }
 }
 
 /* ----------------------------------------------------------------------
-   dtheta wrapped into (-pi, pi]; up to DTHETA_CAP the Eq. 7 torque
-   k_b tan(dtheta/2) from E = -2 k_b ln cos(dtheta/2); beyond, the torque is
-   held at its cap value and E grows linearly, so E stays the integral of the
-   torque (C1) and nothing diverges as |dtheta| -> pi.  E(pi) = E(-pi), so
-   the wrap keeps E continuous.
+   joint of type t whose turning angle theta has sine st and cosine ct.
+   Trig-free: with s = sin(dtheta), c = cos(dtheta) (dtheta = theta - theta_ref,
+   implicitly wrapped into (-pi, pi]), tan(dtheta/2) = s/(1+c) and
+   E = -2 kb ln cos(dtheta/2) = kb ln(1 + tan^2(dtheta/2)) (log1p: accurate at
+   small dtheta).  Beyond |dtheta| = DTHETA_CAP (cos dtheta < cos cap) the torque
+   is held at its cap value and E grows linearly, so E stays the integral of the
+   torque and nothing diverges as |dtheta| -> pi; E(pi) = E(-pi).
 ------------------------------------------------------------------------- */
 
-void AngleCellwallBending::joint(int t, double theta, double &e, double &torque) const
+void AngleCellwallBending::joint(int t, double st, double ct, int eflag, double &e,
+                                 double &torque) const
 {
-  double d = theta - theta_ref[t];
-  while (d > PI) d -= 2.0 * PI;
-  while (d <= -PI) d += 2.0 * PI;
-  const double ad = std::fabs(d);
-  const double sgn = (d < 0.0) ? -1.0 : 1.0;
-  if (ad <= DTHETA_CAP) {
-    e = -2.0 * kb[t] * std::log(std::cos(0.5 * d));
-    torque = kb[t] * std::tan(0.5 * d);
+  static const double COSCAP = std::cos(DTHETA_CAP);
+  static const double TANCAP = std::tan(0.5 * DTHETA_CAP);
+  const double s = st * cref[t] - ct * sref[t];
+  const double c = ct * cref[t] + st * sref[t];
+  e = 0.0;
+  if (c >= COSCAP) {
+    const double th = s / (1.0 + c);
+    torque = kb[t] * th;
+    if (eflag) e = kb[t] * std::log1p(th * th);
   } else {
-    const double tcap = kb[t] * std::tan(0.5 * DTHETA_CAP);
-    e = -2.0 * kb[t] * std::log(std::cos(0.5 * DTHETA_CAP)) + tcap * (ad - DTHETA_CAP);
-    torque = sgn * tcap;
+    torque = (s < 0.0) ? -kb[t] * TANCAP : kb[t] * TANCAP;
+    if (eflag)
+      e = kb[t] * (std::log1p(TANCAP * TANCAP) + TANCAP * (std::fabs(std::atan2(s, c)) - DTHETA_CAP));
   }
 }
 
@@ -91,11 +97,10 @@ void AngleCellwallBending::compute(int eflag, int vflag)
     const double aa = ax * ax + ay * ay, bb = bx * bx + by * by;
     if (aa == 0.0 || bb == 0.0)
       error->one(FLERR, "Angle cellwall/bending: coincident atoms at joint {}", atom->tag[i2]);
-    const double theta = std::atan2(ax * by - ay * bx, ax * bx + ay * by);
+    const double inv = 1.0 / std::sqrt(aa * bb);
 
     double eangle, torque;
-    joint(type, theta, eangle, torque);
-    if (!eflag) eangle = 0.0;
+    joint(type, (ax * by - ay * bx) * inv, (ax * bx + ay * by) * inv, eflag, eangle, torque);
 
     // F = -torque * grad(theta): |F| = torque/L, normal to each element
     f1[0] = torque * ay / aa;
@@ -131,6 +136,8 @@ void AngleCellwallBending::allocate()
   memory->create(kb, np1, "angle:kb");
   memory->create(theta_ref, np1, "angle:theta_ref");
   memory->create(theta_deg, np1, "angle:theta_deg");
+  memory->create(cref, np1, "angle:cref");
+  memory->create(sref, np1, "angle:sref");
   memory->create(setflag, np1, "angle:setflag");
   for (int i = 1; i < np1; i++) setflag[i] = 0;
 }
@@ -160,6 +167,8 @@ void AngleCellwallBending::coeff(int narg, char **arg)
     kb[i] = kb_one;
     theta_ref[i] = th_one * PI / 180.0;
     theta_deg[i] = th_one;
+    cref[i] = std::cos(theta_ref[i]);
+    sref[i] = std::sin(theta_ref[i]);
     setflag[i] = 1;
     count++;
   }
@@ -198,6 +207,8 @@ void AngleCellwallBending::read_restart(FILE *fp)
   MPI_Bcast(&theta_ref[1], n, MPI_DOUBLE, 0, world);
   for (int i = 1; i <= n; i++) {
     theta_deg[i] = theta_ref[i] * 180.0 / PI;
+    cref[i] = std::cos(theta_ref[i]);
+    sref[i] = std::sin(theta_ref[i]);
     setflag[i] = 1;
   }
 }
@@ -218,10 +229,11 @@ double AngleCellwallBending::single(int type, int i1, int i2, int i3)
   double b[3] = {x[i3][0] - x[i2][0], x[i3][1] - x[i2][1], x[i3][2] - x[i2][2]};
   domain->minimum_image(FLERR, a);
   domain->minimum_image(FLERR, b);
-  if (a[0] * a[0] + a[1] * a[1] == 0.0 || b[0] * b[0] + b[1] * b[1] == 0.0) return 0.0;
-  const double theta = std::atan2(a[0] * b[1] - a[1] * b[0], a[0] * b[0] + a[1] * b[1]);
+  const double aa = a[0] * a[0] + a[1] * a[1], bb = b[0] * b[0] + b[1] * b[1];
+  if (aa == 0.0 || bb == 0.0) return 0.0;
+  const double inv = 1.0 / std::sqrt(aa * bb);
   double e, torque;
-  joint(type, theta, e, torque);
+  joint(type, (a[0] * b[1] - a[1] * b[0]) * inv, (a[0] * b[0] + a[1] * b[1]) * inv, 1, e, torque);
   return e;
 }
 

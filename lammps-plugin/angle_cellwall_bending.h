@@ -39,9 +39,11 @@ class AngleCellwallBending : public Angle {
  protected:
   double *kb, *theta_ref;    // N m / rad, radians (coefficient given in degrees)
   double *theta_deg;         // theta_ref as given, for write_data
+  double *cref, *sref;       // cos, sin of theta_ref
   void allocate();
-  // energy (J) and torque dE/dtheta (N m) of a joint of type t at signed turning angle theta
-  void joint(int t, double theta, double &e, double &torque) const;
+  // energy (J, if eflag) and torque dE/dtheta (N m) of a joint of type t whose signed
+  // turning angle has sine st and cosine ct
+  void joint(int t, double st, double ct, int eflag, double &e, double &torque) const;
 };
 
 }    // namespace LAMMPS_NS

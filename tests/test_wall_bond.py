@@ -15,7 +15,7 @@ from wall_helpers import BETA, G, T0, X0, Z0, alpha, custom_cell, energy_forces,
 def dimer(lmp_factory, tmp_path, lam: float, beta: float = BETA, gamma: float = 0.0, angle_deg: float = 30.0):
     """Two wall atoms at distance lam*X0 along a tilted line, one bond."""
     e = np.array([math.cos(math.radians(angle_deg)), math.sin(math.radians(angle_deg))])
-    xy = np.array([[-0.5, -0.5], [0.5, 0.5]]) * 0 + np.array([[0.0, 0.0], lam * X0 * e])
+    xy = np.array([[0.0, 0.0], lam * X0 * e])
     cell = custom_cell(xy - xy.mean(axis=0), [2, 2], bonds=[[1, 2]])
     lmp = open_system(lmp_factory, cell, tmp_path, [
         "bond_style cellwall/neohookean", f"bond_coeff 1 {G} {Z0} {T0} {X0!r} {beta} {gamma}",

@@ -77,8 +77,8 @@ def test_wall_wall_repulsion_only_if_not_bonded(lmp_factory, tmp_path, rr: float
     _, f = energy_forces(lmp)
     fm = law(r, F0RW) if r <= X0 else 0.0       # f0_a of 2 2 is 0: no wall-wall attraction
     np.testing.assert_allclose(f[1, :2], fm * e, rtol=1e-12, atol=1e-30)
-    lmp2, _, _ = two(lmp_factory, tmp_path / "b" if (tmp_path / "b").mkdir() is None else tmp_path, r,
-                     types=(2, 2), bonded=True)
+    (tmp_path / "bonded").mkdir()
+    lmp2, _, _ = two(lmp_factory, tmp_path / "bonded", r, types=(2, 2), bonded=True)
     _, f2 = energy_forces(lmp2)
     assert np.all(f2 == 0.0)                    # special_bonds lj 0: bonded neighbours do not touch
 

@@ -329,13 +329,12 @@ def test_data_file_round_trip(lmp_factory, tmp_path) -> None:
 def test_hybrid_overlay_matches_standalone(lmp_factory, tmp_path) -> None:
     """cellwall/lj beside another style (here zero, standing in for the fluid) acts on its pairs only."""
     data = _cell_data(tmp_path)
-    ref = by_id(_full_system(lmp_factory, data), "f")
     lmp = _full_system(lmp_factory, data)
     x0, h0 = X0, 1.3 * X0
     for c in [f"pair_style hybrid/overlay cellwall/lj {2 * h0!r} virtual yes zero {2 * h0!r}",
               "pair_coeff 1 1 zero", f"pair_coeff 1 2 cellwall/lj 1e-12 2e-12 {0.4 * x0!r} {2 * h0!r} {0.2 * x0!r}",
               f"pair_coeff 2 2 cellwall/lj 1e-12 0 {x0!r}", "run 0"]:
         lmp.command(c)
-    # same state? rerun the reference at the same step
-    lmp_ref = _full_system(lmp_factory, data)
-    np.testing.assert_allclose(by_id(lmp, "f"), by_id(lmp_ref, "f"), rtol=1e-13, atol=1e-13 * np.abs(ref).max())
+    # the reference: the standalone style at the same (deterministic) state
+    ref = by_id(_full_system(lmp_factory, data), "f")
+    np.testing.assert_allclose(by_id(lmp, "f"), ref, rtol=1e-13, atol=1e-13 * np.abs(ref).max())

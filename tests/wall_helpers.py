@@ -50,10 +50,10 @@ def ring_only(n: int = 100, radius: float | None = None) -> Cell:
 
 
 def data_file(cell: Cell, path: Path) -> Path:
-    """Write a data file; types 1 (fluid) and 2 (wall) always declared, bond/angle type 1."""
+    """Write the builder's data file of `cell`, dropping empty Bonds/Angles sections (LAMMPS rejects them)."""
     text = write_data(cell, path).read_text()
     if len(cell.bonds) == 0:
-        text = text.replace("0 bonds\n1 bond types", "0 bonds\n1 bond types").replace("\nBonds\n\n\n", "\n")
+        text = text.replace("\nBonds\n\n\n", "\n")
     if len(cell.angles) == 0:
         text = text.replace("\nAngles\n\n\n", "\n")
     path.write_text(text)
