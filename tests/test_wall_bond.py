@@ -110,6 +110,7 @@ def test_gamma_needs_ghost_velocities(tmp_path) -> None:
     path = data_file(ring_only(20), tmp_path / "r.data")
     deck = tmp_path / "d.lmp"
     deck.write_text(f"include {INPUTS / 'params.lmp'}\ninclude {INPUTS / 'cell_setup.lmp'}\n"
+                    "comm_modify vel no\n"  # cell_setup.lmp turns it on; the style must insist
                     f"bond_style cellwall/neohookean\nbond_coeff 1 18e6 1e-4 6e-6 $(v_x0) 0.5 5e-6\n"
                     "angle_style zero\nangle_coeff *\npair_style zero 1e-5\npair_coeff * *\nrun 0\n")
     proc = run_lmp(deck, {"datafile": path, "nw": 20}, check=False)

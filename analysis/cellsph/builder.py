@@ -13,6 +13,8 @@ shared equally; wall total ``wall_mass_ratio * M0`` shared equally.
 Data file: ``atom_style angle`` (atom-ID molecule-ID atom-type x y z), atom type 1
 = fluid, 2 = wall; a ``CellProperties`` section holds per-atom ``rmass`` (kg) and
 ``rho`` (kg/m^3) for ``fix property/atom rmass d_rho`` (see inputs/cell_setup.lmp).
+The ``Masses`` section gives each type its initial per-particle mass, so that a file
+written back by LAMMPS' ``write_data`` reads in again; the styles use ``rmass``.
 """
 
 from __future__ import annotations
@@ -143,6 +145,17 @@ def _f(v: float) -> str:
     return repr(float(v))
 
 
+def _type_mass(cell: Cell, t: int) -> float:
+    """Initial per-particle mass of type ``t``; the builder's value if no atom has that type."""
+    m = cell.mass[cell.types == t]
+    if len(m):
+        return float(m[0])
+    s = cell.spec
+    if t == WALL_TYPE:
+        return s.wall_mass_ratio * s.m0 / s.n_w
+    return s.fraction * s.m0 / len(fluid_grid(s))
+
+
 def data_text(cell: Cell) -> str:
     """The LAMMPS data file of ``cell`` as text."""
     s = cell.spec
@@ -162,6 +175,12 @@ def data_text(cell: Cell) -> str:
         f"{-half!r} {half!r} xlo xhi",
         f"{-half!r} {half!r} ylo yhi",
         f"{-0.5 * s.z0!r} {0.5 * s.z0!r} zlo zhi",
+        "",
+        "Masses",
+        "",
+        # initial per-particle masses: every atom of a type starts equal; styles use rmass
+        f"{FLUID_TYPE} {_f(_type_mass(cell, FLUID_TYPE))}",
+        f"{WALL_TYPE} {_f(_type_mass(cell, WALL_TYPE))}",
         "",
         "Atoms # angle",
         "",
