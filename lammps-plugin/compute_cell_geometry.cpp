@@ -14,6 +14,7 @@
 #include "domain.h"
 #include "error.h"
 #include "group.h"
+#include "neighbor.h"
 #include "update.h"
 
 #include <algorithm>
@@ -26,7 +27,7 @@ using namespace LAMMPS_NS;
 /* ---------------------------------------------------------------------- */
 
 ComputeCellGeometry::ComputeCellGeometry(LAMMPS *lmp, int narg, char **arg) :
-    Compute(lmp, narg, arg)
+    Compute(lmp, narg, arg), topo_ncalls(-1)
 {
   if (narg != 4) error->all(FLERR, "Illegal compute cell/geometry command: expected 'compute ID wallgroup cell/geometry fluidgroup'");
   fluidgroup = group->find(arg[3]);
@@ -58,63 +59,60 @@ void ComputeCellGeometry::init()
 }
 
 /* ----------------------------------------------------------------------
-   gather every wall atom (tag, position) and every bond between wall atoms
-   to all ranks, then walk the ring from the smallest tag towards its
-   smaller-tagged neighbour (a deterministic order on any rank count)
+   gather every wall atom (tag, bond partners) to all ranks, then walk the
+   ring from the smallest tag towards its smaller-tagged neighbour (a
+   deterministic order on any rank count); also size the position gather
 ------------------------------------------------------------------------- */
 
-void ComputeCellGeometry::gather_ring()
+void ComputeCellGeometry::rebuild_ring()
 {
   const int nlocal = atom->nlocal;
   const int *mask = atom->mask;
   const tagint *tag = atom->tag;
-  double **x = atom->x;
 
-  // per local wall atom: tag, x, y, then its stored bond partners (up to 2 counted)
+  // per local wall atom: tag, then its stored bond partners
   std::vector<double> mine;
+  int nmine = 0;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
+    nmine++;
     mine.push_back((double) tag[i]);
-    mine.push_back(x[i][0]);
-    mine.push_back(x[i][1]);
     int nb = atom->num_bond[i];
     mine.push_back((double) nb);
     for (int m = 0; m < nb; m++) mine.push_back((double) atom->bond_atom[i][m]);
   }
 
+  const int nprocs = comm->nprocs;
   int nme = (int) mine.size();
-  std::vector<int> counts(comm->nprocs), displs(comm->nprocs);
-  MPI_Allgather(&nme, 1, MPI_INT, counts.data(), 1, MPI_INT, world);
+  std::vector<int> cnt(nprocs), dsp(nprocs);
+  MPI_Allgather(&nme, 1, MPI_INT, cnt.data(), 1, MPI_INT, world);
   int ntot = 0;
-  for (int p = 0; p < comm->nprocs; p++) {
-    displs[p] = ntot;
-    ntot += counts[p];
+  for (int p = 0; p < nprocs; p++) {
+    dsp[p] = ntot;
+    ntot += cnt[p];
   }
   std::vector<double> all(ntot);
-  MPI_Allgatherv(mine.data(), nme, MPI_DOUBLE, all.data(), counts.data(), displs.data(),
-                 MPI_DOUBLE, world);
+  MPI_Allgatherv(mine.data(), nme, MPI_DOUBLE, all.data(), cnt.data(), dsp.data(), MPI_DOUBLE, world);
 
   // tags are exact in a double up to 2^53
-  std::map<tagint, std::pair<double, double>> pos;
+  std::map<tagint, std::vector<tagint>> adj;
   std::vector<std::pair<tagint, tagint>> bonds;
   for (int k = 0; k < ntot;) {
     tagint t = (tagint) all[k];
-    pos[t] = {all[k + 1], all[k + 2]};
-    int nb = (int) all[k + 3];
-    for (int m = 0; m < nb; m++) bonds.emplace_back(t, (tagint) all[k + 4 + m]);
-    k += 4 + nb;
+    adj[t];
+    int nb = (int) all[k + 1];
+    for (int m = 0; m < nb; m++) bonds.emplace_back(t, (tagint) all[k + 2 + m]);
+    k += 2 + nb;
   }
-  const int nwall = (int) pos.size();
+  const int nwall = (int) adj.size();
   if (nwall < 3) error->all(FLERR, "Compute cell/geometry: wall group has {} atoms, need at least 3", nwall);
-
-  std::map<tagint, std::vector<tagint>> adj;
   for (auto &b : bonds) {
-    if (!pos.count(b.second)) continue;    // bond to an atom outside the wall group
+    if (!adj.count(b.second)) continue;    // bond to an atom outside the wall group
     adj[b.first].push_back(b.second);
     adj[b.second].push_back(b.first);
   }
-  for (auto &p : pos) {
-    auto &nbr = adj[p.first];
+  for (auto &p : adj) {
+    auto &nbr = p.second;
     std::sort(nbr.begin(), nbr.end());
     nbr.erase(std::unique(nbr.begin(), nbr.end()), nbr.end());
     if (nbr.size() != 2)
@@ -123,29 +121,81 @@ void ComputeCellGeometry::gather_ring()
                  "one closed ring", p.first, nbr.size());
   }
 
-  ring.assign(2 * nwall, 0.0);
-  tagint start = pos.begin()->first;
+  order.assign(nwall, 0);
+  const tagint start = adj.begin()->first;
   tagint prev = start, cur = start;
-  double xc = pos[start].first, yc = pos[start].second;
   for (int n = 0; n < nwall; n++) {
     if (n > 0 && cur == start)
       error->all(FLERR, "Compute cell/geometry: the wall ring closes after {} of {} atoms; the wall "
                  "must be one closed ring", n, nwall);
-    ring[2 * n] = xc;
-    ring[2 * n + 1] = yc;
-    auto &nbr = adj[cur];
+    order[n] = cur;
+    const auto &nbr = adj[cur];
     tagint next = (n == 0) ? nbr[0] : (nbr[0] == prev ? nbr[1] : nbr[0]);
-    // unwrap: the next vertex is the minimum image of its stored position
-    double dx = pos[next].first - pos[cur].first;
-    double dy = pos[next].second - pos[cur].second, dz = 0.0;
-    domain->minimum_image(FLERR, dx, dy, dz);
-    xc += dx;
-    yc += dy;
     prev = cur;
     cur = next;
   }
   if (cur != start)
     error->all(FLERR, "Compute cell/geometry: the wall bonds do not form one closed ring of {} atoms", nwall);
+
+  slot_of_tag.assign(order.back() > 0 ? (size_t) (*std::max_element(order.begin(), order.end())) + 1 : 1, -1);
+  for (int n = 0; n < nwall; n++) slot_of_tag[order[n]] = n;
+
+  // the position gather: 3 doubles (tag, x, y) per wall atom of each rank
+  counts.resize(nprocs);
+  displs.resize(nprocs);
+  int n3 = 3 * nmine;
+  MPI_Allgather(&n3, 1, MPI_INT, counts.data(), 1, MPI_INT, world);
+  int off = 0;
+  for (int p = 0; p < nprocs; p++) {
+    displs[p] = off;
+    off += counts[p];
+  }
+  recvbuf.resize(off);
+  topo_ncalls = neighbor->ncalls;
+}
+
+/* ----------------------------------------------------------------------
+   current wall positions in ring order, unwrapped: the next vertex is the
+   minimum image of its stored position relative to the previous one
+------------------------------------------------------------------------- */
+
+void ComputeCellGeometry::gather_ring()
+{
+  if (topo_ncalls != neighbor->ncalls || order.empty()) rebuild_ring();
+
+  const int nlocal = atom->nlocal;
+  const int *mask = atom->mask;
+  const tagint *tag = atom->tag;
+  double **x = atom->x;
+
+  sendbuf.clear();
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    sendbuf.push_back((double) tag[i]);
+    sendbuf.push_back(x[i][0]);
+    sendbuf.push_back(x[i][1]);
+  }
+  const int nme = (int) sendbuf.size();
+  if (nme != counts[comm->me])
+    error->one(FLERR, "Compute cell/geometry: wall atoms moved between ranks without re-neighbouring");
+  MPI_Allgatherv(sendbuf.data(), nme, MPI_DOUBLE, recvbuf.data(), counts.data(), displs.data(),
+                 MPI_DOUBLE, world);
+
+  const int nwall = (int) order.size();
+  std::vector<double> &raw = ring;    // raw positions by slot first, unwrapped in place below
+  raw.assign(2 * nwall, 0.0);
+  for (size_t k = 0; k < recvbuf.size(); k += 3) {
+    const int s = slot_of_tag[(tagint) recvbuf[k]];
+    raw[2 * s] = recvbuf[k + 1];
+    raw[2 * s + 1] = recvbuf[k + 2];
+  }
+  for (int n = 1; n < nwall; n++) {
+    double dx = raw[2 * n] - raw[2 * n - 2];
+    double dy = raw[2 * n + 1] - raw[2 * n - 1], dz = 0.0;
+    domain->minimum_image(FLERR, dx, dy, dz);
+    raw[2 * n] = raw[2 * n - 2] + dx;
+    raw[2 * n + 1] = raw[2 * n - 1] + dy;
+  }
 }
 
 /* ---------------------------------------------------------------------- */

@@ -41,6 +41,15 @@ class ComputeCellGeometry : public Compute {
   int fluidgroup, fluidbit;
   std::vector<double> ring;    // x0 y0 x1 y1 ... in ring order
 
+  // The ring order only changes when the topology does, and which rank owns which
+  // wall atom only on re-neighbouring: both are rebuilt then, positions every call.
+  bigint topo_ncalls;              // neighbor->ncalls at the last rebuild (-1: never)
+  std::vector<tagint> order;       // wall atom IDs in ring order
+  std::vector<int> slot_of_tag;    // position in 'order' of each atom ID (-1: not wall)
+  std::vector<int> counts, displs;    // per-rank sizes of the position gather
+  std::vector<double> sendbuf, recvbuf;
+
+  void rebuild_ring();
   void gather_ring();
   double fluid_mass();
 };
