@@ -16,7 +16,6 @@ the problem and exit status 2.
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 from typing import Sequence
@@ -38,6 +37,7 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--pressure", metavar="COLUMN",
                    help="per-atom pressure column of the dump (default: the first whose name contains 'press')")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--dpi", type=int, default=100, help="resolution of the PNG figures (default %(default)s)")
 
 
 def _runs_args(p: argparse.ArgumentParser) -> None:
@@ -76,6 +76,7 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--snapshots", help="PNG of the cells, last frame of each run (Fig. 5 layout)")
     p.add_argument("--window", type=int, default=1,
                    help="steady frames averaged at the end of each dump (default %(default)s)")
+    p.add_argument("--ncols", type=int, help="snapshot panels per row (default: up to 4)")
     p.add_argument("--title", default="", help="figure title")
     _common(p)
 
@@ -162,14 +163,14 @@ def cmd_table(ns: argparse.Namespace) -> int:
     if ns.figure:
         from .plots import states_figure
 
-        states_figure(rows, ns.figure, ns.title)
+        states_figure(rows, ns.figure, ns.title, dpi=ns.dpi)
         print(f"{PROG}: wrote {ns.figure}")
     if ns.snapshots:
         from .plots import snapshot_figure
 
         xs = {(r["variant"], r["label"]): r["x_over_x0"] for r in rows}
         order = sorted(specs, key=lambda s: [(r["variant"], r["label"]) for r in rows].index((s.variant, s.label)))
-        snapshot_figure(_snapshots(order, -1, ns.pressure, xs), ns.snapshots)
+        snapshot_figure(_snapshots(order, -1, ns.pressure, xs), ns.snapshots, ns.ncols, dpi=ns.dpi)
         print(f"{PROG}: wrote {ns.snapshots}")
     return 0
 
@@ -180,7 +181,7 @@ def cmd_snapshots(ns: argparse.Namespace) -> int:
     if rank_size()[0] == 0:
         from .plots import snapshot_figure
 
-        snapshot_figure(snaps, ns.output, ns.ncols)
+        snapshot_figure(snaps, ns.output, ns.ncols, dpi=ns.dpi)
         print(f"{PROG}: wrote {ns.output}")
     return 0
 
@@ -227,7 +228,7 @@ def cmd_timeseries(ns: argparse.Namespace) -> int:
         print(f"{PROG}: wrote {ns.csv}")
     from .plots import timeseries_figure
 
-    timeseries_figure(series, ns.output, ns.title)
+    timeseries_figure(series, ns.output, ns.title, dpi=ns.dpi)
     print(f"{PROG}: wrote {ns.output}")
     return 0
 

@@ -127,12 +127,12 @@ def polygon_shape(xy: np.ndarray) -> Shape:
     xi, yi = p[:, 0], p[:, 1]
     xj, yj = np.roll(xi, -1), np.roll(yi, -1)
     c = xi * yj - xj * yi
-    a2 = c.sum()
-    sx = ((xi + xj) * c).sum()
-    sy = ((yi + yj) * c).sum()
-    sxx = ((xi * xi + xi * xj + xj * xj) * c).sum()
-    syy = ((yi * yi + yi * yj + yj * yj) * c).sum()
-    sxy = ((xi * yj + 2.0 * xi * yi + 2.0 * xj * yj + xj * yi) * c).sum()
+    a2 = float(c.sum())
+    sx = float(((xi + xj) * c).sum())
+    sy = float(((yi + yj) * c).sum())
+    sxx = float(((xi * xi + xi * xj + xj * xj) * c).sum())
+    syy = float(((yi * yi + yi * yj + yj * yj) * c).sum())
+    sxy = float(((xi * yj + 2.0 * xi * yi + 2.0 * xj * yj + xj * yi) * c).sum())
     per = float(np.sqrt((xj - xi) ** 2 + (yj - yi) ** 2).sum())
     if a2 == 0.0:
         raise GeometryError("the wall polygon has zero area")
@@ -152,9 +152,9 @@ def polygon_shape(xy: np.ndarray) -> Shape:
         a = math.sqrt(ab * math.sqrt(l1 / l2))
         major, minor = 2.0 * a, 2.0 * ab / a
     diam = math.sqrt(4.0 * area / math.pi)
-    return Shape(area=float(area), perimeter=per, diameter=diam, roundness=4.0 * math.pi * area / per**2,
+    return Shape(area=area, perimeter=per, diameter=diam, roundness=4.0 * math.pi * area / per**2,
                  elongation=el, compactness=diam / major if major > 0.0 else 0.0,
-                 xc=float(cx + o[0]), yc=float(cy + o[1]), major=major, minor=minor)
+                 xc=cx + float(o[0]), yc=cy + float(o[1]), major=major, minor=minor)
 
 
 # ---------------------------------------------------------------------------- defects

@@ -110,6 +110,7 @@ def timeseries_figure(series: Sequence[tuple[str, np.ndarray, np.ndarray]], path
         ax.set_title(lab, fontsize=9, loc="left")
         ax.grid(alpha=0.3)
         ax.tick_params(labelsize=7)
+        ax.ticklabel_format(axis="x", style="sci", scilimits=(-2, 3))
     for ax in axes.flat[n:]:
         ax.axis("off")
     for ax in axes.flat[max(0, n - ncols):n]:
