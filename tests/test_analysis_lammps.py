@@ -35,6 +35,7 @@ thermo_style    custom step pe c_geo[1] c_geo[2] c_geo[5] c_geo[11]
 thermo_modify   format float %.17g
 run             0
 print           "{fmt}" file ${{out}} screen no
+write_data      ${{out}}.data
 """
 
 
@@ -73,6 +74,12 @@ def test_agrees_with_compute_cell_geometry(tmp_path, nprocs: int) -> None:
     x = read_data(data).xy[np.searchsorted(read_data(data).ids, cell.fluid_ids), 0]
     assert got["p_mean_Pa"] == pytest.approx(np.mean(2e5 + 1e9 * x), rel=1e-12)
     assert got["n_outside"] == 0 and got["n_self_intersections"] == 0
+    # LAMMPS' own write_data output (image flags, Velocities, the 'cellprops' section) reads the same
+    wd, top = read_data(f"{out}.data"), read_data(data)
+    assert np.array_equal(wd.ids, top.ids) and np.array_equal(wd.types, top.types)
+    assert np.array_equal(wd.mass, top.mass) and np.array_equal(wd.rho, top.rho)
+    assert np.array_equal(CellTopology.from_topology(wd).ring_ids, cell.ring_ids)
+    assert np.allclose(wd.xy, top.xy, rtol=0, atol=1e-20)
 
 
 def test_log_thermo_columns_by_name(tmp_path) -> None:

@@ -1,4 +1,4 @@
-"""``cellsph-analyse``: measure dumped cells, tabulate and plot them (MPI-parallel).
+"""cellsph-analyse: measure dumped cells, tabulate and plot them (MPI-parallel).
 
 Subcommands (each has --help):
 

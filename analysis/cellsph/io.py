@@ -53,13 +53,6 @@ class Topology:
     rho: np.ndarray | None   #: (N,) per-atom density (kg/m^3), if the file has it
     box: np.ndarray          #: (3, 2) lo, hi per direction (m)
 
-    def index(self, ids: np.ndarray) -> np.ndarray:
-        """Row of each atom ID in these arrays."""
-        pos = np.searchsorted(self.ids, ids)
-        if np.any(pos >= len(self.ids)) or np.any(self.ids[np.minimum(pos, len(self.ids) - 1)] != ids):
-            raise AnalysisError(f"data file {self.path}: atom IDs of the dump are not in the data file")
-        return pos
-
 
 _ATOM_COLUMNS = {  # atom style -> (index of id, mol, type, x); mol = None if absent
     "angle": (0, 1, 2, 3), "bond": (0, 1, 2, 3), "molecular": (0, 1, 2, 3),
