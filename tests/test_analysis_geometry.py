@@ -170,3 +170,37 @@ def test_measure_frame_counts_escaped_fluid(tmp_path) -> None:
     ke = 0.5 * np.sum(cell.mass * ((1e-3 * ids) ** 2 + (2e-3) ** 2))
     assert r0["ke_J"] == pytest.approx(ke, rel=1e-12)
     assert math.isnan(r0["p_mean_Pa"])
+
+
+def test_two_cells_by_molecule(tmp_path) -> None:
+    """A data file holding two cells (molecule IDs 1, 2): each measured alone with cell=MOL."""
+    from cellsph.io import AnalysisError
+    from cellsph.table import measure_dump
+
+    a, b = build_cell(CellSpec(n_w=40)), build_cell(CellSpec(n_w=60, d0=100e-6))
+    na, nb = len(a.types), len(b.types)
+    xy = np.vstack([a.xy, b.xy + np.array([200e-6, 0.0])])
+    types = np.concatenate([a.types, b.types])
+    mol = [1] * na + [2] * nb
+    bonds = np.vstack([a.bonds, b.bonds + na])
+    lines = ["two cells", "", f"{na + nb} atoms", "2 atom types", f"{len(bonds)} bonds", "1 bond types", "",
+             "-3e-4 3e-4 xlo xhi", "-3e-4 3e-4 ylo yhi", "-5e-5 5e-5 zlo zhi", "", "Atoms # angle", ""]
+    lines += [f"{i + 1} {mol[i]} {types[i]} {float(xy[i, 0])!r} {float(xy[i, 1])!r} 0.0" for i in range(na + nb)]
+    lines += ["", "Bonds", ""] + [f"{k + 1} 1 {p} {q}" for k, (p, q) in enumerate(bonds)]
+    data = tmp_path / "two.data"
+    data.write_text("\n".join(lines) + "\n")
+
+    class Both:  # what write_dump needs of a cell
+        pass
+    both = Both()
+    both.types, both.mass, both.rho = types, np.full(na + nb, 1e-12), np.full(na + nb, 1000.0)
+    dump = write_dump(tmp_path / "two.lammpstrj", [(0, xy)], both, box=3e-4)
+    r1 = measure_dump(dump, data, cell=1, quiet=True)[0]
+    r2 = measure_dump(dump, data, cell=2, quiet=True)[0]
+    assert r1["A_m2"] == pytest.approx(0.5 * 40 * 75e-6**2 * math.sin(2 * math.pi / 40), rel=1e-12)
+    assert r2["A_m2"] == pytest.approx(0.5 * 60 * 50e-6**2 * math.sin(2 * math.pi / 60), rel=1e-12)
+    assert r2["xc_m"] == pytest.approx(200e-6, rel=1e-12)
+    assert (r1["n_fluid"], r2["n_fluid"]) == (a.n_fluid, b.n_fluid)
+    assert r1["n_outside"] == 0 and r2["n_outside"] == 0
+    with pytest.raises(AnalysisError, match="closes after 40 of 100 atoms.*choose one with --cell"):
+        measure_dump(dump, data, quiet=True)

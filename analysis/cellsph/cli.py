@@ -36,6 +36,8 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--dt", type=float, default=1e-9, help="time step in s, time = step*dt (default %(default)s)")
     p.add_argument("--pressure", metavar="COLUMN",
                    help="per-atom pressure column of the dump (default: the first whose name contains 'press')")
+    p.add_argument("--cell", type=int, metavar="MOL",
+                   help="molecule ID of the cell to measure when a data file holds several (default: one cell)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.add_argument("--dpi", type=int, default=100, help="resolution of the PNG figures (default %(default)s)")
 
@@ -120,12 +122,12 @@ def _specs(ns: argparse.Namespace) -> list[RunSpec]:
 
 
 def _snapshots(specs: Sequence[RunSpec], frame: int, pressure: str | None,
-               xs: dict[tuple[str, str], float] | None = None):
+               xs: dict[tuple[str, str], float] | None = None, mol: int | None = None):
     from .plots import Snapshot
 
     snaps = []
     for s in specs:
-        cell = CellTopology.from_topology(read_data(s.data))
+        cell = CellTopology.from_topology(read_data(s.data), mol)
         dump = Dump(s.dump, pressure)
         fr = dump.frame(frame)
         dump.close()
@@ -143,7 +145,7 @@ def cmd_frames(ns: argparse.Namespace) -> int:
     if ns.stride < 1:
         raise AnalysisError(f"--stride {ns.stride} must be at least 1")
     n = len(Dump(ns.dump, ns.pressure))
-    rows = measure_dump(ns.dump, ns.data, list(range(0, n, ns.stride)), ns.dt, ns.pressure, ns.quiet)
+    rows = measure_dump(ns.dump, ns.data, list(range(0, n, ns.stride)), ns.dt, ns.pressure, ns.quiet, ns.cell)
     if not -len(rows) <= ns.reference_frame < len(rows):
         raise AnalysisError(f"--reference-frame {ns.reference_frame}: the table has {len(rows)} frames")
     rows = normalise_frames(rows, ns.reference_frame)
@@ -155,7 +157,7 @@ def cmd_frames(ns: argparse.Namespace) -> int:
 
 def cmd_table(ns: argparse.Namespace) -> int:
     specs = _specs(ns)
-    rows = states_table(specs, ns.window, ns.dt, ns.pressure, ns.quiet)
+    rows = states_table(specs, ns.window, ns.dt, ns.pressure, ns.quiet, ns.cell)
     if rank_size()[0] != 0:
         return 0
     write_csv(ns.output, TABLE_COLUMNS, rows)
@@ -170,14 +172,14 @@ def cmd_table(ns: argparse.Namespace) -> int:
 
         xs = {(r["variant"], r["label"]): r["x_over_x0"] for r in rows}
         order = sorted(specs, key=lambda s: [(r["variant"], r["label"]) for r in rows].index((s.variant, s.label)))
-        snapshot_figure(_snapshots(order, -1, ns.pressure, xs), ns.snapshots, ns.ncols, dpi=ns.dpi)
+        snapshot_figure(_snapshots(order, -1, ns.pressure, xs, ns.cell), ns.snapshots, ns.ncols, dpi=ns.dpi)
         print(f"{PROG}: wrote {ns.snapshots}")
     return 0
 
 
 def cmd_snapshots(ns: argparse.Namespace) -> int:
     specs = _specs(ns)
-    snaps = _snapshots(specs, ns.frame, ns.pressure)
+    snaps = _snapshots(specs, ns.frame, ns.pressure, mol=ns.cell)
     if rank_size()[0] == 0:
         from .plots import snapshot_figure
 
@@ -210,7 +212,7 @@ def cmd_timeseries(ns: argparse.Namespace) -> int:
             series.append((c, t, th.column(c)))
     rows = None
     if ns.dump:
-        rows = normalise_frames(measure_dump(ns.dump, ns.data, None, ns.dt, ns.pressure, ns.quiet), 0)
+        rows = normalise_frames(measure_dump(ns.dump, ns.data, None, ns.dt, ns.pressure, ns.quiet, ns.cell), 0)
         t = np.array([r["time_s"] for r in rows])
         get = lambda c: np.array([float(r[c]) for r in rows])  # noqa: E731
         series += [("A/A$_0$ (frame 0)", t, get("A_A0")), ("P/P$_0$ (frame 0)", t, get("P_P0")),

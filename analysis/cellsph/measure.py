@@ -41,15 +41,22 @@ class CellTopology:
     fluid_ids: np.ndarray     #: fluid atom IDs (sorted)
 
     @classmethod
-    def from_topology(cls, top: Topology, wall_type: int = WALL_TYPE, fluid_type: int = FLUID_TYPE) -> "CellTopology":
-        wall = top.ids[top.types == wall_type]
+    def from_topology(cls, top: Topology, mol: int | None = None, wall_type: int = WALL_TYPE,
+                      fluid_type: int = FLUID_TYPE) -> "CellTopology":
+        """The cell of molecule ``mol`` (default: all atoms, which must then hold one cell)."""
+        sel = np.ones(len(top.ids), dtype=bool) if mol is None else top.mol == mol
+        if not np.any(sel):
+            raise AnalysisError(f"data file {top.path} has no atoms of molecule (cell) {mol}")
+        wall = top.ids[sel & (top.types == wall_type)]
         if len(wall) == 0:
             raise AnalysisError(f"data file {top.path} has no wall atoms (type {wall_type})")
         try:
             ring = ring_order(wall, top.bonds)
         except GeometryError as exc:
-            raise AnalysisError(f"data file {top.path}: {exc}") from None
-        return cls(top, ring, top.ids[top.types == fluid_type])
+            cells = np.unique(top.mol[top.types == wall_type])
+            hint = f" (it holds {len(cells)} cells: choose one with --cell MOL)" if mol is None and len(cells) > 1 else ""
+            raise AnalysisError(f"data file {top.path}: {exc}{hint}") from None
+        return cls(top, ring, top.ids[sel & (top.types == fluid_type)])
 
 
 def _rows(frame: Frame, ids: np.ndarray, path: str) -> np.ndarray:

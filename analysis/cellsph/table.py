@@ -61,21 +61,24 @@ def read_csv(path: str | Path) -> list[dict[str, str]]:
 class _RunCache:
     """Open files once per rank: (dump, data) -> (Dump, CellTopology)."""
 
-    def __init__(self, pressure: str | None):
+    def __init__(self, pressure: str | None, cell: int | None = None):
         self.pressure = pressure
+        self.cell = cell
         self.open: dict[tuple[str, str], tuple[Dump, CellTopology]] = {}
 
     def get(self, dump_path: str, data_path: str) -> tuple[Dump, CellTopology]:
         key = (str(dump_path), str(data_path))
         if key not in self.open:
-            self.open[key] = (Dump(dump_path, self.pressure), CellTopology.from_topology(read_data(data_path)))
+            self.open[key] = (Dump(dump_path, self.pressure), CellTopology.from_topology(read_data(data_path), self.cell))
         return self.open[key]
 
 
 def measure_dump(dump_path: str | Path, data_path: str | Path, frames: Sequence[int] | None = None,
-                 dt: float = 1e-9, pressure: str | None = None, quiet: bool = False) -> list[dict]:
-    """Rows of :data:`FRAME_COLUMNS` for ``frames`` (default: all) of one dump, over the MPI ranks."""
-    cache = _RunCache(pressure)
+                 dt: float = 1e-9, pressure: str | None = None, quiet: bool = False,
+                 cell: int | None = None) -> list[dict]:
+    """Rows of :data:`FRAME_COLUMNS` for ``frames`` (default: all) of one dump, over the MPI ranks;
+    ``cell`` = molecule ID of the cell to measure (default: the data file holds one cell)."""
+    cache = _RunCache(pressure, cell)
     dump, cell = cache.get(str(dump_path), str(data_path))
     if dump.n_atoms != len(cell.topology.ids):
         raise AnalysisError(f"dump {dump_path} has {dump.n_atoms} atoms, data file {data_path} has "
@@ -196,7 +199,7 @@ def _reference_index(specs: list[RunSpec], members: list[int]) -> int:
 
 
 def states_table(specs: Sequence[RunSpec], window: int = 1, dt: float = 1e-9, pressure: str | None = None,
-                 quiet: bool = False) -> list[dict]:
+                 quiet: bool = False, cell: int | None = None) -> list[dict]:
     """The normalised table of the dryness states (rows of :data:`TABLE_COLUMNS`), over the MPI ranks.
 
     Rows are ordered by variant (first appearance) and then by decreasing X/X0.
@@ -207,7 +210,7 @@ def states_table(specs: Sequence[RunSpec], window: int = 1, dt: float = 1e-9, pr
     labels = [(s.variant, s.label) for s in specs]
     if len(set(labels)) != len(labels):
         raise AnalysisError("two runs share one (variant, label)")
-    cache = _RunCache(pressure)
+    cache = _RunCache(pressure, cell)
     summaries = parallel_map(lambda s: summarise_run(s, window, dt, pressure, cache), specs, quiet=quiet,
                              desc="runs")
     variants = list(dict.fromkeys(s.variant for s in specs))
