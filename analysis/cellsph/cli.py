@@ -17,14 +17,13 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
-from .geometry import GeometryError
+from .geometry import GeometryError, minimum_image
 from .io import AnalysisError, Dump, read_data, thermo_series
-from .measure import CellTopology, wall_polygon
+from .measure import CellTopology, atom_rows, wall_polygon
 from .parallel import rank_size
 from .table import (RunSpec, TABLE_COLUMNS, _parse_x, frame_table_columns, measure_dump, normalise_frames,
                     read_manifest, states_table, write_csv)
@@ -132,9 +131,10 @@ def _snapshots(specs: Sequence[RunSpec], frame: int, pressure: str | None,
         fr = dump.frame(frame)
         dump.close()
         wall = wall_polygon(cell, fr, s.dump)
-        fluid = fr.xy[np.searchsorted(fr.ids, cell.fluid_ids)]
+        centre = wall.mean(axis=0)
+        fluid = centre + minimum_image(fr.xy[atom_rows(fr, cell.fluid_ids, s.dump)] - centre, fr.box, fr.periodic)
         x = (xs or {}).get((s.variant, s.label), s.x_over_x0)
-        title = s.label if x is None or s.label.startswith("X/X0") else f"{s.label}  X/X$_0$={x:.3g}"
+        title = s.label if x is None else f"{s.label}  X/X$_0$={x:.3g}"
         if len({t.variant for t in specs}) > 1:
             title = f"{s.variant}: {title}"
         snaps.append(Snapshot(title, wall, fluid))

@@ -59,7 +59,8 @@ class CellTopology:
         return cls(top, ring, top.ids[sel & (top.types == fluid_type)])
 
 
-def _rows(frame: Frame, ids: np.ndarray, path: str) -> np.ndarray:
+def atom_rows(frame: Frame, ids: np.ndarray, path: str = "") -> np.ndarray:
+    """Rows of the atom IDs ``ids`` in ``frame`` (an error names the first one missing)."""
     pos = np.searchsorted(frame.ids, ids)
     bad = (pos >= len(frame.ids)) | (frame.ids[np.minimum(pos, len(frame.ids) - 1)] != ids)
     if np.any(bad):
@@ -70,7 +71,7 @@ def _rows(frame: Frame, ids: np.ndarray, path: str) -> np.ndarray:
 
 def wall_polygon(cell: CellTopology, frame: Frame, path: str = "") -> np.ndarray:
     """The wall vertices (n, 2) of ``frame`` in ring order, unwrapped along the ring."""
-    return unwrap_ring(frame.xy[_rows(frame, cell.ring_ids, path)], frame.box, frame.periodic)
+    return unwrap_ring(frame.xy[atom_rows(frame, cell.ring_ids, path)], frame.box, frame.periodic)
 
 
 def measure_frame(cell: CellTopology, frame: Frame, dt: float = 1e-9, path: str = "") -> dict[str, float]:
@@ -85,14 +86,14 @@ def measure_frame(cell: CellTopology, frame: Frame, dt: float = 1e-9, path: str 
         shape = polygon_shape(poly)
     except GeometryError as exc:
         raise AnalysisError(f"dump {path}: step {frame.step}: {exc}") from None
-    frows = _rows(frame, cell.fluid_ids, path)
+    frows = atom_rows(frame, cell.fluid_ids, path)
     top = cell.topology
     if frame.mass is not None:
         mass = frame.mass
     elif top.mass is not None:
         mass = np.empty(len(frame.ids))
         mass[:] = np.nan
-        mass[_rows(frame, top.ids, path)] = top.mass
+        mass[atom_rows(frame, top.ids, path)] = top.mass
     else:
         mass = None
     fluid_xy = frame.xy[frows]
