@@ -1,0 +1,376 @@
+/* ----------------------------------------------------------------------
+   cellsph - SPH-DEM plant cell model for LAMMPS.  GPL-2.0-or-later.
+
+   fix cellfluid/drying: the state of the cell fluid.
+     d rho_i/dt = (1/Z) d rho*_i/dt - (rho_i/Z) dZ/dt + (rho_i/m_i) dm_i/dt   (Eq. 14)
+     dm_i/dt    = -A_c L_p rho_i (P_i + Pi) / n_f,  A_c = perimeter Z + 2 area (Eq. 17)
+     Z          = Z0 * height_stretch of the wall bond style (or fixed, or a variable)
+     h          = h0 D / D0                                                   (Eq. 12)
+   The continuity term (rate from pair sph/cellfluid) is integrated with two
+   half steps around the force evaluation (trapezoidal, as fix sph does); the
+   height and mass terms are integrated exactly: rho *= Z_old/Z_new and
+   rho *= m_new/m_old, so rho*Z/m changes only through the continuity term.
+   The height term has the mass-conserving sign: Eq. 16 as printed has the
+   opposite sign of a derivative (physics.md section 4).
+------------------------------------------------------------------------- */
+
+#include "fix_cellfluid_drying.h"
+
+#include "atom.h"
+#include "bond.h"
+#include "comm.h"
+#include "compute.h"
+#include "error.h"
+#include "force.h"
+#include "group.h"
+#include "input.h"
+#include "modify.h"
+#include "pair.h"
+#include "update.h"
+#include "utils.h"
+#include "variable.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+/* ---------------------------------------------------------------------- */
+
+FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), zvarname(nullptr), geomid(nullptr), geom(nullptr), pair(nullptr),
+    pz(nullptr), ph(nullptr), phmax(nullptr), bond_hs(nullptr)
+{
+  transfer = 0;
+  lp = osmotic = 0.0;
+  zmode = ZFIXED;
+  zref = 0.0;
+  zvar = -1;
+  hadapt = 0;
+  h0 = d0 = 0.0;
+  mref = 0.0;
+  zcur = hcur = 0.0;
+  restored = 0;
+  nfluid = 0.0;
+  dm_local = 0.0;
+  area_c = 0.0;
+  cache_step = -1;
+
+  int iarg = 3;
+  while (iarg < narg) {
+    const std::string key = arg[iarg];
+    if (key == "transfer") {
+      if (iarg + 1 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying transfer", error);
+      if (strcmp(arg[iarg + 1], "no") == 0) {
+        transfer = 0;
+        iarg += 2;
+      } else {
+        if (iarg + 2 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying transfer Lp Pi", error);
+        transfer = 1;
+        lp = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+        osmotic = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+        if (!(lp >= 0.0)) error->all(FLERR, "Fix cellfluid/drying: permeability L_p = {} must be >= 0", lp);
+        if (!std::isfinite(osmotic)) error->all(FLERR, "Fix cellfluid/drying: osmotic potential Pi = {} must be finite", osmotic);
+        iarg += 3;
+      }
+    } else if (key == "z") {
+      if (iarg + 1 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying z", error);
+      const std::string mode = arg[iarg + 1];
+      if (mode == "fixed") {
+        zmode = ZFIXED;
+        iarg += 2;
+      } else if (mode == "wall") {
+        if (iarg + 2 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying z wall Z0", error);
+        zmode = ZWALL;
+        zref = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+        if (!(zref > 0.0)) error->all(FLERR, "Fix cellfluid/drying: reference height Z0 = {} must be > 0", zref);
+        iarg += 3;
+      } else if (mode == "variable") {
+        if (iarg + 2 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying z variable v_name", error);
+        zmode = ZVARIABLE;
+        if (strncmp(arg[iarg + 2], "v_", 2) != 0)
+          error->all(FLERR, "Fix cellfluid/drying: z variable needs v_name, got {}", arg[iarg + 2]);
+        zvarname = utils::strdup(arg[iarg + 2] + 2);
+        iarg += 3;
+      } else {
+        error->all(FLERR, "Fix cellfluid/drying: unknown z mode {}: expected fixed, wall or variable", mode);
+      }
+    } else if (key == "h") {
+      if (iarg + 1 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying h", error);
+      const std::string mode = arg[iarg + 1];
+      if (mode == "fixed") {
+        hadapt = 0;
+        iarg += 2;
+      } else if (mode == "adapt") {
+        if (iarg + 3 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying h adapt h0 D0", error);
+        hadapt = 1;
+        h0 = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+        d0 = utils::numeric(FLERR, arg[iarg + 3], false, lmp);
+        if (!(h0 > 0.0)) error->all(FLERR, "Fix cellfluid/drying: initial smoothing length h0 = {} must be > 0", h0);
+        if (!(d0 > 0.0)) error->all(FLERR, "Fix cellfluid/drying: initial diameter D0 = {} must be > 0", d0);
+        iarg += 4;
+      } else {
+        error->all(FLERR, "Fix cellfluid/drying: unknown h mode {}: expected fixed or adapt", mode);
+      }
+    } else if (key == "geometry") {
+      if (iarg + 1 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying geometry", error);
+      const char *id = arg[iarg + 1];
+      if (strncmp(id, "c_", 2) == 0) id += 2;
+      delete[] geomid;
+      geomid = utils::strdup(id);
+      iarg += 2;
+    } else if (key == "mref") {
+      if (iarg + 1 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying mref", error);
+      mref = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(mref > 0.0)) error->all(FLERR, "Fix cellfluid/drying: reference mass mref = {} must be > 0", mref);
+      iarg += 2;
+    } else {
+      error->all(FLERR, "Fix cellfluid/drying: unknown keyword {}", key);
+    }
+  }
+  if ((transfer || hadapt) && !geomid)
+    error->all(FLERR, "Fix cellfluid/drying: mass transfer and h adapt need 'geometry ID' of a compute cell/geometry");
+
+  vector_flag = 1;
+  size_vector = NVALUES;
+  global_freq = 1;
+  extvector = 0;
+  restart_global = 1;
+  time_integrate = 0;
+  dynamic_group_allow = 0;
+}
+
+FixCellfluidDrying::~FixCellfluidDrying()
+{
+  delete[] zvarname;
+  delete[] geomid;
+}
+
+int FixCellfluidDrying::setmask()
+{
+  return INITIAL_INTEGRATE | FINAL_INTEGRATE;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixCellfluidDrying::init()
+{
+  dtv = update->dt;
+  dtf = 0.5 * update->dt;
+
+  pair = force->pair_match("sph/cellfluid", 1, 0);
+  if (!pair) error->all(FLERR, "Fix cellfluid/drying needs pair_style sph/cellfluid (alone or in hybrid/overlay)");
+  int dim;
+  pz = (double *) pair->extract("Z", dim);
+  ph = (double *) pair->extract("h", dim);
+  phmax = (double *) pair->extract("hmax", dim);
+  if (!pz || !ph || !phmax) error->all(FLERR, "Fix cellfluid/drying: pair sph/cellfluid does not expose Z and h");
+
+  if (!atom->rmass_flag) error->all(FLERR, "Fix cellfluid/drying needs per-atom masses (fix property/atom rmass)");
+  int flag, cols;
+  if (atom->find_custom("rho", flag, cols) < 0 || flag != 1 || cols != 0)
+    error->all(FLERR, "Fix cellfluid/drying needs the per-atom density vector 'rho' (fix property/atom d_rho)");
+
+  if (geomid) {
+    geom = modify->get_compute_by_id(geomid);
+    if (!geom) error->all(FLERR, "Fix cellfluid/drying: compute {} does not exist", geomid);
+    if (strcmp(geom->style, "cell/geometry") != 0)
+      error->all(FLERR, "Fix cellfluid/drying: compute {} is a {}, not a cell/geometry", geomid, geom->style);
+  }
+
+  bond_hs = nullptr;
+  if (zmode == ZWALL) {
+    if (!force->bond)
+      error->all(FLERR, "Fix cellfluid/drying z wall needs a bond style that provides 'height_stretch' "
+                 "(bond_style cellwall/neohookean); use 'z fixed' for a fluid alone");
+    bond_hs = (double *) force->bond->extract("height_stretch", dim);
+    if (!bond_hs || dim != 0)
+      error->all(FLERR, "Fix cellfluid/drying z wall: bond style {} does not provide 'height_stretch' "
+                 "(needs cellwall/neohookean)", force->bond_style);
+  }
+  if (zmode == ZVARIABLE) {
+    zvar = input->variable->find(zvarname);
+    if (zvar < 0) error->all(FLERR, "Fix cellfluid/drying: variable {} does not exist", zvarname);
+    if (!input->variable->equalstyle(zvar))
+      error->all(FLERR, "Fix cellfluid/drying: variable {} is not equal-style", zvarname);
+  }
+
+  if (restored) {
+    *pz = zcur;
+    *ph = hcur;
+    restored = 0;
+  } else {
+    zcur = *pz;
+    hcur = *ph;
+  }
+  if (hcur > *phmax)
+    error->all(FLERR, "Fix cellfluid/drying: smoothing length h = {} exceeds the pair's hmax = {}", hcur, *phmax);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixCellfluidDrying::setup(int)
+{
+  // every atom of the group must be a fluid type of the pair
+  double *rho0 = nullptr;
+  int dim;
+  rho0 = (double *) pair->extract("rho0", dim);
+  int bad = 0;
+  for (int i = 0; i < atom->nlocal; i++)
+    if ((atom->mask[i] & groupbit) && !(rho0[atom->type[i]] > 0.0)) bad = atom->type[i];
+  int badall = 0;
+  MPI_Allreduce(&bad, &badall, 1, MPI_INT, MPI_MAX, world);
+  if (badall)
+    error->all(FLERR, "Fix cellfluid/drying: group {} holds atoms of type {}, which is not a fluid type of pair sph/cellfluid",
+               group->names[igroup], badall);
+
+  nfluid = (double) group->count(igroup);
+  if (nfluid <= 0.0) error->all(FLERR, "Fix cellfluid/drying: group {} has no atoms", group->names[igroup]);
+  if (!(mref > 0.0)) mref = group->mass(igroup);
+  cache_step = -1;
+}
+
+/* ---------------------------------------------------------------------- */
+
+double *FixCellfluidDrying::rho_vector()
+{
+  int flag, cols;
+  return atom->dvector[atom->find_custom("rho", flag, cols)];
+}
+
+void FixCellfluidDrying::update_geometry(double &area, double &perimeter, double &diameter)
+{
+  if (geom->invoked_vector != update->ntimestep) geom->compute_vector();
+  area = geom->vector[0];
+  perimeter = geom->vector[1];
+  diameter = geom->vector[2];
+}
+
+/* ----------------------------------------------------------------------
+   first half of the continuity term, with the rate of the last force call
+------------------------------------------------------------------------- */
+
+void FixCellfluidDrying::initial_integrate(int)
+{
+  int dim;
+  const double *drho = (const double *) pair->extract("drho", dim);
+  double *rho = rho_vector();
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal; i++)
+    if (mask[i] & groupbit) rho[i] += dtf * drho[i];
+}
+
+/* ----------------------------------------------------------------------
+   second half of the continuity term; then mass transfer (Eq. 17) with
+   this step's P_i, the height term for the new Z, and h of Eq. 12
+------------------------------------------------------------------------- */
+
+void FixCellfluidDrying::final_integrate()
+{
+  int dim;
+  const double *drho = (const double *) pair->extract("drho", dim);
+  const double *press = (const double *) pair->extract("pressure", dim);
+  double *rho = rho_vector();
+  double *rmass = atom->rmass;
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+
+  for (int i = 0; i < nlocal; i++)
+    if (mask[i] & groupbit) rho[i] += dtf * drho[i];
+
+  double area = 0.0, perim = 0.0, diam = 0.0;
+  if (transfer || hadapt) update_geometry(area, perim, diam);
+
+  dm_local = 0.0;
+  if (transfer) {
+    area_c = perim * zcur + 2.0 * area;
+    const double coef = -dtv * area_c * lp / nfluid;
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      const double dm = coef * rho[i] * (press[i] + osmotic);
+      const double mnew = rmass[i] + dm;
+      if (!(mnew > 0.0))
+        error->one(FLERR, "Fix cellfluid/drying: mass transfer empties fluid atom {} (mass {} kg, "
+                   "change {} kg in one step); L_p = {} is too large for this time step",
+                   atom->tag[i], rmass[i], dm, lp);
+      rho[i] *= mnew / rmass[i];
+      rmass[i] = mnew;
+      dm_local += dm;
+    }
+  }
+
+  if (zmode != ZFIXED) {
+    const double znew = (zmode == ZWALL) ? zref * (*bond_hs) : input->variable->compute_equal(zvar);
+    if (!(znew > 0.0)) error->all(FLERR, "Fix cellfluid/drying: new cell height Z = {} must be > 0", znew);
+    // a taller cell at fixed area and mass has a lower density
+    const double ratio = zcur / znew;
+    for (int i = 0; i < nlocal; i++)
+      if (mask[i] & groupbit) rho[i] *= ratio;
+    zcur = znew;
+    *pz = zcur;
+  }
+
+  if (hadapt) {
+    hcur = h0 * diam / d0;
+    if (hcur > *phmax)
+      error->all(FLERR, "Fix cellfluid/drying: smoothing length h = h0 D/D0 = {} exceeds the pair's hmax = {} "
+                 "(D = {}); raise hmax in pair_style sph/cellfluid", hcur, *phmax, diam);
+    *ph = hcur;
+  }
+}
+
+/* ----------------------------------------------------------------------
+   1 fluid mass (kg), 2 X/X0, 3 Z (m), 4 h (m), 5 dM/dt (kg/s),
+   6 mean pressure (Pa), 7 A_c (m^2)
+------------------------------------------------------------------------- */
+
+double FixCellfluidDrying::compute_vector(int n)
+{
+  if (cache_step != update->ntimestep) {
+    const int *mask = atom->mask;
+    const double *rmass = atom->rmass;
+    int dim;
+    const double *press = (const double *) pair->extract("pressure", dim);
+    double loc[4] = {0.0, 0.0, dm_local, 0.0}, all[4];
+    for (int i = 0; i < atom->nlocal; i++) {
+      if (!(mask[i] & groupbit)) continue;
+      loc[0] += rmass[i];
+      if (press) loc[1] += press[i];
+      loc[3] += 1.0;
+    }
+    MPI_Allreduce(loc, all, 4, MPI_DOUBLE, MPI_SUM, world);
+    cache[0] = all[0];
+    cache[1] = (mref > 0.0) ? all[0] / mref : 0.0;
+    cache[2] = zcur;
+    cache[3] = hcur;
+    cache[4] = all[2] / dtv;
+    cache[5] = (all[3] > 0.0) ? all[1] / all[3] : 0.0;
+    cache[6] = area_c;
+    cache_step = update->ntimestep;
+  }
+  return cache[n];
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixCellfluidDrying::write_restart(FILE *fp)
+{
+  const double list[4] = {zcur, hcur, mref, area_c};
+  const int size = 4 * sizeof(double);
+  if (comm->me == 0) {
+    fwrite(&size, sizeof(int), 1, fp);
+    fwrite(list, sizeof(double), 4, fp);
+  }
+}
+
+void FixCellfluidDrying::restart(char *buf)
+{
+  const double *list = (const double *) buf;
+  zcur = list[0];
+  hcur = list[1];
+  if (!(mref > 0.0)) mref = list[2];    // an explicit mref keyword wins
+  area_c = list[3];
+  restored = 1;
+}

@@ -1,0 +1,70 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   cellsph - SPH-DEM plant cell model for LAMMPS.  GPL-2.0-or-later.
+------------------------------------------------------------------------- */
+
+#ifdef FIX_CLASS
+// clang-format off
+FixStyle(cellfluid/drying,FixCellfluidDrying);
+// clang-format on
+#else
+
+#ifndef CELLSPH_FIX_CELLFLUID_DRYING_H
+#define CELLSPH_FIX_CELLFLUID_DRYING_H
+
+#include "fix.h"
+
+namespace LAMMPS_NS {
+
+// Owns the state of the cell fluid (docs/styles/fix_cellfluid_drying.md):
+// integrates the density by Eq. 14, the particle masses by Eq. 17 (osmotic
+// transfer), and updates the cell height Z (from the wall) and the smoothing
+// length h (Eq. 12) that pair sph/cellfluid uses.
+class FixCellfluidDrying : public Fix {
+ public:
+  enum { NVALUES = 7 };
+  FixCellfluidDrying(class LAMMPS *, int, char **);
+  ~FixCellfluidDrying() override;
+  int setmask() override;
+  void init() override;
+  void setup(int) override;
+  void initial_integrate(int) override;
+  void final_integrate() override;
+  double compute_vector(int) override;
+  void write_restart(FILE *) override;
+  void restart(char *) override;
+
+ private:
+  enum { ZFIXED, ZWALL, ZVARIABLE };
+  int transfer;          // Eq. 17 on/off
+  double lp, osmotic;    // L_p (m Pa^-1 s^-1), Pi (Pa)
+  int zmode;
+  double zref;           // Z0 of Z = Z0 * height_stretch (m)
+  char *zvarname;
+  int zvar;
+  int hadapt;            // Eq. 12 on/off
+  double h0, d0;         // h = h0 D / D0 (m, m)
+  char *geomid;
+  class Compute *geom;
+  double mref;           // reference mass of X/X0 (kg); <= 0: total at the first setup
+  double zcur, hcur;     // state mirrored into the pair
+  int restored;          // 1 after restart(): push zcur, hcur into the pair at init
+  double dtv, dtf;
+  double nfluid;
+  double dm_local;       // mass gained on this rank in the last step (kg)
+  double area_c;         // A_c of the last step (m^2)
+
+  class Pair *pair;
+  double *pz, *ph, *phmax;
+  double *bond_hs;       // bond style's "height_stretch"
+
+  bigint cache_step;
+  double cache[NVALUES];
+
+  double *rho_vector();
+  void update_geometry(double &area, double &perimeter, double &diameter);
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif

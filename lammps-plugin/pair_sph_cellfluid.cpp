@@ -1,0 +1,447 @@
+/* ----------------------------------------------------------------------
+   cellsph - SPH-DEM plant cell model for LAMMPS.  GPL-2.0-or-later.
+
+   pair sph/cellfluid: the cell fluid of Karunasena et al. (2014).
+     W(r,h)  = 15/(7 pi h^2) (2/3 - 9/8 S^2 + 19/24 S^3 - 5/32 S^4), S = r/h <= 2   (Eq. 11)
+     F^p_i   = -m_i sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2) (1/Z) grad_i W_ij          (Eq. 9)
+     F^v_i   =  m_i sum_j m_j (mu_i + mu_j) v_ij / (rho_i rho_j) (1/Z) (1/r) dW/dr   (Eq. 10)
+     P_i     =  P_T + K ((rho_i/rho0)^7 - 1)                                         (Eq. 13)
+     drho_i  = (1/Z) sum_j m_j v_ij . grad_i W_ij                                    (Eq. 14-15)
+   Masses are 3-D masses (atom->rmass), rho the 3-D density (custom vector
+   'rho').  Pressures are computed once per atom and step, rho and rmass are
+   forwarded to ghosts every step, the rate is reverse-communicated.
+------------------------------------------------------------------------- */
+
+#include "pair_sph_cellfluid.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "force.h"
+#include "memory.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "utils.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+
+static constexpr double KERNEL_NORM = 15.0 / (7.0 * M_PI);    // 2-D quartic, Eq. 11
+
+/* ---------------------------------------------------------------------- */
+
+PairSPHCellfluid::PairSPHCellfluid(LAMMPS *lmp) : Pair(lmp)
+{
+  restartinfo = 1;
+  single_enable = 0;
+  writedata = 1;
+  comm_forward = 2;    // rho, rmass
+  comm_reverse = 1;    // drho
+  h = Z = hmax = 0.0;
+  hmax_set = 0;
+  rho0 = bulk = pturgor = visc = nullptr;
+  press = drho = nullptr;
+  nmax = 0;
+  rho_index = press_index = -1;
+}
+
+PairSPHCellfluid::~PairSPHCellfluid()
+{
+  memory->destroy(press);
+  memory->destroy(drho);
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(cutsq);
+    memory->destroy(rho0);
+    memory->destroy(bulk);
+    memory->destroy(pturgor);
+    memory->destroy(visc);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairSPHCellfluid::grow_peratom()
+{
+  if (atom->nmax > nmax) {
+    nmax = atom->nmax;
+    memory->destroy(press);
+    memory->destroy(drho);
+    memory->create(press, nmax, "sph/cellfluid:press");
+    memory->create(drho, nmax, "sph/cellfluid:drho");
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairSPHCellfluid::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+
+  if (h > hmax)
+    error->all(FLERR,
+               "Pair sph/cellfluid: smoothing length h = {} exceeds hmax = {}; the support 2h "
+               "must stay within the neighbour cut-off 2*hmax: raise hmax in pair_style",
+               h, hmax);
+
+  grow_peratom();
+  double *rho = atom->dvector[rho_index];
+  double *rmass = atom->rmass;
+  double **x = atom->x;
+  double **v = atom->v;
+  double **f = atom->f;
+  const int *type = atom->type;
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  const int newton_pair = force->newton_pair;
+
+  // forward this step's density and mass (both change every step) to ghosts
+  comm->forward_comm(this);
+
+  // Eq. 13 once per atom (local and ghost); zero the rate
+  for (int i = 0; i < nall; i++) {
+    const int t = type[i];
+    drho[i] = 0.0;
+    if (rho0[t] > 0.0) {
+      const double s = rho[i] / rho0[t];
+      const double s2 = s * s;
+      press[i] = pturgor[t] + bulk[t] * (s2 * s2 * s2 * s - 1.0);
+    } else {
+      press[i] = 0.0;
+    }
+  }
+  // a fluid atom without mass or density would give a silent NaN
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    if (!(rho[i] > 0.0) || !(rmass[i] > 0.0))
+      error->one(FLERR, "Pair sph/cellfluid: fluid atom {} has mass {} kg and density {} kg/m^3; both must be > 0",
+                 atom->tag[i], rmass[i], rho[i]);
+  }
+
+  const double hinv = 1.0 / h;
+  const double support2 = 4.0 * h * h;
+  const double wnorm = KERNEL_NORM * hinv * hinv * hinv * hinv;    // (1/r) dW/dr prefactor
+  const double zinv = 1.0 / Z;
+
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const int itype = type[i];
+    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
+    const double vxi = v[i][0], vyi = v[i][1], vzi = v[i][2];
+    const double mi = rmass[i], rhoi = rho[i];
+    const double pi_r2 = press[i] / (rhoi * rhoi);
+    const double mui = visc[itype];
+    double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0;
+
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double delx = xi - x[j][0];
+      const double dely = yi - x[j][1];
+      const double delz = zi - x[j][2];
+      const double rsq = delx * delx + dely * dely + delz * delz;
+      if (rsq >= support2) continue;
+
+      const int jtype = type[j];
+      // (1/r) dW/dr of Eq. 11: finite at r = 0, no division by r
+      const double s = std::sqrt(rsq) * hinv;
+      const double wfac = wnorm * (-2.25 + s * (2.375 - 0.625 * s));
+      const double mj = rmass[j], rhoj = rho[j];
+
+      const double dvx = vxi - v[j][0], dvy = vyi - v[j][1], dvz = vzi - v[j][2];
+      const double mmw = mi * mj * wfac * zinv;
+      const double fp = -mmw * (pi_r2 + press[j] / (rhoj * rhoj));
+      const double fv = mmw * (mui + visc[jtype]) / (rhoi * rhoj);
+      const double fx = fp * delx + fv * dvx;
+      const double fy = fp * dely + fv * dvy;
+      const double fz = fp * delz + fv * dvz;
+      fxi += fx;
+      fyi += fy;
+      fzi += fz;
+
+      const double vdotw = (dvx * delx + dvy * dely + dvz * delz) * wfac;
+      drhoi += mj * vdotw;
+      if (newton_pair || j < nlocal) {
+        f[j][0] -= fx;
+        f[j][1] -= fy;
+        f[j][2] -= fz;
+        drho[j] += mi * vdotw;
+      }
+      if (evflag) ev_tally_xyz(i, j, nlocal, newton_pair, 0.0, 0.0, fx, fy, fz, delx, dely, delz);
+    }
+    f[i][0] += fxi;
+    f[i][1] += fyi;
+    f[i][2] += fzi;
+    drho[i] += drhoi;
+  }
+
+  if (newton_pair) comm->reverse_comm(this);
+  for (int ii = 0; ii < inum; ii++) drho[ilist[ii]] *= zinv;
+
+  // optional per-atom output: 'fix ... property/atom d_pressure'
+  if (press_index >= 0) {
+    double *pout = atom->dvector[press_index];
+    for (int ii = 0; ii < inum; ii++) pout[ilist[ii]] = press[ilist[ii]];
+  }
+
+  if (vflag_fdotr) virial_fdotr_compute();
+}
+
+/* ----------------------------------------------------------------------
+   pair_style sph/cellfluid h Z [hmax H]
+------------------------------------------------------------------------- */
+
+void PairSPHCellfluid::settings(int narg, char **arg)
+{
+  if (narg != 2 && narg != 4)
+    error->all(FLERR, "Illegal pair_style sph/cellfluid command: expected 'pair_style sph/cellfluid h Z [hmax H]'");
+  h = utils::numeric(FLERR, arg[0], false, lmp);
+  Z = utils::numeric(FLERR, arg[1], false, lmp);
+  if (!(h > 0.0)) error->all(FLERR, "Pair sph/cellfluid: smoothing length h = {} must be > 0", h);
+  if (!(Z > 0.0)) error->all(FLERR, "Pair sph/cellfluid: cell height Z = {} must be > 0", Z);
+  hmax = 1.1 * h;
+  hmax_set = 0;
+  if (narg == 4) {
+    if (strcmp(arg[2], "hmax") != 0)
+      error->all(FLERR, "Illegal pair_style sph/cellfluid keyword {}: expected hmax", arg[2]);
+    hmax = utils::numeric(FLERR, arg[3], false, lmp);
+    hmax_set = 1;
+    if (!(hmax >= h))
+      error->all(FLERR, "Pair sph/cellfluid: hmax = {} must be >= h = {}", hmax, h);
+  }
+}
+
+/* ----------------------------------------------------------------------
+   pair_coeff I I rho0 K P_T mu   (one fluid type per line, wildcards allowed;
+   pairs of two fluid types use each particle's own coefficients)
+------------------------------------------------------------------------- */
+
+void PairSPHCellfluid::coeff(int narg, char **arg)
+{
+  if (narg != 6)
+    error->all(FLERR, "Illegal pair_coeff command for sph/cellfluid: expected 'pair_coeff I I rho0 K P_T mu'");
+  if (!allocated) allocate();
+
+  int ilo, ihi, jlo, jhi;
+  utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
+  utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
+
+  const double rho0_one = utils::numeric(FLERR, arg[2], false, lmp);
+  const double bulk_one = utils::numeric(FLERR, arg[3], false, lmp);
+  const double pt_one = utils::numeric(FLERR, arg[4], false, lmp);
+  const double mu_one = utils::numeric(FLERR, arg[5], false, lmp);
+  if (!(rho0_one > 0.0)) error->all(FLERR, "Pair sph/cellfluid: rest density rho0 = {} must be > 0", rho0_one);
+  if (!(bulk_one > 0.0)) error->all(FLERR, "Pair sph/cellfluid: compression modulus K = {} must be > 0", bulk_one);
+  if (!std::isfinite(pt_one)) error->all(FLERR, "Pair sph/cellfluid: turgor P_T = {} must be finite", pt_one);
+  if (!(mu_one > 0.0)) error->all(FLERR, "Pair sph/cellfluid: viscosity mu = {} must be > 0", mu_one);
+
+  int count = 0;
+  for (int i = ilo; i <= ihi; i++) {
+    if (i < jlo || i > jhi) continue;
+    rho0[i] = rho0_one;
+    bulk[i] = bulk_one;
+    pturgor[i] = pt_one;
+    visc[i] = mu_one;
+    setflag[i][i] = 1;
+    count++;
+  }
+  if (count == 0)
+    error->all(FLERR, "Pair sph/cellfluid: pair_coeff {} {} sets no type: coefficients are per fluid type, give I I",
+               arg[0], arg[1]);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairSPHCellfluid::allocate()
+{
+  allocated = 1;
+  const int n = atom->ntypes + 1;
+  memory->create(setflag, n, n, "pair:setflag");
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++) setflag[i][j] = 0;
+  memory->create(cutsq, n, n, "pair:cutsq");
+  memory->create(rho0, n, "pair:rho0");
+  memory->create(bulk, n, "pair:bulk");
+  memory->create(pturgor, n, "pair:pturgor");
+  memory->create(visc, n, "pair:visc");
+  for (int i = 0; i < n; i++) rho0[i] = bulk[i] = pturgor[i] = visc[i] = 0.0;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairSPHCellfluid::init_style()
+{
+  if (!atom->rmass_flag)
+    error->all(FLERR, "Pair sph/cellfluid needs per-atom masses: 'fix ... property/atom rmass d_rho ghost yes'");
+  int flag, cols;
+  rho_index = atom->find_custom("rho", flag, cols);
+  if (rho_index < 0 || flag != 1 || cols != 0)
+    error->all(FLERR, "Pair sph/cellfluid needs the per-atom density vector 'rho': "
+               "'fix ... property/atom rmass d_rho ghost yes'");
+  press_index = atom->find_custom("pressure", flag, cols);
+  if (press_index >= 0 && (flag != 1 || cols != 0)) press_index = -1;
+  // the viscous force and the continuity rate need the velocities of ghost atoms
+  if (!comm->ghost_velocity)
+    error->all(FLERR, "Pair sph/cellfluid needs ghost velocities: add 'comm_modify vel yes'");
+  if (!force->newton_pair && comm->me == 0)
+    error->warning(FLERR, "Pair sph/cellfluid is faster with newton_pair on");
+  neighbor->add_request(this);
+}
+
+/* ---------------------------------------------------------------------- */
+
+double PairSPHCellfluid::init_one(int i, int j)
+{
+  if (!setflag[i][i] || !setflag[j][j])
+    error->all(FLERR, "Pair sph/cellfluid: types {} and {} are not both fluid types (pair_coeff I I ...)", i, j);
+  setflag[j][i] = setflag[i][j] = 1;
+  return 2.0 * hmax;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void PairSPHCellfluid::write_restart(FILE *fp)
+{
+  write_restart_settings(fp);
+  for (int i = 1; i <= atom->ntypes; i++) {
+    fwrite(&setflag[i][i], sizeof(int), 1, fp);
+    if (setflag[i][i]) {
+      fwrite(&rho0[i], sizeof(double), 1, fp);
+      fwrite(&bulk[i], sizeof(double), 1, fp);
+      fwrite(&pturgor[i], sizeof(double), 1, fp);
+      fwrite(&visc[i], sizeof(double), 1, fp);
+    }
+  }
+}
+
+void PairSPHCellfluid::read_restart(FILE *fp)
+{
+  read_restart_settings(fp);
+  allocate();
+  const int me = comm->me;
+  for (int i = 1; i <= atom->ntypes; i++) {
+    if (me == 0) utils::sfread(FLERR, &setflag[i][i], sizeof(int), 1, fp, nullptr, error);
+    MPI_Bcast(&setflag[i][i], 1, MPI_INT, 0, world);
+    if (setflag[i][i]) {
+      if (me == 0) {
+        utils::sfread(FLERR, &rho0[i], sizeof(double), 1, fp, nullptr, error);
+        utils::sfread(FLERR, &bulk[i], sizeof(double), 1, fp, nullptr, error);
+        utils::sfread(FLERR, &pturgor[i], sizeof(double), 1, fp, nullptr, error);
+        utils::sfread(FLERR, &visc[i], sizeof(double), 1, fp, nullptr, error);
+      }
+      MPI_Bcast(&rho0[i], 1, MPI_DOUBLE, 0, world);
+      MPI_Bcast(&bulk[i], 1, MPI_DOUBLE, 0, world);
+      MPI_Bcast(&pturgor[i], 1, MPI_DOUBLE, 0, world);
+      MPI_Bcast(&visc[i], 1, MPI_DOUBLE, 0, world);
+    }
+  }
+}
+
+void PairSPHCellfluid::write_restart_settings(FILE *fp)
+{
+  fwrite(&h, sizeof(double), 1, fp);
+  fwrite(&Z, sizeof(double), 1, fp);
+  fwrite(&hmax, sizeof(double), 1, fp);
+  fwrite(&hmax_set, sizeof(int), 1, fp);
+}
+
+void PairSPHCellfluid::read_restart_settings(FILE *fp)
+{
+  if (comm->me == 0) {
+    utils::sfread(FLERR, &h, sizeof(double), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &Z, sizeof(double), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &hmax, sizeof(double), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &hmax_set, sizeof(int), 1, fp, nullptr, error);
+  }
+  MPI_Bcast(&h, 1, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&Z, 1, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&hmax, 1, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&hmax_set, 1, MPI_INT, 0, world);
+}
+
+void PairSPHCellfluid::write_data(FILE *fp)
+{
+  for (int i = 1; i <= atom->ntypes; i++)
+    if (setflag[i][i]) utils::print(fp, "{} {:.17g} {:.17g} {:.17g} {:.17g}\n", i, rho0[i], bulk[i], pturgor[i], visc[i]);
+}
+
+void PairSPHCellfluid::write_data_all(FILE *fp)
+{
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++)
+      if (setflag[i][i] && setflag[j][j] && i == j)
+        utils::print(fp, "{} {} {:.17g} {:.17g} {:.17g} {:.17g}\n", i, j, rho0[i], bulk[i], pturgor[i], visc[i]);
+}
+
+/* ---------------------------------------------------------------------- */
+
+int PairSPHCellfluid::pack_forward_comm(int n, int *list, double *buf, int, int *)
+{
+  const double *rho = atom->dvector[rho_index];
+  const double *rmass = atom->rmass;
+  int m = 0;
+  for (int k = 0; k < n; k++) {
+    const int j = list[k];
+    buf[m++] = rho[j];
+    buf[m++] = rmass[j];
+  }
+  return m;
+}
+
+void PairSPHCellfluid::unpack_forward_comm(int n, int first, double *buf)
+{
+  double *rho = atom->dvector[rho_index];
+  double *rmass = atom->rmass;
+  int m = 0;
+  for (int i = first; i < first + n; i++) {
+    rho[i] = buf[m++];
+    rmass[i] = buf[m++];
+  }
+}
+
+int PairSPHCellfluid::pack_reverse_comm(int n, int first, double *buf)
+{
+  int m = 0;
+  for (int i = first; i < first + n; i++) buf[m++] = drho[i];
+  return m;
+}
+
+void PairSPHCellfluid::unpack_reverse_comm(int n, int *list, double *buf)
+{
+  int m = 0;
+  for (int k = 0; k < n; k++) drho[list[k]] += buf[m++];
+}
+
+/* ----------------------------------------------------------------------
+   "Z", "h" (dim 0, m): read and written by fix cellfluid/drying;
+   "hmax" (dim 0); "pressure", "drho" (dim 1, per atom of the last compute)
+------------------------------------------------------------------------- */
+
+void *PairSPHCellfluid::extract(const char *name, int &dim)
+{
+  dim = 0;
+  if (strcmp(name, "Z") == 0) return (void *) &Z;
+  if (strcmp(name, "h") == 0) return (void *) &h;
+  if (strcmp(name, "hmax") == 0) return (void *) &hmax;
+  dim = 1;
+  if (strcmp(name, "pressure") == 0) return (void *) press;
+  if (strcmp(name, "drho") == 0) return (void *) drho;
+  if (strcmp(name, "rho0") == 0) return (void *) rho0;
+  if (strcmp(name, "K") == 0) return (void *) bulk;
+  if (strcmp(name, "P_T") == 0) return (void *) pturgor;
+  if (strcmp(name, "mu") == 0) return (void *) visc;
+  return nullptr;
+}
+
+double PairSPHCellfluid::memory_usage()
+{
+  return Pair::memory_usage() + 2.0 * nmax * sizeof(double);
+}

@@ -1,0 +1,63 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   cellsph - SPH-DEM plant cell model for LAMMPS.  GPL-2.0-or-later.
+------------------------------------------------------------------------- */
+
+#ifdef PAIR_CLASS
+// clang-format off
+PairStyle(sph/cellfluid,PairSPHCellfluid);
+// clang-format on
+#else
+
+#ifndef CELLSPH_PAIR_SPH_CELLFLUID_H
+#define CELLSPH_PAIR_SPH_CELLFLUID_H
+
+#include "pair.h"
+
+namespace LAMMPS_NS {
+
+// Cell fluid of Karunasena et al. (2014), Eq. 9-11, 13, 15: quartic-kernel
+// 2-D SPH with 3-D masses/densities and the 1/Z cell-height factor, Tait EOS
+// per particle, continuity density rate.  The density itself is integrated
+// by fix cellfluid/drying (docs/styles/pair_sph_cellfluid.md).
+class PairSPHCellfluid : public Pair {
+ public:
+  PairSPHCellfluid(class LAMMPS *);
+  ~PairSPHCellfluid() override;
+  void compute(int, int) override;
+  void settings(int, char **) override;
+  void coeff(int, char **) override;
+  void init_style() override;
+  double init_one(int, int) override;
+  void write_restart(FILE *) override;
+  void read_restart(FILE *) override;
+  void write_restart_settings(FILE *) override;
+  void read_restart_settings(FILE *) override;
+  void write_data(FILE *) override;
+  void write_data_all(FILE *) override;
+  int pack_forward_comm(int, int *, double *, int, int *) override;
+  void unpack_forward_comm(int, int, double *) override;
+  int pack_reverse_comm(int, int, double *) override;
+  void unpack_reverse_comm(int, int *, double *) override;
+  void *extract(const char *, int &) override;
+  double memory_usage() override;
+
+  // per-atom results of the last compute(), indexed like the atoms of that call
+  double *press;    // pressure P_i (Pa), Eq. 13, local and ghost atoms
+  double *drho;     // density rate (1/Z) d rho*/dt (kg m^-3 s^-1), Eq. 14 first term, local atoms
+  int nmax;
+
+ protected:
+  double h, Z, hmax;     // smoothing length (m), cell height (m), cut-off bound 2*hmax (m)
+  int hmax_set;
+  double *rho0, *bulk, *pturgor, *visc;    // per type: rho0 (kg/m^3), K (Pa), P_T (Pa), mu (Pa s)
+  int rho_index;         // index of the custom double vector 'rho'
+  int press_index;       // index of an optional custom vector 'pressure' (-1: none)
+
+  void allocate();
+  void grow_peratom();
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
+#endif
