@@ -1,0 +1,187 @@
+"""fix cellfluid/drying: mass conservation, the cell-height term of Eq. 14, mass transfer (Eq. 17), errors."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cellsph.builder import CellSpec, build_cell, write_data
+from conftest import lmp_error, run_lmp
+from fluid_decks import Fluid, frozen_cell, lattice, write_deck
+
+
+def _by_id(lmp, name: str) -> np.ndarray:
+    n = lmp.extract_global("nlocal")
+    ids = np.array(lmp.numpy.extract_atom("id")[:n])
+    vals = np.array(lmp.numpy.extract_atom(name)[:n], dtype=float)
+    out = np.empty_like(vals)
+    out[ids - 1] = vals
+    return out
+
+
+@pytest.fixture(scope="module")
+def cell40(tmp_path_factory) -> Path:
+    return write_data(build_cell(CellSpec(n_w=40)), tmp_path_factory.mktemp("cell") / "cell40.data")
+
+
+def test_height_term_conserves_mass(lmp_factory) -> None:
+    """Transfer off, Z ramped by +3 %: total mass fixed, rho * (area per particle) * Z / m fixed."""
+    fl = Fluid()
+    lmp = lmp_factory()
+    nsteps = 50
+    for c in lattice(fl, 10) + [
+        f"variable zz equal {fl.Z!r}*(1.0+0.03*step/{nsteps})",
+        "fix nve all nve", "fix fl all cellfluid/drying z variable v_zz", "fix 2d all enforce2d"]:
+        lmp.command(c)
+    m0 = _by_id(lmp, "rmass")
+    lmp.command(f"run {nsteps}")
+    rho = _by_id(lmp, "d_rho")
+    m = _by_id(lmp, "rmass")
+    z = lmp.extract_fix("fl", 0, 1, 2)
+    assert z == pytest.approx(1.03 * fl.Z, rel=1e-14)
+    np.testing.assert_array_equal(m, m0)
+    # the lattice stays a lattice (uniform state), so the area per particle is dx^2
+    np.testing.assert_allclose(rho * fl.dx**2 * z / m, 1.0, rtol=1e-13)
+    assert rho.mean() == pytest.approx(fl.rho0 / 1.03, rel=1e-13)    # taller cell: lower density
+    # the pair's pressures of the last force call belong to the Z of the step before (Z lags a step)
+    zlag = 1.0 + 0.03 * (nsteps - 1) / nsteps
+    assert lmp.extract_fix("fl", 0, 1, 5) == pytest.approx(fl.PT + fl.K * ((1 / zlag) ** 7 - 1), rel=1e-10)
+
+
+def test_total_mass_constant_without_transfer(lmp_factory, cell40) -> None:
+    """A moving fluid (free surface at P_T, no wall forces) keeps its mass to the last bit."""
+    lmp = lmp_factory()
+    for c in frozen_cell(cell40, 40) + ["fix nve fluid nve", "fix fl fluid cellfluid/drying", "fix 2d all enforce2d"]:
+        lmp.command(c)
+    lmp.command("run 0")
+    m0 = lmp.extract_fix("fl", 0, 1, 0)
+    lmp.command("run 100")
+    assert lmp.extract_fix("fl", 0, 1, 0) == m0
+    assert lmp.extract_fix("fl", 0, 1, 1) == 1.0
+    # something did move: otherwise this test would be empty
+    v = lmp.numpy.extract_atom("v")
+    assert np.max(np.abs(v[: lmp.extract_global("nlocal")])) > 1e-6
+
+
+def test_one_step_of_mass_transfer_is_eq17(lmp_factory, cell40) -> None:
+    """Static fluid with scattered densities: each particle gains exactly -dt A_c L_p rho_i (P_i + Pi)/n_f."""
+    fl = Fluid()
+    lp, pi, dt = 2.5e-6, -250e3, 1e-9
+    lmp = lmp_factory()
+    for c in frozen_cell(cell40, 40, fl):
+        lmp.command(c)
+    rng = np.random.default_rng(3)
+    nl = lmp.extract_global("nlocal")
+    ids = np.array(lmp.numpy.extract_atom("id")[:nl])
+    types = np.array(lmp.numpy.extract_atom("type")[:nl])
+    rho = lmp.numpy.extract_atom("d_rho")
+    rho[:nl][types == 1] = fl.rho0 * (1 + 2e-4 * rng.standard_normal(np.count_nonzero(types == 1)))
+    for c in [f"fix fl fluid cellfluid/drying geometry geo transfer {lp!r} {pi!r}", "run 0"]:
+        lmp.command(c)
+    rho0 = _by_id(lmp, "d_rho")
+    m0 = _by_id(lmp, "rmass")
+    area, perim = lmp.extract_compute("geo", 0, 1)[0], lmp.extract_compute("geo", 0, 1)[1]
+    fluid = np.sort(ids[types == 1]) - 1
+    nf = len(fluid)
+    lmp.command("run 1")          # no fix nve: positions and velocities stay put
+    m1 = _by_id(lmp, "rmass")
+    rho1 = _by_id(lmp, "d_rho")
+    ac = perim * fl.Z + 2 * area
+    p = fl.PT + fl.K * ((rho0 / fl.rho0) ** 7 - 1)
+    dm = -dt * ac * lp * rho0 * (p + pi) / nf
+    assert lmp.extract_fix("fl", 0, 1, 6) == pytest.approx(ac, rel=1e-14)
+    np.testing.assert_allclose((m1 - m0)[fluid], dm[fluid], rtol=1e-9)
+    assert np.ptp(dm[fluid]) > 0.5 * np.mean(np.abs(dm[fluid]))        # each P_i drives its own dm
+    np.testing.assert_allclose(rho1[fluid], (rho0 * m1 / m0)[fluid], rtol=1e-14)
+    assert lmp.extract_fix("fl", 0, 1, 4) == pytest.approx(np.sum(dm[fluid]) / dt, rel=1e-9)
+
+
+def test_relaxation_converges_to_target_pressure(lmp_factory, cell40) -> None:
+    """Frozen wall and fluid, fixed Z, Pi = -P_target: P relaxes to P_target (tau = V/(7 K A_c L_p) = 60 ns)."""
+    fl = Fluid()
+    target = 100e3
+    lmp = lmp_factory()
+    for c in frozen_cell(cell40, 40, Fluid(PT=200e3)) + ["set type 1 d_rho 999.9",
+              f"fix fl fluid cellfluid/drying geometry geo transfer 2.5e-6 {-target!r}", "run 0"]:
+        lmp.command(c)
+    p_start = lmp.extract_fix("fl", 0, 1, 5)
+    assert p_start == pytest.approx(200e3 - 7 * 20e6 * 1e-4, rel=1e-3)
+    lmp.command("run 1500")
+    p = _pressures_of(lmp)
+    assert np.max(np.abs(p / target - 1)) < 1e-6
+    assert lmp.extract_fix("fl", 0, 1, 1) < 1.0                        # mass left the cell
+
+
+def _pressures_of(lmp) -> np.ndarray:
+    rho = _by_id(lmp, "d_rho")
+    types = _by_id(lmp, "type")
+    return 200e3 + 20e6 * ((rho[types == 1] / 1000.0) ** 7 - 1)
+
+
+BAD = [
+    ("pair_style sph/cellfluid -1e-6 1e-4", "h = -1e-06"),
+    ("pair_style sph/cellfluid 6e-6 0", "Z = 0"),
+    ("pair_style sph/cellfluid 6e-6 1e-4 hmax 5e-6", "hmax = 5e-06"),
+    ("pair_coeff 1 1 0 20e6 200e3 0.1", "rho0 = 0"),
+    ("pair_coeff 1 1 1000 -20e6 200e3 0.1", "K = -20000000"),
+    ("pair_coeff 1 1 1000 20e6 200e3 0", "mu = 0"),
+    ("fix fl all cellfluid/drying transfer 2.5e-6 -200e3", "geometry"),
+    ("fix fl all cellfluid/drying z wall 1e-4", "height_stretch"),
+    ("fix fl all cellfluid/drying h adapt 0 1.5e-4 geometry g", "h0 = 0"),
+]
+
+
+@pytest.mark.parametrize("line,expect", BAD)
+def test_bad_input_is_a_named_error(tmp_path, line: str, expect: str) -> None:
+    fl = Fluid()
+    cmds = lattice(fl, 6, pair=False)
+    if line.startswith("pair_style"):
+        cmds += [line, f"pair_coeff 1 1 1000 20e6 200e3 0.1"]
+    elif line.startswith("pair_coeff"):
+        cmds += [fl.pair_lines()[0], line]
+    else:
+        cmds += fl.pair_lines() + ["bond_style zero"] * 0 + [line]
+    cmds += ["fix nve all nve", "run 1"]
+    proc = run_lmp(write_deck(tmp_path / "bad.lmp", cmds), check=False)
+    err = lmp_error(proc)
+    assert proc.returncode != 0 and expect in err, err or proc.stdout[-2000:]
+
+
+def test_fluid_atom_without_mass_is_an_error(tmp_path, cell40) -> None:
+    """A zero mass in the data file names the atom; no per-atom masses at all names the fix to add."""
+    text = cell40.read_text().splitlines()
+    k = text.index("CellProperties") + 2 + 40          # first fluid atom, ID 41
+    assert text[k].startswith("41 ")
+    text[k] = "41 0.0 1000.0"
+    data = tmp_path / "nomass.data"
+    data.write_text("\n".join(text) + "\n")
+    cmds = frozen_cell(data, 40) + ["fix nve fluid nve", "fix fl fluid cellfluid/drying", "run 1"]
+    proc = run_lmp(write_deck(tmp_path / "nomass.lmp", cmds), check=False)
+    err = lmp_error(proc)
+    assert proc.returncode != 0 and "fluid atom 41 has mass 0 kg" in err, err or proc.stdout[-2000:]
+
+    fl = Fluid()
+    cmds = [c for c in lattice(fl, 6) if "property/atom" not in c and "set type" not in c]
+    cmds += ["mass 1 1e-12", "fix nve all nve", "run 1"]
+    proc = run_lmp(write_deck(tmp_path / "normass.lmp", cmds), check=False)
+    assert proc.returncode != 0 and "needs per-atom masses" in lmp_error(proc)
+
+
+def test_h_beyond_hmax_is_an_error(tmp_path, cell40) -> None:
+    """h adapt with D0 half the real diameter doubles h: beyond hmax = 1.1 h0, a clear error."""
+    cmds = frozen_cell(cell40, 40) + ["fix fl fluid cellfluid/drying geometry geo h adapt ${h0} $(0.5*v_D0)", "run 2"]
+    proc = run_lmp(write_deck(tmp_path / "hmax.lmp", cmds), check=False)
+    assert proc.returncode != 0 and "exceeds the pair's hmax" in lmp_error(proc)
+
+
+def test_h_follows_diameter(lmp_factory, cell40) -> None:
+    lmp = lmp_factory()
+    for c in frozen_cell(cell40, 40) + ["fix fl fluid cellfluid/drying geometry geo h adapt ${h0} ${D0}", "run 1"]:
+        lmp.command(c)
+    d = lmp.extract_compute("geo", 0, 1)[2]
+    h0 = lmp.extract_variable("h0")
+    assert lmp.extract_fix("fl", 0, 1, 3) == pytest.approx(h0 * d / 150e-6, rel=1e-14)
+    assert d < 150e-6          # the polygon is inside the circle
