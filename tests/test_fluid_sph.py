@@ -92,10 +92,14 @@ def test_uniform_lattice_is_at_rest(lmp_factory) -> None:
     assert lmp.extract_fix("fl", 0, 1, 5) == pytest.approx(fl.PT, rel=1e-12)
 
 
-def taylor_green_rate(lmp_factory, n: int = 24, nsteps: int = 400, dt: float = 1e-9,
-                      hratio: float = 1.8) -> tuple[float, float]:
-    """Measured and exact decay rate of the velocity amplitude of a periodic Taylor-Green vortex."""
-    fl = Fluid(hratio=hratio)
+def taylor_green_rate(lmp_factory, n: int = 36, nsteps: int = 400, dt: float = 1e-9,
+                      hratio: float = 1.8, pt: float = 0.0) -> tuple[float, float]:
+    """Measured and exact decay rate of the velocity amplitude of a periodic Taylor-Green vortex.
+
+    P_T = 0 by default: with a background pressure the distorted particle lattice resists
+    shear like a solid of modulus ~P_T (an SPH artefact), which over t ~ mu/P_T = 0.5 us adds
+    to the viscous decay (docs/styles/pair_sph_cellfluid.md, 'Background pressure')."""
+    fl = Fluid(hratio=hratio, PT=pt)
     L = n * fl.dx
     k = 2 * math.pi / L
     U = 1e-4      # m/s: Re = U L / nu ~ 1e-4, Stokes flow
