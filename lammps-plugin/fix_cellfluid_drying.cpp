@@ -56,6 +56,9 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
   dm_local = 0.0;
   area_c = 0.0;
   cache_step = -1;
+  geom_every = 1;
+  geom_last = -1;
+  geo_area = geo_perim = geo_diam = 0.0;
 
   int iarg = 3;
   while (iarg < narg) {
@@ -120,6 +123,11 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
       delete[] geomid;
       geomid = utils::strdup(id);
       iarg += 2;
+      if (iarg + 1 < narg && strcmp(arg[iarg], "every") == 0) {
+        geom_every = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
+        if (geom_every < 1) error->all(FLERR, "Fix cellfluid/drying: geometry every {} must be >= 1", geom_every);
+        iarg += 2;
+      }
     } else if (key == "mref") {
       if (iarg + 1 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying mref", error);
       mref = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
@@ -229,6 +237,7 @@ void FixCellfluidDrying::setup(int)
   if (nfluid <= 0.0) error->all(FLERR, "Fix cellfluid/drying: group {} has no atoms", group->names[igroup]);
   if (!(mref > 0.0)) mref = group->mass(igroup);
   cache_step = -1;
+  geom_last = -1;    // every run evaluates the geometry at its first step
 }
 
 /* ---------------------------------------------------------------------- */
@@ -241,10 +250,17 @@ double *FixCellfluidDrying::rho_vector()
 
 void FixCellfluidDrying::update_geometry(double &area, double &perimeter, double &diameter)
 {
-  if (geom->invoked_vector != update->ntimestep) geom->compute_vector();
-  area = geom->vector[0];
-  perimeter = geom->vector[1];
-  diameter = geom->vector[2];
+  const bigint now = update->ntimestep;
+  if (geom_last < 0 || now - geom_last >= geom_every) {
+    if (geom->invoked_vector != now) geom->compute_vector();
+    geo_area = geom->vector[0];
+    geo_perim = geom->vector[1];
+    geo_diam = geom->vector[2];
+    geom_last = now;
+  }
+  area = geo_area;
+  perimeter = geo_perim;
+  diameter = geo_diam;
 }
 
 /* ----------------------------------------------------------------------

@@ -45,6 +45,9 @@ class FixCellfluidDrying : public Fix {
   double h0, d0;         // h = h0 D / D0 (m, m)
   char *geomid;
   class Compute *geom;
+  int geom_every;        // evaluate the geometry every this many steps
+  bigint geom_last;      // step of the last evaluation (-1: at the next step)
+  double geo_area, geo_perim, geo_diam;
   double mref;           // reference mass of X/X0 (kg); <= 0: total at the first setup
   double zcur, hcur;     // state mirrored into the pair
   int restored;          // 1 after restart(): push zcur, hcur into the pair at init

@@ -8,10 +8,12 @@ The same 788 fluid particles (the fluid grid of the n_w = 100 cell), the same su
 * ``cellfluid``: pair_style sph/cellfluid h Z hmax h, fix nve + fix cellfluid/drying (z, h fixed);
 * ``cellfluid+cell``: the whole n_w = 100 cell (wall atoms frozen, no wall forces) with pair hybrid,
   mass transfer (Eq. 17, A_c from compute cell/geometry every step) and adaptive h (Eq. 12):
-  everything the fluid does in a production run except the wall.
+  everything the fluid does in a production run except the wall;
+* ``cellfluid+cell/10``: the same with ``geometry geo every 10``.
 
 Runs are interleaved and repeated (the machine is shared); steps/s are medians of the LAMMPS loop
 times.  Usage: .venv/bin/python scripts/bench_fluid.py [--steps N] [--repeats R] [--nprocs 1 2]
+(a busy machine shows as spread between repeats; the best run is the least disturbed).
 """
 
 from __future__ import annotations
@@ -134,6 +136,9 @@ thermo {steps}
 run 100
 run {steps}
 """)
+    out["cellfluid+cell/10"] = tmp / "cellfluid_cell10.lmp"
+    out["cellfluid+cell/10"].write_text(out["cellfluid+cell"].read_text().replace("geometry geo transfer",
+                                                                                  "geometry geo every 10 transfer"))
     return out
 
 
@@ -167,12 +172,15 @@ def main(argv: list[str] | None = None) -> int:
                     rates[k].append(r)
                     neighs[k] = nb
             med = {k: statistics.median(v) for k, v in rates.items()}
-            print(f"{n} rank(s), {ns.steps} steps, median of {ns.repeats}:")
+            best = {k: max(v) for k, v in rates.items()}
+            print(f"{n} rank(s), {ns.steps} steps, {ns.repeats} interleaved repeats:")
             for k in dk:
-                print(f"  {k:16s} {med[k]:10.1f} steps/s   (neighbours/atom {neighs[k]}; runs "
-                      + " ".join(f"{x:.0f}" for x in rates[k]) + ")")
-            print(f"  ratio cellfluid/lammps       = {med['cellfluid'] / med['lammps']:.3f}")
-            print(f"  ratio cellfluid+cell/lammps  = {med['cellfluid+cell'] / med['lammps']:.3f}")
+                print(f"  {k:16s} median {med[k]:9.1f} best {best[k]:9.1f} steps/s  (neighbours/atom "
+                      f"{neighs[k]}; runs " + " ".join(f"{x:.0f}" for x in rates[k]) + ")")
+            for k in ("cellfluid", "cellfluid+cell", "cellfluid+cell/10"):
+                paired = statistics.median(a / b for a, b in zip(rates[k], rates["lammps"]))
+                print(f"  ratio {k}/lammps: of medians {med[k] / med['lammps']:.3f}, median of paired runs "
+                      f"{paired:.3f}, of bests {best[k] / best['lammps']:.3f}")
     return 0
 
 

@@ -185,3 +185,27 @@ def test_h_follows_diameter(lmp_factory, cell40) -> None:
     h0 = lmp.extract_variable("h0")
     assert lmp.extract_fix("fl", 0, 1, 3) == pytest.approx(h0 * d / 150e-6, rel=1e-14)
     assert d < 150e-6          # the polygon is inside the circle
+
+
+@pytest.mark.parametrize("every,last_eval", [(1, 7), (5, 6)])
+def test_geometry_every_n_steps(lmp_factory, cell40, every: int, last_eval: int) -> None:
+    """An expanding wall ring (radial speed 1 m/s, no forces): h = h0 D/D0 with D of the last evaluation."""
+    lmp = lmp_factory()
+    for c in frozen_cell(cell40, 40) + [
+            "fix mv wall nve",
+            f"fix fl fluid cellfluid/drying geometry geo every {every} h adapt ${{h0}} ${{D0}}", "run 0"]:
+        lmp.command(c)
+    n = lmp.extract_global("nlocal")
+    x = lmp.numpy.extract_atom("x")
+    v = lmp.numpy.extract_atom("v")
+    types = np.array(lmp.numpy.extract_atom("type")[:n])
+    w = types == 2
+    r = np.hypot(x[:n, 0], x[:n, 1])
+    v[:n, 0][w] = x[:n, 0][w] / r[w]
+    v[:n, 1][w] = x[:n, 1][w] / r[w]
+    d_start = lmp.extract_compute("geo", 0, 1)[2]
+    lmp.command("run 7")
+    r0 = CellSpec(n_w=40).r0
+    d_eval = d_start * (1 + last_eval * 1e-9 / r0)
+    h0 = lmp.extract_variable("h0")
+    assert lmp.extract_fix("fl", 0, 1, 3) == pytest.approx(h0 * d_eval / 150e-6, rel=1e-12)
