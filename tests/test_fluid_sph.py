@@ -193,3 +193,24 @@ def test_compression_at_paper_resolution_follows_lattice_moment(lmp_factory) -> 
     assert mom == pytest.approx(0.9775, abs=1e-4)
     drho = mom * (1 / 0.999 - 1.0)            # density excess the discrete continuity gives
     assert dp == pytest.approx(20e6 * ((1 + drho) ** 7 - 1.0), rel=2e-3)
+
+
+def test_newton_off_matches_newton_on(lmp_factory) -> None:
+    """Both halves of the neighbour-list bookkeeping give the same forces and density rates."""
+    out = {}
+    for newton in ("on", "off"):
+        fl = Fluid()
+        lmp = lmp_factory()
+        cmds = [c.replace("newton on", f"newton {newton}") for c in lattice(fl, 10)]
+        for c in cmds + ["velocity all create 1e-20 7 loop geom", "fix nve all nve",
+                         "fix fl all cellfluid/drying", "fix 2d all enforce2d"]:
+            lmp.command(c)
+        nl = lmp.extract_global("nlocal")
+        rng = np.random.default_rng(11)
+        v = lmp.numpy.extract_atom("v")
+        v[:nl, :2] = 1e-2 * rng.standard_normal((nl, 2))
+        lmp.command("run 20")
+        out[newton] = np.hstack([_by_id(lmp, "x"), _by_id(lmp, "v"), _by_id(lmp, "d_rho", 0)[:, None]])
+    scale = np.max(np.abs(out["on"]), axis=0)
+    assert np.all(np.abs(out["off"] - out["on"]) <= 1e-12 * scale)
+    assert np.ptp(out["on"][:, -1]) > 0          # the densities did change
