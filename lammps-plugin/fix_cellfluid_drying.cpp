@@ -30,6 +30,7 @@
 #include "utils.h"
 #include "variable.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -59,6 +60,10 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
   geom_every = 1;
   geom_last = -1;
   geo_area = geo_perim = geo_diam = 0.0;
+  ramp = 0;
+  ramp_frac = ramp_m0 = 0.0;
+  ramp_n = 0;
+  ramp_start = -1;
 
   int iarg = 3;
   while (iarg < narg) {
@@ -128,6 +133,14 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
         if (geom_every < 1) error->all(FLERR, "Fix cellfluid/drying: geometry every {} must be >= 1", geom_every);
         iarg += 2;
       }
+    } else if (key == "ramp") {
+      if (iarg + 2 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying ramp X N", error);
+      ramp = 1;
+      ramp_frac = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      ramp_n = utils::bnumeric(FLERR, arg[iarg + 2], false, lmp);
+      if (!(ramp_frac > 0.0)) error->all(FLERR, "Fix cellfluid/drying: ramp mass fraction X = {} must be > 0", ramp_frac);
+      if (ramp_n < 1) error->all(FLERR, "Fix cellfluid/drying: ramp length N = {} steps must be >= 1", ramp_n);
+      iarg += 3;
     } else if (key == "mref") {
       if (iarg + 1 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying mref", error);
       mref = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
@@ -236,6 +249,10 @@ void FixCellfluidDrying::setup(int)
   nfluid = (double) group->count(igroup);
   if (nfluid <= 0.0) error->all(FLERR, "Fix cellfluid/drying: group {} has no atoms", group->names[igroup]);
   if (!(mref > 0.0)) mref = group->mass(igroup);
+  if (ramp && ramp_start < 0) {    // a restarted ramp keeps its start
+    ramp_start = update->ntimestep;
+    ramp_m0 = group->mass(igroup);
+  }
   cache_step = -1;
   geom_last = -1;    // every run evaluates the geometry at its first step
 }
@@ -317,6 +334,8 @@ void FixCellfluidDrying::final_integrate()
     }
   }
 
+  if (ramp) apply_ramp(rho, rmass);
+
   if (zmode != ZFIXED) {
     const double znew = (zmode == ZWALL) ? zref * (*bond_hs) : input->variable->compute_equal(zvar);
     if (!(znew > 0.0)) error->all(FLERR, "Fix cellfluid/drying: new cell height Z = {} must be > 0", znew);
@@ -335,6 +354,33 @@ void FixCellfluidDrying::final_integrate()
                  "(D = {}); raise hmax in pair_style sph/cellfluid", hcur, *phmax, diam);
     *ph = hcur;
   }
+}
+
+/* ----------------------------------------------------------------------
+   mass ramp: scale every fluid mass (and, by the mass term of Eq. 14, its
+   density) so that the total follows the ramp; after the ramp it holds the
+   target, so mass transfer (if on) cannot drift it.  One Allreduce a step.
+------------------------------------------------------------------------- */
+
+void FixCellfluidDrying::apply_ramp(double *rho, double *rmass)
+{
+  const int *mask = atom->mask;
+  const int nlocal = atom->nlocal;
+  const double s = std::min(1.0, (double) (update->ntimestep - ramp_start) / (double) ramp_n);
+  const double target = ramp_m0 * (1.0 + s * (ramp_frac - 1.0));
+  double loc = 0.0, total = 0.0;
+  for (int i = 0; i < nlocal; i++)
+    if (mask[i] & groupbit) loc += rmass[i];
+  MPI_Allreduce(&loc, &total, 1, MPI_DOUBLE, MPI_SUM, world);
+  const double scale = target / total;
+  double dm = 0.0;
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    dm += rmass[i] * (scale - 1.0);
+    rmass[i] *= scale;
+    rho[i] *= scale;
+  }
+  dm_local += dm;
 }
 
 /* ----------------------------------------------------------------------
@@ -373,11 +419,11 @@ double FixCellfluidDrying::compute_vector(int n)
 
 void FixCellfluidDrying::write_restart(FILE *fp)
 {
-  const double list[4] = {zcur, hcur, mref, area_c};
-  const int size = 4 * sizeof(double);
+  const double list[6] = {zcur, hcur, mref, area_c, (double) ramp_start, ramp_m0};
+  const int size = 6 * sizeof(double);
   if (comm->me == 0) {
     fwrite(&size, sizeof(int), 1, fp);
-    fwrite(list, sizeof(double), 4, fp);
+    fwrite(list, sizeof(double), 6, fp);
   }
 }
 
@@ -388,5 +434,7 @@ void FixCellfluidDrying::restart(char *buf)
   hcur = list[1];
   if (!(mref > 0.0)) mref = list[2];    // an explicit mref keyword wins
   area_c = list[3];
+  ramp_start = (bigint) list[4];
+  ramp_m0 = list[5];
   restored = 1;
 }

@@ -51,6 +51,11 @@ class FixCellfluidDrying : public Fix {
   double mref;           // reference mass of X/X0 (kg); <= 0: total at the first setup
   double zcur, hcur;     // state mirrored into the pair
   int restored;          // 1 after restart(): push zcur, hcur into the pair at init
+  // mass ramp (stage-2 start): total mass goes linearly from ramp_m0 to
+  // ramp_frac*ramp_m0 over ramp_n steps from step ramp_start, by uniform scaling
+  int ramp;
+  double ramp_frac, ramp_m0;
+  bigint ramp_n, ramp_start;
   double dtv, dtf;
   double nfluid;
   double dm_local;       // mass gained on this rank in the last step (kg)
@@ -64,6 +69,7 @@ class FixCellfluidDrying : public Fix {
   double cache[NVALUES];
 
   double *rho_vector();
+  void apply_ramp(double *rho, double *rmass);
   void update_geometry(double &area, double &perimeter, double &diameter);
 };
 

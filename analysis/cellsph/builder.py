@@ -44,6 +44,8 @@ class CellSpec:
     rho0: float = 1000.0           #: initial fluid density (kg/m^3)
     wall_mass_ratio: float = 0.1   #: wall mass / M0
     density: str = "mass"          #: 'mass': rho = rho0*fraction (Eq. 14, mass removed at fixed volume); 'rest': rho0
+    jitter: float = 0.0            #: fluid positions displaced by up to jitter*x0 in x and y (breaks the grid's symmetry)
+    seed: int = 12345              #: random seed of the jitter
 
     def validate(self) -> None:
         """Raise ValueError naming the first bad value."""
@@ -61,6 +63,8 @@ class CellSpec:
             raise ValueError(f"rho0 = {self.rho0} must be > 0")
         if not self.wall_mass_ratio > 0.0:
             raise ValueError(f"wall mass ratio = {self.wall_mass_ratio} must be > 0")
+        if not (0.0 <= self.jitter < 0.5) or not math.isfinite(self.jitter):
+            raise ValueError(f"jitter = {self.jitter} must lie in [0, 0.5)")
         if self.density not in ("mass", "rest"):
             raise ValueError(f"density = {self.density!r} must be 'mass' or 'rest'")
 
@@ -123,6 +127,12 @@ def build_cell(spec: CellSpec) -> Cell:
     spec.validate()
     wall = wall_ring(spec)
     fluid = fluid_grid(spec)
+    if spec.jitter > 0.0:
+        # the square grid inside an n_w-gon (n_w a multiple of 4) has a fourfold symmetry that a
+        # deterministic model keeps exactly (then EL = 1 whatever the deformation); a small
+        # seeded jitter breaks it the same way on any number of MPI ranks
+        rng = np.random.default_rng(spec.seed)
+        fluid = fluid + rng.uniform(-1.0, 1.0, fluid.shape) * spec.jitter * spec.x0
     n_w, n_f = len(wall), len(fluid)
     if n_f == 0:
         raise ValueError(f"eps0/x0 = {spec.eps_ratio} leaves no fluid particle inside the wall")
@@ -163,7 +173,8 @@ def data_text(cell: Cell) -> str:
     half = s.d0  # box half-width: room for the wall to move
     out = [
         f"# cellsph cell: n_w={cell.n_wall} n_f={cell.n_fluid} D0={s.d0!r} x0={s.x0!r} "
-        f"eps0/x0={s.eps_ratio!r} fraction={s.fraction!r} Z0={s.z0!r} rho0={s.rho0!r} density={s.density}",
+        f"eps0/x0={s.eps_ratio!r} fraction={s.fraction!r} Z0={s.z0!r} rho0={s.rho0!r} density={s.density} "
+        f"jitter={s.jitter!r} seed={s.seed}",
         "",
         f"{n} atoms",
         "2 atom types",
@@ -226,6 +237,9 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--rho0", type=float, default=d.rho0, help="fluid density rho0 in kg/m^3 (default %(default)s)")
     ap.add_argument("--wall-mass-ratio", type=float, default=d.wall_mass_ratio,
                     help="wall mass / M0 (default %(default)s)")
+    ap.add_argument("--jitter", type=float, default=d.jitter,
+                    help="displace fluid particles by up to JITTER*x0 (seeded), in [0, 0.5) (default %(default)s)")
+    ap.add_argument("--seed", type=int, default=d.seed, help="seed of the jitter (default %(default)s)")
     ap.add_argument("--density", choices=("mass", "rest"), default=d.density,
                     help="initial fluid density: 'mass' = rho0*fraction, 'rest' = rho0 (default %(default)s)")
     return ap
@@ -235,7 +249,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Command-line entry point ``cellsph-build-cell``."""
     ns = parser().parse_args(argv)
     spec = CellSpec(n_w=ns.nw, d0=ns.d0, eps_ratio=ns.eps, fraction=ns.fraction, z0=ns.z0,
-                    rho0=ns.rho0, wall_mass_ratio=ns.wall_mass_ratio, density=ns.density)
+                    rho0=ns.rho0, wall_mass_ratio=ns.wall_mass_ratio, density=ns.density,
+                    jitter=ns.jitter, seed=ns.seed)
     try:
         cell = build_cell(spec)
     except ValueError as exc:

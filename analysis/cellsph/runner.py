@@ -1,8 +1,16 @@
 """Runner of the dryness states (the README's main job), ``cellsph-run-states``.
 
-Until the wall and fluid styles land, the only deck is ``inputs/smoke.lmp``: the
-runner builds the cell, runs that deck on the requested MPI ranks and writes the
-geometry of the initial cell to ``<out>/states.csv``, saying so.
+Runs every dryness state deck ``inputs/<state>.lmp`` (stage 1: turgor 200, 150, 100, 50,
+0 kPa; stage 2: X/X0 = 0.8, 0.6, 0.4, 0.2) on the requested MPI ranks, one after the
+other, each until its steady state (docs/decks.md), with a progress line per state.
+An interrupted sweep resumes: a state with a ``final.txt`` is done and skipped; a state
+with restart files continues from the newest one.  It then writes to ``--out``:
+
+* ``states.csv``: per state X/X0, A/A0, D/D0, P/P0, R/R0, EL/EL0, C/C0 (normalised by the
+  fresh state), turgor (Pa), Z (m), consistency error (%), density fluctuation (%),
+  steps, wall time (s), steady (1/0);
+* ``manifest.csv`` for ``cellsph-analyse``, and through it ``states.png`` (the paper's
+  Fig. 7 layout), ``snapshots.png`` (Fig. 5 layout) and ``analysis_table.csv``.
 """
 
 from __future__ import annotations
@@ -12,14 +20,38 @@ import csv
 import subprocess
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
 
 from . import REPO_ROOT
-from .builder import CellSpec, build_cell, write_data
 
-GEOMETRY = ["A_m2", "P_m", "D_m", "R", "EL", "C", "xc_m", "yc_m", "n_wall", "n_fluid",
-            "fluid_mass_kg", "major_m", "minor_m"]
+
+@dataclass(frozen=True)
+class State:
+    """One dryness state: its deck and how its X/X0 is defined."""
+
+    name: str
+    stage: int
+    turgor: float                    #: P_T of the deck (Pa)
+    xfrac: float | None = None       #: stage 2: the set fluid mass fraction X/X0
+
+
+STATES: tuple[State, ...] = (
+    State("fresh", 1, 200e3),
+    State("turgor_150", 1, 150e3),
+    State("turgor_100", 1, 100e3),
+    State("turgor_050", 1, 50e3),
+    State("turgor_000", 1, 0.0),
+    State("moisture_080", 2, 0.0, 0.8),
+    State("moisture_060", 2, 0.0, 0.6),
+    State("moisture_040", 2, 0.0, 0.4),
+    State("moisture_020", 2, 0.0, 0.2),
+)
+
+COLUMNS = ["state", "stage", "X/X0", "A/A0", "D/D0", "P/P0", "R/R0", "EL/EL0", "C/C0", "turgor_Pa",
+           "Pmean_Pa", "Z_m", "stretch", "consistency_error_pct", "density_fluctuation_pct", "steps",
+           "wall_time_s", "steady", "fluid_mass_kg", "A_m2", "D_m"]
 
 
 def lmp_command(nprocs: int) -> list[str]:
@@ -31,33 +63,162 @@ def lmp_command(nprocs: int) -> list[str]:
     return cmd
 
 
+def read_final(path: Path) -> dict[str, float | str]:
+    """The ``final.txt`` line a state deck prints: alternating keys and values."""
+    tok = path.read_text().split()
+    out: dict[str, float | str] = {}
+    for k, v in zip(tok[0::2], tok[1::2]):
+        try:
+            out[k] = float(v)
+        except ValueError:
+            out[k] = v
+    return out
+
+
+def newest_restart(outdir: Path) -> Path | None:
+    """The newer of the two toggling restart files of a state, if any."""
+    files = [p for p in (outdir / "restart.a", outdir / "restart.b") if p.is_file()]
+    return max(files, key=lambda p: p.stat().st_mtime) if files else None
+
+
+def run_state(state: State, out: Path, nprocs: int, extra: Sequence[str]) -> tuple[float, bool]:
+    """Run (or resume) one state; returns (wall time of this call in s, resumed?)."""
+    outdir = out / state.name
+    outdir.mkdir(parents=True, exist_ok=True)
+    cmd = lmp_command(nprocs) + ["-in", str(REPO_ROOT / "inputs" / f"{state.name}.lmp"), "-log", "none",
+                                 "-screen", "none", "-nocite", "-var", "outdir", str(outdir)]
+    restart = newest_restart(outdir)
+    if restart is not None:
+        cmd += ["-var", "restart", str(restart)]
+    cmd += list(extra)
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    if proc.returncode != 0 or not (outdir / "final.txt").is_file():
+        log = outdir / "log.lammps"
+        errors = [l for l in (log.read_text().splitlines() if log.is_file() else []) if "ERROR" in l]
+        msg = errors[-1] if errors else (proc.stderr.strip().splitlines() or ["no output"])[-1]
+        raise RuntimeError(f"state {state.name} failed: {msg}")
+    # a resumed state records the time of the call that finished it
+    (outdir / "wall_time.txt").write_text(f"{wall:.3f}\n")
+    return wall, restart is not None
+
+
+def table_rows(out: Path, states: Sequence[State]) -> list[dict[str, object]]:
+    """Rows of ``states.csv``, normalised by the fresh state's steady values."""
+    finals = {s.name: read_final(out / s.name / "final.txt") for s in states if (out / s.name / "final.txt").is_file()}
+    if "fresh" not in finals:
+        raise RuntimeError("the fresh state has no result: it is the reference of every ratio")
+    ref = finals["fresh"]
+    rows = []
+    for s in states:
+        if s.name not in finals:
+            continue
+        f = finals[s.name]
+        x = f["mass"] / ref["mass"] if s.stage == 1 else s.xfrac
+        wt = out / s.name / "wall_time.txt"
+        rows.append({
+            "state": s.name, "stage": s.stage, "X/X0": x,
+            "A/A0": f["A"] / ref["A"], "D/D0": f["D"] / ref["D"], "P/P0": f["P"] / ref["P"],
+            "R/R0": f["R"] / ref["R"], "EL/EL0": f["EL"] / ref["EL"], "C/C0": f["C"] / ref["C"],
+            "turgor_Pa": s.turgor, "Pmean_Pa": f["Pmean"], "Z_m": f["Z"], "stretch": f["stretch"],
+            "consistency_error_pct": f["cerr"] if s.stage == 1 and s.turgor > 0 else "",
+            "density_fluctuation_pct": f["rhofluc"], "steps": int(f["step"]),
+            "wall_time_s": float(wt.read_text()) if wt.is_file() else "", "steady": int(f["steady"]),
+            "fluid_mass_kg": f["mass"], "A_m2": f["A"], "D_m": f["D"],
+        })
+    return rows
+
+
+def _fmt(v: object) -> str:
+    return f"{v:.10g}" if isinstance(v, float) else str(v)
+
+
+def write_outputs(out: Path, rows: list[dict[str, object]], nw: int, figures: bool) -> None:
+    """states.csv, manifest.csv and (through cellsph-analyse) the pictures."""
+    with open(out / "states.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(COLUMNS)
+        for r in rows:
+            w.writerow([_fmt(r[c]) for c in COLUMNS])
+    data = REPO_ROOT / "inputs" / "data" / f"cell_nw{nw}.data"
+    with open(out / "manifest.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["label", "x_over_x0", "dump", "data", "variant", "reference"])
+        for r in rows:
+            w.writerow([r["state"], _fmt(r["X/X0"]), f"{r['state']}/final.lammpstrj", str(data), "model",
+                        1 if r["state"] == "fresh" else 0])
+    if not figures:
+        return
+    analyse = Path(sys.executable).parent / "cellsph-analyse"
+    cmd = [str(analyse), "table", "--manifest", str(out), "-o", str(out / "analysis_table.csv"),
+           "--figure", str(out / "states.png"), "--snapshots", str(out / "snapshots.png"), "--quiet"]
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise RuntimeError(f"cellsph-analyse failed: {proc.stderr.strip()}")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Command-line entry point."""
     ap = argparse.ArgumentParser(prog="cellsph-run-states", description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="results", help="output directory (default %(default)s)")
-    ap.add_argument("--nw", type=int, default=100, help="wall particles n_w (default %(default)s)")
+    ap.add_argument("--nw", type=int, default=100, help="wall particles n_w; inputs/data/cell_nw<N>.data "
+                    "must exist (100 and 40 ship; make others with cellsph-build-cell) (default %(default)s)")
     ap.add_argument("--np", type=int, default=2, dest="nprocs", help="MPI ranks (default %(default)s)")
+    ap.add_argument("--states", default="all",
+                    help="comma-separated state names (default: all nine, fresh first)")
+    ap.add_argument("--var", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
+                    help="pass -var NAME VALUE to every deck (e.g. --var maxsteps 200000)")
+    ap.add_argument("--fresh", action="store_true", help="discard earlier results of these states")
+    ap.add_argument("--no-figures", action="store_true", help="write the tables only")
     ns = ap.parse_args(argv)
+
+    names = [s.name for s in STATES]
+    wanted = names if ns.states == "all" else [n.strip() for n in ns.states.split(",")]
+    bad = [n for n in wanted if n not in names]
+    if bad:
+        print(f"cellsph-run-states: error: unknown state {bad[0]} (known: {', '.join(names)})", file=sys.stderr)
+        return 2
+    if "fresh" not in wanted:
+        wanted = ["fresh"] + wanted  # the reference of every ratio
+    states = [s for s in STATES if s.name in wanted]
+    data = REPO_ROOT / "inputs" / "data" / f"cell_nw{ns.nw}.data"
+    if not data.is_file():
+        print(f"cellsph-run-states: error: no data file {data}; make it with "
+              f"cellsph-build-cell -o {data} --nw {ns.nw}", file=sys.stderr)
+        return 2
     out = Path(ns.out).resolve()
     out.mkdir(parents=True, exist_ok=True)
-    data = write_data(build_cell(CellSpec(n_w=ns.nw)), out / f"cell_nw{ns.nw}.data")
-    print("cellsph-run-states: the wall and fluid styles have not landed yet; running the "
-          "geometry smoke deck on the initial cell only")
-    t0 = time.perf_counter()
-    geo = out / "initial_geometry.txt"
-    cmd = lmp_command(ns.nprocs) + ["-in", str(REPO_ROOT / "inputs" / "smoke.lmp"), "-log",
-                                    str(out / "log.smoke"), "-var", "datafile", str(data),
-                                    "-var", "nw", str(ns.nw), "-var", "out", str(geo)]
-    proc = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True)
-    if proc.returncode != 0:
-        print(proc.stdout[-3000:], proc.stderr[-2000:], file=sys.stderr)
-        return proc.returncode
-    values = geo.read_text().split()
-    with open(out / "states.csv", "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["state"] + GEOMETRY + ["wall_time_s"])
-        w.writerow(["initial"] + values + [f"{time.perf_counter() - t0:.3f}"])
-    print(f"cellsph-run-states: wrote {out / 'states.csv'} ({ns.nprocs} ranks)")
+    extra = ["-var", "nw", str(ns.nw)] + [a for kv in ns.var for a in ("-var", kv[0], kv[1])]
+
+    t_all = time.perf_counter()
+    for k, s in enumerate(states, 1):
+        outdir = out / s.name
+        if ns.fresh and outdir.exists():
+            for p in outdir.iterdir():
+                p.unlink()
+        if (outdir / "final.txt").is_file():
+            print(f"[{k}/{len(states)}] {s.name:13s} done earlier, skipped", flush=True)
+            continue
+        print(f"[{k}/{len(states)}] {s.name:13s} running on {ns.nprocs} rank(s) ...", flush=True)
+        try:
+            wall, resumed = run_state(s, out, ns.nprocs, extra)
+        except RuntimeError as exc:
+            print(f"cellsph-run-states: error: {exc}", file=sys.stderr)
+            return 1
+        f = read_final(outdir / "final.txt")
+        print(f"[{k}/{len(states)}] {s.name:13s} {'resumed, ' if resumed else ''}{int(f['step'])} steps, "
+              f"{'steady' if f['steady'] else 'NOT steady (maxsteps)'}, {wall:.1f} s: D/D0_init "
+              f"{f['D'] / 1.5e-4:.4f}, R {f['R']:.4f}, P {f['Pmean'] / 1e3:.2f} kPa, mass {f['mass']:.4e} kg",
+              flush=True)
+    try:
+        rows = table_rows(out, states)
+        write_outputs(out, rows, ns.nw, figures=not ns.no_figures)
+    except RuntimeError as exc:
+        print(f"cellsph-run-states: error: {exc}", file=sys.stderr)
+        return 1
+    print(f"cellsph-run-states: wrote {out / 'states.csv'}"
+          f"{'' if ns.no_figures else ', states.png, snapshots.png'} in {time.perf_counter() - t_all:.1f} s")
     return 0
 
 
