@@ -209,3 +209,32 @@ def test_geometry_every_n_steps(lmp_factory, cell40, every: int, last_eval: int)
     d_eval = d_start * (1 + last_eval * 1e-9 / r0)
     h0 = lmp.extract_variable("h0")
     assert lmp.extract_fix("fl", 0, 1, 3) == pytest.approx(h0 * d_eval / 150e-6, rel=1e-12)
+
+
+def test_mass_ramp_is_linear_and_scales_density(lmp_factory) -> None:
+    """ramp 0.5 100: the total mass falls linearly to half over 100 steps and then holds; each
+    particle's mass and density fall by the same factor (the mass term of Eq. 14)."""
+    fl = Fluid()
+    lmp = lmp_factory()
+    for c in lattice(fl, 8) + ["fix nve all nve", "fix fl all cellfluid/drying ramp 0.5 100",
+                               "fix 2d all enforce2d"]:
+        lmp.command(c)
+    m_start = _by_id(lmp, "rmass").copy()
+    rho_start = _by_id(lmp, "d_rho").copy()
+    lmp.command("run 40")
+    m = _by_id(lmp, "rmass")
+    assert m.sum() == pytest.approx(m_start.sum() * (1 - 0.5 * 40 / 100), rel=1e-13)
+    np.testing.assert_allclose(m / m_start, 0.8, rtol=1e-13)
+    # the uniform lattice does not move, so density changed by the mass term alone
+    np.testing.assert_allclose(_by_id(lmp, "d_rho") / rho_start, 0.8, rtol=1e-12)
+    lmp.command("run 100")
+    assert _by_id(lmp, "rmass").sum() == pytest.approx(0.5 * m_start.sum(), rel=1e-13)
+    assert lmp.extract_fix("fl", 0, 1, 1) == pytest.approx(0.5, rel=1e-13)   # X/X0 of the group
+
+
+@pytest.mark.parametrize("args,expect", [("ramp 0 100", "X = 0"), ("ramp 0.5 0", "N = 0")])
+def test_bad_ramp_is_a_named_error(tmp_path, args: str, expect: str) -> None:
+    fl = Fluid()
+    deck = write_deck(tmp_path / "r.lmp", lattice(fl, 4) + [f"fix fl all cellfluid/drying {args}"])
+    proc = run_lmp(deck, check=False)
+    assert expect in lmp_error(proc), proc.stdout[-500:]

@@ -89,7 +89,7 @@ def run_state(state: State, out: Path, nprocs: int, extra: Sequence[str]) -> tup
                                  "-screen", "none", "-nocite", "-var", "outdir", str(outdir)]
     restart = newest_restart(outdir)
     if restart is not None:
-        cmd += ["-var", "restart", str(restart)]
+        cmd += ["-var", "restart", restart.suffix.lstrip(".")]
     cmd += list(extra)
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True)

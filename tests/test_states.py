@@ -1,0 +1,79 @@
+"""The dryness-state decks, short and coarse (n_w = 40): invariants of the coupled model.
+
+The full-resolution steady runs are the runner's job (cellsph-run-states); these check that
+the decks run on 1 and 2 ranks, conserve what they must, keep the fluid inside an uncrossed
+wall, resume from restart files, and move the cell the way the physics says.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cellsph.runner import read_final
+from cellsph.table import measure_dump
+from conftest import INPUTS, REPO, run_lmp
+
+M0 = 1000.0 * math.pi * (75e-6) ** 2 * 100e-6
+DATA40 = REPO / "inputs" / "data" / "cell_nw40.data"
+
+
+def run_state(tmp_path: Path, state: str, nprocs: int = 2, **var) -> dict:
+    out = tmp_path / f"{state}_{nprocs}"
+    v = {"nw": 40, "outdir": out, "thermoevery": 5000, "dumpevery": 5000, "restartevery": 5000}
+    v.update(var)
+    run_lmp(INPUTS / f"{state}.lmp", v, nprocs=nprocs)
+    f = read_final(out / "final.txt")
+    f["outdir"] = out
+    return f
+
+
+def final_frame(f: dict) -> dict:
+    return measure_dump(f["outdir"] / "final.lammpstrj", DATA40, quiet=True)[-1]
+
+
+def test_fresh_inflates_round_and_takes_up_water(tmp_path) -> None:
+    f = run_state(tmp_path, "fresh", maxsteps=20000)
+    assert f["step"] == 20000 and f["steady"] == 0          # far from steady this early
+    assert all(math.isfinite(v) for v in f.values() if isinstance(v, float))
+    g = final_frame(f)
+    assert g["n_wall"] == 40 and g["n_fluid"] == 120
+    assert g["n_outside"] == 0 and g["n_self_intersections"] == 0
+    assert f["R"] > 0.99                                     # turgid: stays round
+    assert 1.01 < f["D"] / 150e-6 < 1.06                     # inflates by a few per cent
+    assert f["mass"] > 1.1 * M0                              # water flowed in (Eq. 17)
+    assert 140e3 < f["Pmean"] < 230e3                        # pressure recovers towards P_T
+    # the wall height follows the wall: alpha*lambda ~ 1 + (lambda - 1)/40 near lambda = 1
+    lam = f["stretch"]
+    assert f["Z"] / 100e-6 - 1 == pytest.approx((lam - 1) * 0.025, rel=0.25)
+
+
+def test_stage2_ramp_reaches_target_mass_inside_an_uncrossed_wall(tmp_path) -> None:
+    f = run_state(tmp_path, "moisture_060", rampsteps=12000, maxsteps=16000)
+    assert f["mass"] == pytest.approx(0.6 * M0, rel=1e-9)   # within 1 %: the ramp holds it exactly
+    g = final_frame(f)
+    assert g["n_outside"] == 0 and g["n_self_intersections"] == 0
+    assert f["A"] / (math.pi * 75e-6**2) < 0.9              # the cell shrank
+    assert g["P_m"] / (2 * math.pi * 75e-6) == pytest.approx(1.0, abs=0.05)  # perimeter kept
+    assert abs(f["Pmean"]) < 200e3                           # no tensile blow-up
+
+
+def test_same_cell_on_one_and_two_ranks(tmp_path) -> None:
+    f1 = run_state(tmp_path, "fresh", nprocs=1, maxsteps=3000)
+    f2 = run_state(tmp_path, "fresh", nprocs=2, maxsteps=3000)
+    for k in ("A", "P", "D", "R", "mass", "Pmean", "Z", "stretch"):
+        assert f2[k] == pytest.approx(f1[k], rel=1e-8), k
+
+
+def test_resume_from_restart_continues_the_run(tmp_path) -> None:
+    whole = run_state(tmp_path, "fresh", maxsteps=4000, restartevery=2000)
+    part = run_state(tmp_path / "p", "fresh", maxsteps=2000, restartevery=2000)
+    assert (part["outdir"] / "restart.a").is_file()
+    resumed = run_state(tmp_path / "p", "fresh", maxsteps=4000, restartevery=2000, restart="a")
+    assert resumed["step"] == 4000
+    # a new run re-evaluates forces at its first step: equal to round-off growth, not bit for bit
+    for k in ("A", "D", "mass", "Z", "stretch"):
+        assert resumed[k] == pytest.approx(whole[k], rel=1e-6), k
