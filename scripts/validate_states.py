@@ -20,6 +20,9 @@ import math
 import sys
 from pathlib import Path
 
+import numpy as np
+
+from cellsph.io import Dump
 from cellsph.table import measure_dump
 
 REPO = Path(__file__).resolve().parents[1]
@@ -39,6 +42,14 @@ def young_laplace_stretch(p: float) -> float:
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if f(mid) < 0 else (lo, mid)
     return 0.5 * (lo + hi)
+
+
+def detached_fraction(dump_path: Path, reach: float) -> float:
+    """Fraction of wall particles with no fluid particle within ``reach`` (the attraction's range)."""
+    fr = Dump(dump_path).frame(-1)
+    fl, wl = fr.types == 1, fr.types == 2
+    d = np.hypot(fr.xy[wl, None, 0] - fr.xy[None, fl, 0], fr.xy[wl, None, 1] - fr.xy[None, fl, 1])
+    return float(np.mean(d.min(axis=1) > reach))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -106,6 +117,12 @@ def main(argv: list[str] | None = None) -> int:
         if s in rows:
             n = geo[s]["curv_sign_changes"]
             check(f"{s}: wall wrinkles (>= 10 curvature sign changes)", n >= 10, f"{n}")
+    # the attraction reaches 2 h0 = 2.6 x0: a wall particle farther than that from all fluid is detached
+    x0 = 2 * R0 * math.sin(math.pi / ns.nw)
+    for s in stage2:
+        frac = detached_fraction(res / s / "final.lammpstrj", 2.6 * x0)
+        check(f"{s}: fluid attached to the wall (< 5 % of wall particles beyond the attraction's reach)",
+              frac < 0.05, f"{100 * frac:.0f} % detached")
 
     wall = sum(float(r["wall_time_s"]) for r in rows.values() if r["wall_time_s"])
     lines = ["# Dryness states: validation", "",
