@@ -44,6 +44,8 @@ CASES = [
     Case("lp_x2", "fresh", "fresh cell, L_p x 2", {"Lp": "5e-6"}),
     Case("lp_x5", "fresh", "fresh cell, L_p x 5", {"Lp": "1.25e-5"}),
     Case("lp_x10", "fresh", "fresh cell, L_p x 10", {"Lp": "2.5e-5"}),
+    Case("lp_x20", "fresh", "fresh cell, L_p x 20", {"Lp": "5e-5"}),
+    Case("lp_x50", "fresh", "fresh cell, L_p x 50", {"Lp": "1.25e-4"}),
     Case("lp_x100", "fresh", "fresh cell, L_p x 100", {"Lp": "2.5e-4"}),
     Case("lp_x200", "fresh", "fresh cell, L_p x 200", {"Lp": "5e-4"}),
     Case("stiff_8E", "moisture_020", "X/X0 = 0.2, wall stiffness 8 E", {"G": "144e6"}, 0.2),
@@ -52,6 +54,7 @@ CASES = [
     Case("fa_10", "moisture_040", "X/X0 = 0.4, attraction 10 f0_a", {"f0a": "2e-11"}, 0.4),
     Case("nw40", "fresh", "fresh cell, n_w = 40", {}, None, 40),
     Case("nw160", "fresh", "fresh cell, n_w = 160", {}, None, 160),
+    Case("dt_2e-9", "fresh", "fresh cell, dt = 2e-9 s", {"dt": "2e-9"}),
     Case("dt_4e-9", "fresh", "fresh cell, dt = 4e-9 s (the acoustic limit 0.25 h/c)", {"dt": "4e-9"}),
     Case("dt_8e-9", "fresh", "fresh cell, dt = 8e-9 s (twice the acoustic limit)", {"dt": "8e-9"}),
 ]
