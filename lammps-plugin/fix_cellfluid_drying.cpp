@@ -44,6 +44,7 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
     pz(nullptr), ph(nullptr), phmax(nullptr), bond_hs(nullptr)
 {
   transfer = 0;
+  implicit = 0;
   lp = osmotic = 0.0;
   zmode = ZFIXED;
   zref = 0.0;
@@ -81,6 +82,10 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
         if (!(lp >= 0.0)) error->all(FLERR, "Fix cellfluid/drying: permeability L_p = {} must be >= 0", lp);
         if (!std::isfinite(osmotic)) error->all(FLERR, "Fix cellfluid/drying: osmotic potential Pi = {} must be finite", osmotic);
         iarg += 3;
+        if (iarg < narg && strcmp(arg[iarg], "implicit") == 0) {
+          implicit = 1;
+          iarg++;
+        }
       }
     } else if (key == "z") {
       if (iarg + 1 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying z", error);
@@ -320,9 +325,17 @@ void FixCellfluidDrying::final_integrate()
   if (transfer) {
     area_c = perim * zcur + 2.0 * area;
     const double coef = -dtv * area_c * lp / nfluid;
+    int dimp;
+    const double *prho0 = (const double *) pair->extract("rho0", dimp);
+    const double *pbulk = (const double *) pair->extract("K", dimp);
+    const double *ppt = (const double *) pair->extract("P_T", dimp);
+    const int *type = atom->type;
     for (int i = 0; i < nlocal; i++) {
       if (!(mask[i] & groupbit)) continue;
-      const double dm = coef * rho[i] * (press[i] + osmotic);
+      const int t = type[i];
+      const double dm = implicit
+          ? rmass[i] * (implicit_ratio(coef * rho[i] / rmass[i], rho[i], prho0[t], pbulk[t], ppt[t]) - 1.0)
+          : coef * rho[i] * (press[i] + osmotic);
       const double mnew = rmass[i] + dm;
       if (!(mnew > 0.0))
         error->one(FLERR, "Fix cellfluid/drying: mass transfer empties fluid atom {} (mass {} kg, "
@@ -354,6 +367,31 @@ void FixCellfluidDrying::final_integrate()
                  "(D = {}); raise hmax in pair_style sph/cellfluid", hcur, *phmax, diam);
     *ph = hcur;
   }
+}
+
+/* ----------------------------------------------------------------------
+   backward Euler of Eq. 17 for one particle at fixed volume: the mass ratio
+   s = m_new/m solves s = 1 + a s (P(rho s) + Pi), a = -dt A_c L_p / n_f * rho/m,
+   with the density following the mass (Eq. 14's mass term) and P the EOS of
+   Eq. 13.  The explicit step is its first Newton iterate from s = 1; the
+   implicit one cannot overshoot the relaxation to P = -Pi, whatever L_p.
+------------------------------------------------------------------------- */
+
+double FixCellfluidDrying::implicit_ratio(double a, double rho, double rho0, double bulk, double pturgor) const
+{
+  double s = 1.0;
+  for (int it = 0; it < 50; it++) {
+    const double q = rho * s / rho0;
+    const double q2 = q * q, q7 = q2 * q2 * q2 * q;
+    const double p = pturgor + bulk * (q7 - 1.0) + osmotic;
+    const double g = s - 1.0 - a * s * p;
+    const double dg = 1.0 - a * p - 7.0 * a * bulk * q7;
+    double snew = s - g / dg;
+    if (!(snew > 0.5 * s)) snew = 0.5 * s;    // keep the mass positive on a wild first step
+    if (std::fabs(snew - s) <= 1e-15 * s) return snew;
+    s = snew;
+  }
+  return s;
 }
 
 /* ----------------------------------------------------------------------

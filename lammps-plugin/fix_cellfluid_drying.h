@@ -37,6 +37,7 @@ class FixCellfluidDrying : public Fix {
   enum { ZFIXED, ZWALL, ZVARIABLE };
   int transfer;          // Eq. 17 on/off
   double lp, osmotic;    // L_p (m Pa^-1 s^-1), Pi (Pa)
+  int implicit;          // 1: backward-Euler Eq. 17 per particle (stable for any L_p)
   int zmode;
   double zref;           // Z0 of Z = Z0 * height_stretch (m)
   char *zvarname;
@@ -70,6 +71,7 @@ class FixCellfluidDrying : public Fix {
 
   double *rho_vector();
   void apply_ramp(double *rho, double *rmass);
+  double implicit_ratio(double a, double rho, double rho0, double bulk, double pturgor) const;
   void update_geometry(double &area, double &perimeter, double &diameter);
 };
 

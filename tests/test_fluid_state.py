@@ -238,3 +238,49 @@ def test_bad_ramp_is_a_named_error(tmp_path, args: str, expect: str) -> None:
     deck = write_deck(tmp_path / "r.lmp", lattice(fl, 4) + [f"fix fl all cellfluid/drying {args}"])
     proc = run_lmp(deck, check=False)
     assert expect in lmp_error(proc), proc.stdout[-500:]
+
+
+def _one_transfer_step(lmp_factory, cell40, lp: float, pi: float, extra: str) -> tuple[np.ndarray, ...]:
+    """Static fluid with scattered densities, one step of Eq. 17; returns (fluid index, m0, m1, rho0, rho1)."""
+    fl = Fluid()
+    lmp = lmp_factory()
+    for c in frozen_cell(cell40, 40, fl):
+        lmp.command(c)
+    rng = np.random.default_rng(5)
+    nl = lmp.extract_global("nlocal")
+    ids = np.array(lmp.numpy.extract_atom("id")[:nl])
+    types = np.array(lmp.numpy.extract_atom("type")[:nl])
+    rho = lmp.numpy.extract_atom("d_rho")
+    rho[:nl][types == 1] = fl.rho0 * (1 + 2e-4 * rng.standard_normal(np.count_nonzero(types == 1)))
+    for c in [f"fix fl fluid cellfluid/drying geometry geo transfer {lp!r} {pi!r} {extra}", "run 0"]:
+        lmp.command(c)
+    rho0, m0 = _by_id(lmp, "d_rho"), _by_id(lmp, "rmass")
+    lmp.command("run 1")
+    fluid = np.sort(ids[types == 1]) - 1
+    return fluid, m0, _by_id(lmp, "rmass"), rho0, _by_id(lmp, "d_rho")
+
+
+def test_implicit_transfer_is_eq17_at_small_rates(lmp_factory, cell40) -> None:
+    """At Table 1's L_p the backward-Euler step equals the explicit one to first order in the rate."""
+    f, m0, me, _, _ = _one_transfer_step(lmp_factory, cell40, 2.5e-6, -250e3, "")
+    f, m0, mi, r0, ri = _one_transfer_step(lmp_factory, cell40, 2.5e-6, -250e3, "implicit")
+    dme, dmi = (me - m0)[f], (mi - m0)[f]
+    # the relative mass change per step is ~1e-6 of the relaxation: first-order agreement
+    np.testing.assert_allclose(dmi, dme, rtol=2e-2)
+    assert not np.allclose(dmi, dme, rtol=1e-6, atol=0.0)    # and it is a different update
+    np.testing.assert_allclose(ri[f], (r0 * mi / m0)[f], rtol=1e-14)   # density follows the mass
+
+
+def test_implicit_transfer_relaxes_without_overshoot_at_huge_rates(lmp_factory, cell40) -> None:
+    """L_p = 1 m/(Pa s) (4e5 x Table 1): the explicit step would overshoot by a factor ~7000; the
+    implicit step goes 99.9 % of the way from P ~ 200 kPa to P = -Pi = 300 kPa in one step, from one
+    side (no overshoot). The residual is backward Euler's own, (s - 1)/(a s), about 10 Pa here."""
+    fl = Fluid()
+    pi = -300e3
+    f, m0, m1, r0, r1 = _one_transfer_step(lmp_factory, cell40, 1.0, pi, "implicit")
+    p0 = fl.PT + fl.K * ((r0[f] / fl.rho0) ** 7 - 1)
+    p1 = fl.PT + fl.K * ((r1[f] / fl.rho0) ** 7 - 1)
+    assert np.all(p0 + pi < 0.0)
+    assert np.all(p1 + pi < 0.0)                             # still below the target: no overshoot
+    assert np.all(np.abs(p1 + pi) < 1e-3 * np.abs(p0 + pi))
+    assert np.all(m1[f] > m0[f])
