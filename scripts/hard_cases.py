@@ -61,14 +61,9 @@ CASES = [
 
 
 def data_file(nw: int, out: Path) -> Path:
-    shipped = REPO / "inputs" / "data" / f"cell_nw{nw}.data"
-    if shipped.is_file():
-        return shipped
-    path = out / f"cell_nw{nw}.data"
-    if not path.is_file():
-        subprocess.run([str(BIN / "cellsph-build-cell"), "-o", str(path), "--nw", str(nw), "--jitter", "0.01"],
-                       check=True, capture_output=True)
-    return path
+    from cellsph.builder import cell_data_file
+
+    return cell_data_file(nw, out)
 
 
 def run_case(c: Case, out: Path, maxsteps: int) -> None:

@@ -96,3 +96,12 @@ def test_data_file_reads_into_lammps(tmp_path, lmp_factory) -> None:
     lmp.command("variable nf equal count(fluid)")
     assert lmp.extract_variable("nf") == 120
     assert lmp.extract_variable("mf") == pytest.approx(0.8 * cell.spec.m0, rel=1e-13)
+
+
+@pytest.mark.parametrize("n_w", [40, 100])
+def test_shipped_cells_are_the_builders(n_w: int) -> None:
+    """inputs/data/cell_nw<N>.data is exactly what cellsph-build-cell --nw N --jitter 0.01 writes."""
+    from cellsph.builder import data_text
+    from conftest import REPO
+    shipped = (REPO / "inputs" / "data" / f"cell_nw{n_w}.data").read_text()
+    assert shipped == data_text(build_cell(CellSpec(n_w=n_w, jitter=0.01)))

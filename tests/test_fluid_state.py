@@ -66,29 +66,34 @@ def test_total_mass_constant_without_transfer(lmp_factory, cell40) -> None:
     assert np.max(np.abs(v[: lmp.extract_global("nlocal")])) > 1e-6
 
 
-def test_one_step_of_mass_transfer_is_eq17(lmp_factory, cell40) -> None:
-    """Static fluid with scattered densities: each particle gains exactly -dt A_c L_p rho_i (P_i + Pi)/n_f."""
+def _one_transfer_step(lmp_factory, cell40, lp: float, pi: float, extra: str = "", seed: int = 3):
+    """Static fluid of the frozen n_w = 40 cell with scattered densities, one step of Eq. 17 (no fix nve:
+    positions stay put).  Returns (lmp, fluid indices, m0, m1, rho0, rho1, area, perimeter)."""
     fl = Fluid()
-    lp, pi, dt = 2.5e-6, -250e3, 1e-9
     lmp = lmp_factory()
     for c in frozen_cell(cell40, 40, fl):
         lmp.command(c)
-    rng = np.random.default_rng(3)
+    rng = np.random.default_rng(seed)
     nl = lmp.extract_global("nlocal")
     ids = np.array(lmp.numpy.extract_atom("id")[:nl])
     types = np.array(lmp.numpy.extract_atom("type")[:nl])
     rho = lmp.numpy.extract_atom("d_rho")
     rho[:nl][types == 1] = fl.rho0 * (1 + 2e-4 * rng.standard_normal(np.count_nonzero(types == 1)))
-    for c in [f"fix fl fluid cellfluid/drying geometry geo transfer {lp!r} {pi!r}", "run 0"]:
+    for c in [f"fix fl fluid cellfluid/drying geometry geo transfer {lp!r} {pi!r} {extra}", "run 0"]:
         lmp.command(c)
-    rho0 = _by_id(lmp, "d_rho")
-    m0 = _by_id(lmp, "rmass")
+    rho0, m0 = _by_id(lmp, "d_rho"), _by_id(lmp, "rmass")
     area, perim = lmp.extract_compute("geo", 0, 1)[0], lmp.extract_compute("geo", 0, 1)[1]
+    lmp.command("run 1")
     fluid = np.sort(ids[types == 1]) - 1
+    return lmp, fluid, m0, _by_id(lmp, "rmass"), rho0, _by_id(lmp, "d_rho"), area, perim
+
+
+def test_one_step_of_mass_transfer_is_eq17(lmp_factory, cell40) -> None:
+    """Static fluid with scattered densities: each particle gains exactly -dt A_c L_p rho_i (P_i + Pi)/n_f."""
+    fl = Fluid()
+    lp, pi, dt = 2.5e-6, -250e3, 1e-9
+    lmp, fluid, m0, m1, rho0, rho1, area, perim = _one_transfer_step(lmp_factory, cell40, lp, pi)
     nf = len(fluid)
-    lmp.command("run 1")          # no fix nve: positions and velocities stay put
-    m1 = _by_id(lmp, "rmass")
-    rho1 = _by_id(lmp, "d_rho")
     ac = perim * fl.Z + 2 * area
     p = fl.PT + fl.K * ((rho0 / fl.rho0) ** 7 - 1)
     dm = -dt * ac * lp * rho0 * (p + pi) / nf
@@ -240,30 +245,10 @@ def test_bad_ramp_is_a_named_error(tmp_path, args: str, expect: str) -> None:
     assert expect in lmp_error(proc), proc.stdout[-500:]
 
 
-def _one_transfer_step(lmp_factory, cell40, lp: float, pi: float, extra: str) -> tuple[np.ndarray, ...]:
-    """Static fluid with scattered densities, one step of Eq. 17; returns (fluid index, m0, m1, rho0, rho1)."""
-    fl = Fluid()
-    lmp = lmp_factory()
-    for c in frozen_cell(cell40, 40, fl):
-        lmp.command(c)
-    rng = np.random.default_rng(5)
-    nl = lmp.extract_global("nlocal")
-    ids = np.array(lmp.numpy.extract_atom("id")[:nl])
-    types = np.array(lmp.numpy.extract_atom("type")[:nl])
-    rho = lmp.numpy.extract_atom("d_rho")
-    rho[:nl][types == 1] = fl.rho0 * (1 + 2e-4 * rng.standard_normal(np.count_nonzero(types == 1)))
-    for c in [f"fix fl fluid cellfluid/drying geometry geo transfer {lp!r} {pi!r} {extra}", "run 0"]:
-        lmp.command(c)
-    rho0, m0 = _by_id(lmp, "d_rho"), _by_id(lmp, "rmass")
-    lmp.command("run 1")
-    fluid = np.sort(ids[types == 1]) - 1
-    return fluid, m0, _by_id(lmp, "rmass"), rho0, _by_id(lmp, "d_rho")
-
-
 def test_implicit_transfer_is_eq17_at_small_rates(lmp_factory, cell40) -> None:
     """At Table 1's L_p the backward-Euler step equals the explicit one to first order in the rate."""
-    f, m0, me, _, _ = _one_transfer_step(lmp_factory, cell40, 2.5e-6, -250e3, "")
-    f, m0, mi, r0, ri = _one_transfer_step(lmp_factory, cell40, 2.5e-6, -250e3, "implicit")
+    _, f, m0, me, *_ = _one_transfer_step(lmp_factory, cell40, 2.5e-6, -250e3, "", seed=5)
+    _, f, m0, mi, r0, ri, *_ = _one_transfer_step(lmp_factory, cell40, 2.5e-6, -250e3, "implicit", seed=5)
     dme, dmi = (me - m0)[f], (mi - m0)[f]
     # the relative mass change per step is ~1e-6 of the relaxation: first-order agreement
     np.testing.assert_allclose(dmi, dme, rtol=2e-2)
@@ -277,7 +262,7 @@ def test_implicit_transfer_relaxes_without_overshoot_at_huge_rates(lmp_factory, 
     side (no overshoot). The residual is backward Euler's own, (s - 1)/(a s), about 10 Pa here."""
     fl = Fluid()
     pi = -300e3
-    f, m0, m1, r0, r1 = _one_transfer_step(lmp_factory, cell40, 1.0, pi, "implicit")
+    _, f, m0, m1, r0, r1, *_ = _one_transfer_step(lmp_factory, cell40, 1.0, pi, "implicit", seed=5)
     p0 = fl.PT + fl.K * ((r0[f] / fl.rho0) ** 7 - 1)
     p1 = fl.PT + fl.K * ((r1[f] / fl.rho0) ** 7 - 1)
     assert np.all(p0 + pi < 0.0)
