@@ -20,9 +20,9 @@ import math
 import sys
 from pathlib import Path
 
-import numpy as np
 
 from cellsph.io import Dump
+from cellsph.measure import detached_fraction
 from cellsph.table import measure_dump
 
 REPO = Path(__file__).resolve().parents[1]
@@ -42,14 +42,6 @@ def young_laplace_stretch(p: float) -> float:
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if f(mid) < 0 else (lo, mid)
     return 0.5 * (lo + hi)
-
-
-def detached_fraction(dump_path: Path, reach: float) -> float:
-    """Fraction of wall particles with no fluid particle within ``reach`` (the attraction's range)."""
-    fr = Dump(dump_path).frame(-1)
-    fl, wl = fr.types == 1, fr.types == 2
-    d = np.hypot(fr.xy[wl, None, 0] - fr.xy[None, fl, 0], fr.xy[wl, None, 1] - fr.xy[None, fl, 1])
-    return float(np.mean(d.min(axis=1) > reach))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -120,7 +112,7 @@ def main(argv: list[str] | None = None) -> int:
     # the attraction reaches 2 h0 = 2.6 x0: a wall particle farther than that from all fluid is detached
     x0 = 2 * R0 * math.sin(math.pi / ns.nw)
     for s in stage2:
-        frac = detached_fraction(res / s / "final.lammpstrj", 2.6 * x0)
+        frac = detached_fraction(Dump(res / s / "final.lammpstrj").frame(-1), 2.6 * x0)
         check(f"{s}: fluid attached to the wall (< 5 % of wall particles beyond the attraction's reach)",
               frac < 0.05, f"{100 * frac:.0f} % detached")
 

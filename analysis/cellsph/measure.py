@@ -129,3 +129,16 @@ def fmt(v: object) -> str:
         return v
     f = float(v)  # type: ignore[arg-type]
     return "nan" if math.isnan(f) else repr(f)
+
+
+def detached_fraction(frame: Frame, reach: float, fluid_type: int = FLUID_TYPE, wall_type: int = WALL_TYPE) -> float:
+    """Fraction of the wall particles of ``frame`` with no fluid particle within ``reach`` (m), e.g.
+    the wall-fluid attraction's range 2 h0: those the fluid no longer holds."""
+    fl, wl = frame.types == fluid_type, frame.types == wall_type
+    if not np.any(wl):
+        raise AnalysisError(f"step {frame.step}: no wall particles (type {wall_type})")
+    if not np.any(fl):
+        return 1.0
+    fxy = frame.xy[fl]
+    dmin = np.array([np.min(np.hypot(fxy[:, 0] - x, fxy[:, 1] - y)) for x, y in frame.xy[wl]])
+    return float(np.mean(dmin > reach))

@@ -1,0 +1,342 @@
+"""Cached, resumable runs of the state decks, side by side on the machine's cores.
+
+A :class:`Run` is one deck (``inputs/<deck>.lmp``) with ``-var`` overrides, a resolution, a
+number of MPI ranks and the fluid-wall gap of its built cell.  Its results live in
+``<cache>/<run.key>/``: the deck's own output (``final.txt``, ``final.lammpstrj``,
+``log.lammps`` ...) plus ``meta.json`` (the run, the commit and model hash it ran with, wall
+and loop time, how many runs shared the machine).  A run is *done* when it has ``final.txt``
+or ``error.txt`` (LAMMPS stopped it) and its ``meta.json`` carries the current model hash;
+an interrupted run continues from its newer restart file.  The model hash covers every file
+a result depends on (the decks, the data files, the plugin's sources, the builder), so a
+rerun only computes what changed.
+
+:func:`run_all` runs the runs that are not done: runs on one rank ``jobs`` at a time side by
+side, runs on more ranks alone (they need the cores).
+"""
+
+from __future__ import annotations
+
+import fcntl
+import hashlib
+import json
+import math
+import platform
+import re
+import subprocess
+import sys
+import threading
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Iterable, Sequence
+
+from . import REPO_ROOT
+
+#: fresh fluid mass M0 = rho0 pi R0^2 Z0 of Table 1 (kg)
+M0 = 1000.0 * math.pi * (75e-6) ** 2 * 100e-6
+#: the builder's default fluid-wall gap eps0/x0 (the shipped cells)
+EPS0_DEFAULT = 0.2
+#: files whose content decides a run's result
+MODEL_GLOBS = ("inputs/*.lmp", "inputs/data/*.data", "lammps-plugin/*.cpp", "lammps-plugin/*.h",
+               "analysis/cellsph/builder.py")
+#: -var names that only change what is written, not the result (kept out of the key)
+IO_VARS = ("dumpevery", "restartevery", "thermoevery")
+
+
+def model_hash(root: Path = REPO_ROOT) -> str:
+    """SHA-256 (16 hex digits) over the names and contents of the model files."""
+    h = hashlib.sha256()
+    for pattern in MODEL_GLOBS:
+        for p in sorted(root.glob(pattern)):
+            h.update(str(p.relative_to(root)).encode() + b"\0" + p.read_bytes() + b"\0")
+    return h.hexdigest()[:16]
+
+
+def git_commit(root: Path = REPO_ROOT) -> str:
+    """The checked-out commit (short hash, '+dirty' when the model files have local edits)."""
+    try:
+        c = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True,
+                           text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--", "inputs", "lammps-plugin",
+                                "analysis/cellsph/builder.py"], cwd=root, capture_output=True, text=True).stdout
+        return c + ("+dirty" if dirty.strip() else "")
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def machine() -> str:
+    """One line naming the machine: host, cores, CPU model."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import os
+    return f"{platform.node()}, {os.cpu_count()} cores, {cpu}"
+
+
+@dataclass(frozen=True)
+class Run:
+    """One run of a state deck."""
+
+    deck: str                                   #: inputs/<deck>.lmp
+    nw: int = 100                               #: wall particles (n_f from the builder)
+    nprocs: int = 1                             #: MPI ranks
+    var: tuple[tuple[str, str], ...] = ()       #: -var overrides that change the result
+    eps0: float = EPS0_DEFAULT                  #: eps0/x0 of the built cell
+    io: tuple[tuple[str, str], ...] = field(default=(), compare=False)  #: output-only -var
+    alone: bool = False                         #: a timing: run with nothing else on the machine
+
+    @property
+    def key(self) -> str:
+        """Directory name: readable, one-to-one with the run's result-changing settings."""
+        parts = [self.deck, f"nw{self.nw}", f"np{self.nprocs}"]
+        if self.eps0 != EPS0_DEFAULT:
+            parts.append(f"eps{self.eps0:g}")
+        parts += [f"{k}{v}" for k, v in sorted(self.var)]
+        if self.alone:
+            parts.append("alone")
+        return re.sub(r"[^A-Za-z0-9.+-]", "_", "-".join(parts))
+
+    @property
+    def vars(self) -> dict[str, str]:
+        return dict(self.var)
+
+    @property
+    def xfrac(self) -> float | None:
+        """The stage-2 target mass fraction, None for a stage-1 deck."""
+        if "xfrac" in self.vars:
+            return float(self.vars["xfrac"])
+        m = re.fullmatch(r"moisture_(\d\d\d)", self.deck)
+        return int(m.group(1)) / 100.0 if m else None
+
+    def with_(self, **changes) -> "Run":
+        """A copy with some fields changed; ``var`` entries given as a dict are merged."""
+        var = changes.pop("var", None)
+        if isinstance(var, dict):
+            merged = dict(self.var)
+            merged.update({k: str(v) for k, v in var.items()})
+            changes["var"] = tuple(sorted(merged.items()))
+        elif var is not None:
+            changes["var"] = var
+        return Run(**{**self.__dict__, **changes})
+
+
+def make_run(deck: str, nw: int = 100, nprocs: int = 1, eps0: float = EPS0_DEFAULT,
+             io: dict[str, str] | None = None, alone: bool = False, **var: object) -> Run:
+    """A :class:`Run` with ``var`` given as keywords (values turned into deck text)."""
+    return Run(deck, nw, nprocs, tuple(sorted((k, str(v)) for k, v in var.items())), eps0,
+               tuple(sorted((io or {}).items())), alone)
+
+
+def data_file(run: Run, cache: Path) -> Path:
+    """The cell of a run: the shipped one when it exists for the default gap, else built in ``cache``."""
+    from .builder import CellSpec, build_cell, cell_data_file, write_data
+
+    if run.eps0 == EPS0_DEFAULT:
+        return cell_data_file(run.nw, cache)
+    path = cache / f"cell_nw{run.nw}_eps{run.eps0:g}.data"
+    if not path.is_file():
+        write_data(build_cell(CellSpec(n_w=run.nw, eps_ratio=run.eps0, jitter=0.01)), path)
+    return path
+
+
+def n_fluid(datafile: Path) -> int:
+    """n_f from a built data file's title line."""
+    m = re.search(r"n_f=(\d+)", datafile.read_text().splitlines()[0])
+    return int(m.group(1)) if m else -1
+
+
+class Cache:
+    """The directory of cached runs."""
+
+    def __init__(self, root: Path, model: str | None = None):
+        self.root = Path(root)
+        self.root.mkdir(parents=True, exist_ok=True)
+        self.model = model or model_hash()
+        self.commit = git_commit()
+        self.log: Callable[[str], None] = lambda s: print(s, flush=True)
+        self._lock = threading.Lock()
+        self._active = 0
+
+    def dir(self, run: Run) -> Path:
+        return self.root / run.key
+
+    def meta(self, run: Run) -> dict:
+        p = self.dir(run) / "meta.json"
+        return json.loads(p.read_text()) if p.is_file() else {}
+
+    def done(self, run: Run) -> bool:
+        d = self.dir(run)
+        finished = (d / "final.txt").is_file() or (d / "error.txt").is_file()
+        return finished and self.meta(run).get("model") == self.model
+
+    def _clear_stale(self, run: Run) -> None:
+        """Remove a run made with other model files (its restart files would mislead a resume)."""
+        d = self.dir(run)
+        m = self.meta(run)
+        if d.is_dir() and m and m.get("model") != self.model:
+            for p in d.iterdir():
+                p.unlink()
+
+    def execute(self, run: Run, wait: bool = True) -> bool:
+        """Run (or resume) one run into its directory; records meta.json.  A run another process
+        is making (its lock file is held) is not run twice: waited for, or with ``wait`` False
+        left alone (returns False)."""
+        if self.done(run):
+            return True
+        self.dir(run).mkdir(parents=True, exist_ok=True)
+        with open(self.dir(run) / ".lock", "w") as lock:
+            try:
+                fcntl.flock(lock, fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
+            except BlockingIOError:
+                return False
+            if not self.done(run):
+                self._execute(run)
+        return True
+
+    def _execute(self, run: Run) -> None:
+        self._clear_stale(run)
+        d = self.dir(run)
+        d.mkdir(parents=True, exist_ok=True)
+        for p in (d / "final.txt", d / "error.txt"):
+            p.unlink(missing_ok=True)
+        bindir = Path(sys.executable).parent
+        datafile = data_file(run, self.root)
+        var = {"nw": str(run.nw), "datafile": str(datafile), "outdir": str(d)}
+        var.update(dict(run.io))
+        var.update(run.vars)
+        restarts = [p for p in (d / "restart.a", d / "restart.b") if p.is_file()]
+        if restarts:
+            var["restart"] = max(restarts, key=lambda p: p.stat().st_mtime).suffix.lstrip(".")
+        cmd = [str(bindir / "lmp"), "-in", str(REPO_ROOT / "inputs" / f"{run.deck}.lmp"), "-log", "none",
+               "-screen", "none", "-nocite"]
+        for k, v in var.items():
+            cmd += ["-var", k, v]
+        if run.nprocs > 1:
+            cmd = [str(bindir / "mpiexec"), "-n", str(run.nprocs)] + cmd
+        with self._lock:
+            self._active += 1
+            sharing = self._active
+        t0 = time.perf_counter()
+        try:
+            # every run holds the cache's machine lock shared, a timing holds it alone, so a timing
+            # never shares the machine with a run of this or another report command
+            with open(self.root / ".machine", "w") as mlock:
+                fcntl.flock(mlock, fcntl.LOCK_EX if run.alone else fcntl.LOCK_SH)
+                t0 = time.perf_counter()
+                proc = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True)
+        finally:
+            with self._lock:
+                sharing = max(sharing, self._active)
+                self._active -= 1
+        wall = time.perf_counter() - t0
+        old = self.meta(run) if restarts else {}
+        if proc.returncode != 0 or not (d / "final.txt").is_file():
+            log = d / "log.lammps"
+            lines = log.read_text().splitlines() if log.is_file() else []
+            err = [l for l in lines if "ERROR" in l] or proc.stderr.strip().splitlines()[-1:]
+            (d / "error.txt").write_text((err[-1] if err else f"exit {proc.returncode}") + "\n")
+        meta = {"run": {"deck": run.deck, "nw": run.nw, "nprocs": run.nprocs, "var": run.vars, "eps0": run.eps0},
+                "model": self.model, "commit": self.commit, "machine": machine(),
+                "date": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()),
+                "wall_s": wall + float(old.get("wall_s", 0.0)), "calls": int(old.get("calls", 0)) + 1,
+                "runs_sharing_machine": max(sharing, int(old.get("runs_sharing_machine", 0))),
+                "loop_s": loop_time(d / "log.lammps"), "n_f": n_fluid(datafile)}
+        (d / "meta.json").write_text(json.dumps(meta, indent=1) + "\n")
+
+    def result(self, run: Run) -> "Result":
+        return Result(run, self.dir(run), self.meta(run))
+
+
+def loop_time(log: Path) -> float:
+    """Sum of LAMMPS' loop times in a log (every call of a resumed run appends to it) (s)."""
+    if not log.is_file():
+        return math.nan
+    return sum(float(t) for t in re.findall(r"Loop time of ([0-9.eE+-]+) on", log.read_text()))
+
+
+@dataclass
+class Result:
+    """What one cached run produced."""
+
+    run: Run
+    dir: Path
+    meta: dict
+
+    @property
+    def ok(self) -> bool:
+        return (self.dir / "final.txt").is_file()
+
+    @property
+    def error(self) -> str:
+        p = self.dir / "error.txt"
+        return p.read_text().strip() if p.is_file() else ""
+
+    @property
+    def final(self) -> dict[str, float | str]:
+        from .runner import read_final
+
+        return read_final(self.dir / "final.txt")
+
+    @property
+    def dump(self) -> Path:
+        return self.dir / "final.lammpstrj"
+
+    @property
+    def data(self) -> Path:
+        return data_file(self.run, self.dir.parent)
+
+    @property
+    def loop_s(self) -> float:
+        return float(self.meta.get("loop_s", math.nan))
+
+    def last_step(self) -> int:
+        """The last thermo step in the log (a failed run's progress)."""
+        log = self.dir / "log.lammps"
+        steps = re.findall(r"^\s*(\d+)\s+[-0-9.eE+]+\s", log.read_text(), re.M) if log.is_file() else []
+        return int(steps[-1]) if steps else 0
+
+
+def estimated_cost(run: Run) -> float:
+    """Relative cost for ordering (particles x guard steps / ranks)."""
+    steps = float(run.vars.get("maxsteps", 1e6))
+    return (run.nw + 0.08 * run.nw ** 2) * steps / run.nprocs
+
+
+def run_all(cache: Cache, runs: Iterable[Run], jobs: int = 2,
+            progress: Callable[[int, int, Run, float], None] | None = None) -> None:
+    """Run every run of ``runs`` that is not done: one-rank runs ``jobs`` side by side in the given
+    order, then the multi-rank runs and the timings (``alone``) one at a time.  (Other processes
+    are not seen: run one report command at a time for clean timings.)"""
+    todo = list(dict.fromkeys(r for r in runs if not cache.done(r)))
+    serial = [r for r in todo if r.nprocs > 1 or r.alone]
+    side = [r for r in todo if r not in serial]
+    total = len(todo)
+    count = [0]
+
+    def one(r: Run, wait: bool) -> bool:
+        t0 = time.perf_counter()
+        if not cache.execute(r, wait):
+            return False
+        with cache._lock:
+            count[0] += 1
+            k = count[0]
+        if progress:
+            progress(k, total, r, time.perf_counter() - t0)
+        return True
+
+    # runs another process holds are skipped at first and waited for at the end
+    with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+        busy = [r for r, ok in zip(side, pool.map(lambda r: one(r, False), side)) if not ok]
+        list(pool.map(lambda r: one(r, True), busy))
+    for r in serial:
+        one(r, True)
+
+
+def results(cache: Cache, runs: Sequence[Run]) -> list[Result]:
+    return [cache.result(r) for r in runs]

@@ -1,0 +1,109 @@
+"""``cellsph-report``: run the studies of issue 7 (cached) and write ``docs/results.md``.
+
+    cellsph-report [--out runs/report] [-o docs/results.md] [--jobs 2] [--parts 1,2,3]
+                   [--no-run] [--tiny]
+
+Part 1 (speed against error), part 2 (hard cases) and part 3 (the paper's sensitivity
+studies) are defined in :mod:`cellsph.studies`; their runs are made by
+:mod:`cellsph.campaign` (cached in ``--out``, resumable, one-rank runs ``--jobs`` side by
+side).  The report and its figures are written next to ``-o``.  ``--tiny`` runs a miniature
+of every study (n_w = 40, a few thousand steps) for the CI test: the numbers then mean
+nothing, the commands are exercised.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+from typing import Sequence
+
+from . import REPO_ROOT
+from . import studies as S
+from .campaign import Cache, Run, run_all
+
+
+def plan(parts: Sequence[int], tiny: bool = False) -> dict[str, object]:
+    """The runs of the requested parts (and, for tiny, the miniature settings)."""
+    if tiny:
+        guard = 3000
+        p1 = S.part1_points(resolutions=(40,), h0=(1.3, 1.45), eps0=(0.2, 0.5), dts=(1e-9,), nw=40, guard=guard)
+        hard = [S.Case("tiny_lp_x100", "fresh", "n_w = 40, L_p x 100 (explicit)", {"Lp": "2.5e-4"}, None, 40),
+                S.Case("tiny_jump", "moisture_020", "n_w = 40, X/X0 = 0.2 at once", {"rampsteps": "1"}, 0.2, 40)]
+        hard_guard = guard
+        states = (("fresh", None), ("moisture_020", 0.2))
+        stage1 = {"tol": "1e-4", "maxsteps": str(guard), "minsteps": "1000", "check": "500"}
+        stage2 = {"tol": "1e-4", "maxsteps": str(guard), "rampsteps": "2000", "minsteps": "1000", "check": "500"}
+        studies = [S.Study(st.name, st.title, st.figures,
+                           tuple(S.Variant(v.label, v.value, v.var, 40, v.base)
+                                 for v in [next(u for u in st.variants if u.base),
+                                           next(u for u in st.variants if not u.base)]),
+                           st.paper) for st in S.STUDIES[:-1]]
+    else:
+        p1, hard, hard_guard = S.part1_points(), list(S.HARD_CASES), 700000
+        states, stage1, stage2, studies = S.SENS_STATES, None, None, list(S.STUDIES)
+    runs: list[Run] = []
+    bench = [S.bench(n, p, 2000 if tiny else S.BENCH_STEPS) for n in ((40,) if tiny else S.RESOLUTIONS) for p in (1, 2)]
+    if 1 in parts:
+        runs += [p.run for p in p1] + bench
+    if 2 in parts:
+        runs += [c.run(hard_guard) for c in hard]
+    sens = {}
+    if 3 in parts:
+        for st in studies:
+            sens[st.name] = {v.label: st.runs(v, states, stage1, stage2) for v in st.variants}
+            runs += [r for v in st.variants for _, _, r in sens[st.name][v.label]]
+    return {"part1": p1, "hard": hard, "hard_guard": hard_guard, "studies": studies, "sens": sens,
+            "runs": runs, "bench": bench, "tiny": tiny,
+            "protocol": (stage1, stage2) if tiny else None, "states": states}
+
+
+def _progress(k: int, n: int, r: Run, dt: float) -> None:
+    print(f"[{k}/{n}] {r.key} ({dt:.0f} s)", flush=True)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Command-line entry point."""
+    ap = argparse.ArgumentParser(prog="cellsph-report", description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default="runs/report", help="cache of the runs (default %(default)s)")
+    ap.add_argument("-o", "--output", default="docs/results.md", help="the report (default %(default)s)")
+    ap.add_argument("--jobs", type=int, default=2, help="one-rank runs side by side (default %(default)s)")
+    ap.add_argument("--parts", default="1,2,3", help="comma-separated parts to run and report (default %(default)s)")
+    ap.add_argument("--no-run", action="store_true", help="report the cached runs only; list the missing ones")
+    ap.add_argument("--run-only", action="store_true", help="make the runs, write no report")
+    ap.add_argument("--tiny", action="store_true", help="a miniature of every study (CI)")
+    ns = ap.parse_args(argv)
+    try:
+        parts = sorted({int(p) for p in ns.parts.split(",")})
+    except ValueError:
+        print(f"cellsph-report: error: --parts {ns.parts!r} is not a list of 1, 2, 3", file=sys.stderr)
+        return 2
+    if not parts or any(p not in (1, 2, 3) for p in parts):
+        print(f"cellsph-report: error: --parts {ns.parts!r}: parts are 1, 2 and 3", file=sys.stderr)
+        return 2
+    if ns.jobs < 1:
+        print(f"cellsph-report: error: --jobs {ns.jobs} must be >= 1", file=sys.stderr)
+        return 2
+    out = Path(ns.out) if Path(ns.out).is_absolute() else REPO_ROOT / ns.out
+    cache = Cache(out)
+    p = plan(parts, ns.tiny)
+    t0 = time.perf_counter()
+    todo = [r for r in dict.fromkeys(p["runs"]) if not cache.done(r)]
+    print(f"cellsph-report: {len(p['runs'])} runs, {len(todo)} to compute, cache {out}", flush=True)
+    if not ns.no_run:
+        run_all(cache, p["runs"], ns.jobs, _progress)
+    t_run = time.perf_counter() - t0
+    if ns.run_only:
+        print(f"cellsph-report: runs done in {t_run:.0f} s")
+        return 0
+    from .report_write import write_report
+
+    missing = write_report(cache, p, parts, Path(ns.output), t_run)
+    print(f"cellsph-report: wrote {ns.output} ({t_run:.0f} s of runs this call"
+          f"{f'; {missing} runs missing' if missing else ''})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

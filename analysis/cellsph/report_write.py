@@ -1,0 +1,569 @@
+"""Writes ``docs/results.md`` and its figures from the cached runs (see :mod:`cellsph.report`).
+
+Every number in the report is read from a run's ``final.txt``, ``final.lammpstrj``,
+``log.lammps`` or ``meta.json``; every sentence that compares with the paper is made from
+checks on those numbers (:data:`CLAIMS`), so a rerun with other results rewrites it.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import re
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+
+from . import studies as S
+from .campaign import M0, Cache, Result, Run, git_commit, machine
+
+PAPER_ERROR_PCT = 0.07       #: the paper's consistency error at n_w = 100 (Section 5.1)
+DESCRIPTORS = ("A", "D", "P", "R", "EL", "C")
+
+
+# ---------------------------------------------------------------- helpers
+def _f(x: float, fmt: str = ".4g") -> str:
+    return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, fmt)
+
+
+def table(header: Sequence[str], rows: Sequence[Sequence[object]]) -> list[str]:
+    """A markdown table."""
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return out
+
+
+def grid_neighbours(h_over_x: float) -> int:
+    """Neighbours of a node of the square grid within the kernel support 2h (self excluded)."""
+    k = int(math.ceil(2 * h_over_x)) + 1
+    i, j = np.meshgrid(np.arange(-k, k + 1), np.arange(-k, k + 1))
+    return int(np.count_nonzero(np.hypot(i, j) < 2 * h_over_x)) - 1
+
+
+def timing_breakdown(log: Path) -> dict[str, float]:
+    """Percent of the loop time per section of LAMMPS' task timing table (the last run in the log)."""
+    text = log.read_text() if log.is_file() else ""
+    blocks = text.split("MPI task timing breakdown:")
+    if len(blocks) < 2:
+        return {}
+    out = {}
+    for line in blocks[-1].splitlines()[3:12]:
+        parts = [p.strip() for p in line.split("|")]
+        if len(parts) >= 6 and parts[0] and parts[0][0].isalpha():
+            try:
+                out[parts[0]] = float(parts[5])
+            except ValueError:
+                pass
+    return out
+
+
+@dataclass
+class Fresh:
+    """Part-1 figures of one fresh-state run."""
+
+    res: Result
+
+    @property
+    def ok(self) -> bool:
+        return self.res.ok
+
+    def get(self, k: str) -> float:
+        return float(self.res.final[k]) if self.ok else math.nan
+
+    @property
+    def steps(self) -> int:
+        return int(self.get("step")) if self.ok else self.res.last_step()
+
+    @property
+    def steady(self) -> bool:
+        return self.ok and bool(self.res.final["steady"])
+
+    @property
+    def wall(self) -> float:
+        return self.res.loop_s
+
+    @property
+    def us_per_step(self) -> float:
+        return 1e6 * self.wall / self.steps if self.steps else math.nan
+
+
+# ---------------------------------------------------------------- part 1
+def part1(cache: Cache, p: dict, figdir: Path, stem: str) -> tuple[list[str], dict]:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    pts: list[S.Point] = p["part1"]
+    lines = ["## 1. Speed against error (fresh state; the paper's Fig. 4, extended)", "",
+             "Each run is the fresh deck (`inputs/fresh.lmp`, Table 1) from the built cell until the decks' steady "
+             "state (docs/decks.md) or the guard; one setting changed per axis from the base (n_w = 100, h0/x0 = 1.3, "
+             "eps0/x0 = 0.2, dt = 1e-9 s). Consistency error and density fluctuation as in the paper's footnotes 5-6 "
+             "(docs/decks.md); wall time = LAMMPS' loop time to the last step; 1-rank runs shared the machine with one "
+             "other 1-rank run unless stated, 2-rank runs had it alone.", ""]
+    rows, front_pts, missing = [], [], 0
+    axes: dict[str, list[tuple[S.Point, Fresh]]] = {}
+    for pt in pts:
+        fr = Fresh(cache.result(pt.run))
+        if not fr.res.meta:
+            missing += 1
+            continue
+        axes.setdefault(pt.axis, []).append((pt, fr))
+    for axis, items in axes.items():
+        for pt, fr in items:
+            h = float(pt.run.vars.get("h0ratio", 1.3))
+            status = ("steady" if fr.steady else "guard") if fr.ok else f"**unstable** at step {fr.steps}: {fr.res.error[:90]}"
+            rows.append([axis, _f(pt.value, "g"), fr.res.meta.get("n_f", ""),
+                         f"{grid_neighbours(h)} / {math.pi * (2 * h) ** 2 - 1:.1f}", fr.steps, status,
+                         _f(fr.get("cerr"), "+.3f"), _f(fr.get("rhofluc"), ".5f"), _f(fr.wall, ".1f"),
+                         pt.run.nprocs, _f(fr.steps / fr.wall if fr.wall else math.nan, ".0f"),
+                         _f(fr.us_per_step, ".0f")])
+            if fr.ok:
+                front_pts.append((fr.wall, abs(fr.get("cerr")), f"{pt.label}, {pt.run.nprocs}r", fr.steady))
+    lines += table(["axis", "value", "n_f", "neighbours within 2 h0: grid / pi(2h0/x0)^2-1", "steps", "end", "consistency error (%)",
+                    "density fluctuation (%)", "wall time (s)", "ranks", "steps/s", "us/step"], rows)
+    lines.append("")
+    # Pareto front: no other run is both faster and more accurate
+    front = sorted([q for q in front_pts if not any(o[0] <= q[0] and o[1] < q[1] or o[0] < q[0] and o[1] <= q[1]
+                                                     for o in front_pts)])
+    within = sorted([q for q in front_pts if q[1] <= PAPER_ERROR_PCT])
+    best = min(front_pts, key=lambda q: q[1]) if front_pts else None
+    if within:
+        lines.append(f"**Cheapest setting within the paper's {PAPER_ERROR_PCT} %:** {within[0][2]}, "
+                     f"|error| {within[0][1]:.3f} % in {within[0][0]:.1f} s.")
+    elif best:
+        lines.append(f"**No setting reaches the paper's {PAPER_ERROR_PCT} %.** The smallest error is {best[1]:.3f} % "
+                     f"({best[2]}, {best[0]:.1f} s).")
+    if front:
+        lines.append("**Fastest to steady state for a given error (the Pareto front, fastest first):** "
+                     + "; ".join(f"{q[2]}: {q[1]:.3g} % in {q[0]:.1f} s" for q in front) + ".")
+    lines.append("")
+    # figures: Pareto, error and time against resolution
+    fig, ax = plt.subplots(1, 3, figsize=(13.5, 3.8))
+    marks = {"n_w (1 rank)": "o", "n_w (2 ranks)": "s", "h0/x0": "^", "eps0/x0": "v", "dt": "D"}
+    for axis, items in axes.items():
+        q = [(fr.wall, abs(fr.get("cerr"))) for _, fr in items if fr.ok]
+        if q:
+            ax[0].scatter(*zip(*q), marker=marks.get(axis, "x"), label=axis, s=25)
+    if front:
+        ax[0].plot([q[0] for q in front], [q[1] for q in front], "k--", lw=0.8, label="Pareto front")
+    ax[0].axhline(PAPER_ERROR_PCT, color="gray", lw=0.8, ls=":")
+    ax[0].set_xscale("log"); ax[0].set_yscale("log")
+    ax[0].set_xlabel("wall time to steady state or guard (s)"); ax[0].set_ylabel("|consistency error| (%)")
+    ax[0].legend(fontsize=7)
+    for axis, mk in (("n_w (1 rank)", "o-"), ("n_w (2 ranks)", "s-")):
+        items = [(pt.value, fr) for pt, fr in axes.get(axis, []) if fr.ok]
+        if items:
+            ax[1].plot([v for v, _ in items], [abs(fr.get("cerr")) for _, fr in items], mk, label=axis)
+            ax[2].plot([v for v, _ in items], [fr.wall for _, fr in items], mk, label=axis)
+    ax[1].axhline(PAPER_ERROR_PCT, color="gray", lw=0.8, ls=":")
+    ax[1].set_yscale("log"); ax[1].set_xlabel("n_w"); ax[1].set_ylabel("|consistency error| (%)")
+    ax[2].set_xlabel("n_w"); ax[2].set_ylabel("wall time (s)"); ax[2].legend(fontsize=7)
+    fig.tight_layout()
+    png = figdir / f"{stem}_speed.png"
+    fig.savefig(png, dpi=80, metadata={"Software": None})
+    plt.close(fig)
+    lines += [f"![Pareto front; error and wall time against resolution]({png.name})", ""]
+    lines += throughput(cache, p, axes)
+    return lines, {"missing": missing, "best": best, "within": within, "front": front}
+
+
+def throughput(cache: Cache, p: dict, axes: dict) -> list[str]:
+    """Cost per step alone on 1 and 2 ranks, side by side on 1 rank, and the profile."""
+    bench = {(r.nw, r.nprocs): Fresh(cache.result(r)) for r in p["bench"]}
+    side = {}
+    for st in p["studies"]:
+        if st.name == "resolution":
+            for v in st.variants:
+                deck, _, run = st.runs(v, p["states"])[0]
+                fr = Fresh(cache.result(run))
+                if fr.ok and fr.res.meta.get("runs_sharing_machine", 1) > 1:
+                    side[v.nw] = fr.us_per_step
+    lines = ["### Where the time goes, and how to use the 2 cores", "",
+             f"Timings of {p['bench'][0].vars['maxsteps']} steps of the fresh deck from the built cell, each alone on "
+             "the machine (`alone` runs of the cache). Side by side = a fresh-state run of the resolution study "
+             "(part 3) while another 1-rank run used the other core. Throughput gain = two side-by-side 1-rank runs "
+             "against one 2-rank run after the other (> 1: run two 1-rank jobs).", ""]
+    rows = []
+    for nw in sorted({k[0] for k in bench}):
+        b1, b2 = bench.get((nw, 1)), bench.get((nw, 2))
+        t1 = b1.us_per_step if b1 and b1.ok else math.nan
+        t2 = b2.us_per_step if b2 and b2.ok else math.nan
+        ts = side.get(nw, math.nan)
+        rows.append([nw, b1.res.meta.get("n_f", "") if b1 else "", _f(t1, ".0f"), _f(t2, ".0f"), _f(t1 / t2, ".2f"),
+                     _f(ts, ".0f"), _f(2 * t2 / ts, ".2f"),
+                     _f(1e3 * t1 / (nw + float(b1.res.meta.get("n_f", 0))) if b1 else math.nan, ".0f")])
+    lines += table(["n_w", "n_f", "1 rank alone (us/step)", "2 ranks alone (us/step)", "2-rank speed-up",
+                    "1 rank side by side (us/step)", "throughput gain of 2 x 1 rank", "ns per particle-step (1 rank)"],
+                   rows)
+    lines.append("")
+    prof = []
+    for key in sorted(bench):
+        if key[0] == 100 or key == max(bench):
+            tb = timing_breakdown(bench[key].res.dir / "log.lammps")
+            if tb:
+                prof.append([f"n_w = {key[0]}, {key[1]} rank{'s' if key[1] > 1 else ''}"]
+                            + [_f(tb.get(k, math.nan), ".1f") for k in ("Pair", "Bond", "Neigh", "Comm", "Modify", "Other")])
+    if prof:
+        lines += ["Profile (percent of the loop time, LAMMPS' task timing table; Bond includes the angle style; "
+                  "Modify = the fluid fix with its per-step geometry gather, nve, enforce2d and the steady-state "
+                  "bookkeeping):", ""]
+        lines += table(["run", "Pair", "Bond+Angle", "Neigh", "Comm", "Modify", "Other"], prof)
+        lines.append("")
+    return lines
+
+
+# ---------------------------------------------------------------- part 2
+def part2(cache: Cache, p: dict) -> tuple[list[str], dict]:
+    from .table import measure_dump
+
+    lines = ["## 2. Stability on hard cases", "",
+             f"Each case: one deck with overrides, 1 rank, guard {p['hard_guard']} steps, checked for a clean LAMMPS "
+             "exit, finite values, no fluid particle outside the wall polygon, no wall self-crossing, fluid mass "
+             "within 1 % of its target (stage 2) and the steady state before the guard.", ""]
+    rows, fails, missing = [], [], 0
+    for c in p["hard"]:
+        r = cache.result(c.run(p["hard_guard"]))
+        if not r.meta:
+            missing += 1
+            rows.append([c.name, c.what, "not run", "", c.remedy])
+            continue
+        wall = r.meta.get("wall_s", math.nan)
+        if not r.ok:
+            verdict, why = "FAIL", f"LAMMPS stopped at step {r.last_step()}: {r.error} ({wall:.0f} s)"
+        else:
+            f = r.final
+            bad = [k for k, v in f.items() if isinstance(v, float) and not math.isfinite(v)]
+            g = measure_dump(r.dump, r.data, quiet=True)[-1]
+            probs = [f"non-finite {', '.join(bad)}"] if bad else []
+            if g["n_outside"]:
+                probs.append(f"{int(g['n_outside'])} fluid outside the wall")
+            if g["n_self_intersections"]:
+                probs.append(f"{int(g['n_self_intersections'])} wall self-crossings")
+            if c.xfrac is not None and abs(f["mass"] / (c.xfrac * M0) - 1) > 0.01:
+                probs.append(f"mass {f['mass'] / (c.xfrac * M0) - 1:+.2%} off target")
+            if not f["steady"]:
+                probs.append(f"not steady by step {int(f['step'])}")
+            figs = (f"{int(f['step'])} steps, {wall:.0f} s; D/D0 {f['D'] / 150e-6:.4f}, R {f['R']:.4f}, "
+                    f"P {f['Pmean'] / 1e3:.2f} kPa" + (f", consistency error {f['cerr']:+.2f} %" if c.deck == "fresh" else ""))
+            verdict, why = ("FAIL" if probs else "PASS"), "; ".join(probs + [figs])
+        if verdict == "FAIL":
+            fails.append(c.name)
+        rows.append([c.name, c.what, verdict, why.replace("|", "/"), c.remedy])
+    lines += table(["case", "what", "verdict", "checks and figures", "mechanism and remedy"], rows)
+    lines.append("")
+    return lines, {"fails": fails, "missing": missing}
+
+
+# ---------------------------------------------------------------- part 3
+@dataclass
+class StateFig:
+    """The descriptors of one state of one variant (raw, not normalised)."""
+
+    deck: str
+    x: float | None
+    res: Result
+    geo: dict | None = None
+    detached: float = math.nan
+
+    @property
+    def ok(self) -> bool:
+        return self.res.ok
+
+
+def measure_state(sf: StateFig, reach: float) -> None:
+    from .io import Dump
+    from .measure import detached_fraction
+    from .table import measure_dump
+
+    if not sf.ok:
+        return
+    sf.geo = measure_dump(sf.res.dump, sf.res.data, quiet=True)[-1]
+    d = Dump(str(sf.res.dump))
+    sf.detached = detached_fraction(d.frame(-1), reach)
+    d.close()
+
+
+def normalised(states: dict[str, StateFig]) -> dict[str, dict[str, float]]:
+    """Per state: X/X0 and the six descriptors over the variant's own fresh state, plus dump figures."""
+    ref = states.get("fresh")
+    if ref is None or not ref.ok:
+        return {}
+    rf = ref.res.final
+    out = {}
+    for deck, sf in states.items():
+        if not sf.ok:
+            continue
+        f = sf.res.final
+        row = {"X": f["mass"] / rf["mass"] if sf.x is None else sf.x, "steady": int(f["steady"]),
+               "step": int(f["step"])}
+        for k in DESCRIPTORS:
+            row[k] = f[k] / rf[k]
+        row["detached"] = 100 * sf.detached
+        g = sf.geo or {}
+        row["outside"] = g.get("n_outside", math.nan)
+        row["crossings"] = g.get("n_self_intersections", math.nan)
+        row["signs"] = g.get("curv_sign_changes", math.nan)
+        row["kappa_max"] = g.get("kappa_max_per_m", math.nan) * ref.res.final["D"] / 2  # in units of 1/R
+        row["mass_err"] = (f["mass"] / (sf.x * M0) - 1) if sf.x is not None else 0.0
+        out[deck] = row
+    return out
+
+
+Claim = Callable[[dict[str, dict[str, dict[str, float]]], S.Study], tuple[bool, str] | None]
+
+
+def _v(tab, label, deck, key):
+    return tab.get(label, {}).get(deck, {}).get(key, math.nan)
+
+
+def _trend(tab, st: S.Study, deck: str, key: str) -> float:
+    """Spearman-like sign of the trend of ``key`` at ``deck`` with the varied value (+1 up, -1 down)."""
+    pts = [(v.value, _v(tab, v.label, deck, key)) for v in st.variants]
+    pts = [q for q in pts if math.isfinite(q[1])]
+    if len(pts) < 3:
+        return math.nan
+    x = np.argsort(np.argsort([q[0] for q in pts])).astype(float)
+    y = np.argsort(np.argsort([q[1] for q in pts])).astype(float)
+    return float(np.corrcoef(x, y)[0, 1])
+
+
+def _spread(tab, st, deck, key) -> float:
+    ys = [_v(tab, v.label, deck, key) for v in st.variants]
+    ys = [y for y in ys if math.isfinite(y)]
+    return max(ys) - min(ys) if len(ys) > 1 else math.nan
+
+
+def _base(st):
+    return next(v for v in st.variants if v.base)
+
+
+def _ends(st):
+    vs = sorted(st.variants, key=lambda v: v.value)
+    return vs[0], vs[-1]
+
+
+def _cmp(tab, a, b, deck, key, greater: bool, what: str):
+    if a is b:
+        return None
+    x, y = _v(tab, a.label, deck, key), _v(tab, b.label, deck, key)
+    if not (math.isfinite(x) and math.isfinite(y)):
+        return None
+    return (x > y) == greater, f"{what}: {key} {x:.3g} ({a.label}) vs {y:.3g} ({b.label})"
+
+
+def _perimeter_flat(tab, st):
+    """The paper's 'the perimeter is hardly affected': P/P0 at X/X0 = 0.2 within 2 % over the variants."""
+    s = _spread(tab, st, "moisture_020", "P")
+    return (s < 0.02, f"perimeter hardly affected: P/P0 spread at 0.2 {s:.3g}") if math.isfinite(s) else None
+
+
+def claims_attraction_bending(tab, st):
+    v = {x.label: x for x in st.variants}
+    if not {"WBS + WFAF", "no WBS", "no WFAF"} <= set(v):
+        return []
+    base, nowbs, nowfaf = v["WBS + WFAF"], v["no WBS"], v["no WFAF"]
+    out = [_cmp(tab, nowfaf, base, "moisture_020", "detached", True, "without WFAF more wall detached at 0.2 (%)"),
+           _cmp(tab, nowbs, base, "moisture_020", "kappa_max", True, "without WBS sharper bends at 0.2 (max curvature x R0)"),
+           _cmp(tab, nowbs, base, "moisture_020", "R", False, "without WBS less round at 0.2"),
+           _cmp(tab, nowfaf, base, "moisture_060", "A", True, "without WFAF less shrinkage at 0.6")]
+    fa = [abs(_v(tab, x.label, "turgor_100", "A") - _v(tab, base.label, "turgor_100", "A")) for x in st.variants]
+    fa = [q for q in fa if math.isfinite(q)]
+    if fa:
+        out.append((max(fa) < 0.01, f"stage 1 hardly differs: largest A/A0 difference at 100 kPa {max(fa):.3g}"))
+    return out
+
+
+def claims_f0a(tab, st):
+    lo, hi = _ends(st)
+    out = [_cmp(tab, lo, hi, "moisture_020", "detached", True, "weak attraction detaches more wall at 0.2 (%)")]
+    t = _trend(tab, st, "moisture_020", "A")
+    if math.isfinite(t):
+        out.append((t < 0, f"area at 0.2 falls with f0_a: rank correlation {t:+.2f}"))
+    out.append(_perimeter_flat(tab, st))
+    out.append(_cmp(tab, hi, _base(st), "moisture_020", "R", False, "strong attraction lowers roundness at 0.2"))
+    return out
+
+
+def claims_kb(tab, st):
+    lo, hi = _ends(st)
+    base = _base(st)
+    out = [_cmp(tab, lo, base, "moisture_020", "kappa_max", True, "low k_b sharper bends at 0.2 (max curvature x R0)"),
+           _cmp(tab, hi, base, "moisture_020", "A", False, "high k_b smaller area at 0.2")]
+    out.append(_perimeter_flat(tab, st))
+    out.append(_cmp(tab, hi, base, "moisture_020", "R", False, "high k_b lowers roundness at 0.2"))
+    return out
+
+
+def claims_E(tab, st):
+    out = []
+    for deck, key, sign, what in (("moisture_060", "A", 1, "stiffer wall keeps more area at 0.6"),
+                                  ("moisture_060", "P", 1, "stiffer wall keeps more perimeter at 0.6"),
+                                  ("turgor_000", "P", 1, "stiffer wall keeps more perimeter at 0 kPa")):
+        t = _trend(tab, st, deck, key)
+        if math.isfinite(t):
+            out.append((t * sign > 0, f"{what}: rank correlation {t:+.2f}"))
+    s = _spread(tab, st, "moisture_020", "C")
+    if math.isfinite(s):
+        out.append((s < 0.1, f"compactness barely changes: C/C0 spread at 0.2 {s:.3g}"))
+    return out
+
+
+def claims_resolution(tab, st):
+    lo, _ = _ends(st)
+    base = _base(st)
+    out = [_cmp(tab, lo, base, "moisture_020", "A", True, "lowest resolution shrinks less at 0.2"),
+           _cmp(tab, lo, base, "moisture_020", "R", True, "lowest resolution stays rounder at 0.2")]
+    out.append(_perimeter_flat(tab, st))
+    return out
+
+
+CLAIMS: dict[str, Callable] = {"attraction_bending": claims_attraction_bending, "f0a": claims_f0a, "kb": claims_kb,
+                               "E": claims_E, "resolution": claims_resolution}
+
+
+def part3(cache: Cache, p: dict, figdir: Path, stem: str) -> tuple[list[str], dict]:
+    from .cli import _snapshots
+    from .plots import states_figure, snapshot_figure
+    from .table import RunSpec
+
+    lines = ["## 3. The paper's sensitivity studies (Fig. 8-17)", "",
+             "Sensitivity protocol (`cellsph.studies`): for each variant the states "
+             + ", ".join(d for d, _ in p["states"]) + ", each from the built cell on 1 rank (two side by side), "
+             "steady-state tolerance 1e-4, stage 1 guard 3e5 steps, stage 2 mass ramp over 2e5 steps and guard "
+             "3.5e5 steps. Descriptors normalised by the variant's own fresh state; X/X0 of stage 1 = steady mass / "
+             "fresh mass. Detached = wall particles with no fluid within the attraction's reach 2 h0. Max curvature "
+             "in units of 1/R0.", ""]
+    intro = len(lines)
+    summary, missing = {}, 0
+    base_tab = None
+    for st in p["studies"]:
+        tab: dict[str, dict[str, dict[str, float]]] = {}
+        specs, snaps = [], []
+        for v in st.variants:
+            states = {}
+            for deck, x, run in st.runs(v, p["states"], *(p.get("protocol") or (None, None))):
+                r = cache.result(run)
+                if not r.meta:
+                    missing += 1
+                states[deck] = StateFig(deck, x, r)
+            x0 = 150e-6 * math.sin(math.pi / v.nw)
+            for sf in states.values():
+                measure_state(sf, 2.6 * x0)
+            tab[v.label] = normalised(states)
+            sf = states.get("moisture_020")
+            if sf is not None and sf.ok:
+                snaps.append(RunSpec(v.label, 0.2, str(sf.res.dump), str(sf.res.data), v.label))
+        if st.name == "attraction_bending":
+            base_tab = tab.get(_base(st).label)
+        rows = [{"variant": lab, "x_over_x0": row["X"], **{f"{k}_{k}0": row[k] for k in DESCRIPTORS},
+                 **{f"{k}_{k}0_std": 0.0 for k in DESCRIPTORS}}
+                for lab, states in tab.items() for row in states.values()]
+        lines += [f"### {st.title} (paper Fig. {st.figures})", ""]
+        if rows:
+            png = states_figure(rows, figdir / f"{stem}_{st.name}.png", title=st.title, dpi=70)
+            lines += [f"![six descriptors against X/X0]({png.name})", ""]
+        if snaps:
+            png = snapshot_figure(_snapshots(snaps, -1, None), figdir / f"{stem}_{st.name}_x020.png",
+                                  ncols=min(len(snaps), 4), dpi=70)
+            lines += [f"![snapshots at X/X0 = 0.2]({png.name})", ""]
+        trows = []
+        for v in st.variants:
+            for deck in ("turgor_000", "moisture_060", "moisture_020"):
+                r = tab.get(v.label, {}).get(deck)
+                if r:
+                    trows.append([v.label, f"{r['X']:.3f}"] + [f"{r[k]:.3f}" for k in DESCRIPTORS]
+                                 + [f"{r['detached']:.0f}", _f(r["kappa_max"], ".3g"), int(r["signs"]),
+                                    int(r["outside"]), int(r["crossings"]), "yes" if r["steady"] else f"guard {r['step']}"])
+        lines += table(["variant", "X/X0", "A/A0", "D/D0", "P/P0", "R/R0", "EL/EL0", "C/C0", "detached (%)",
+                        "max curvature x R0", "curvature sign changes", "fluid outside", "crossings", "steady"], trows)
+        lines.append("")
+        checks = [c for c in CLAIMS[st.name](tab, st) if c is not None] if st.name in CLAIMS else []
+        agree = sum(ok for ok, _ in checks)
+        lines.append(f"*Paper:* {st.paper}")
+        lines.append("")
+        lines.append(f"*Here:* {agree} of {len(checks)} of the paper's findings hold"
+                     + (": " + "; ".join(f"{'yes' if ok else 'NO'} - {txt}" for ok, txt in checks) if checks else "")
+                     + ".")
+        lines.append("")
+        summary[st.name] = (agree, len(checks))
+    lines[intro:intro] = protocol_check(base_tab)
+    return lines, {"missing": missing, "claims": summary}
+
+
+def protocol_check(base: dict | None) -> list[str]:
+    """The sensitivity protocol's Table-1 states against the full protocol's (docs/results_states.csv)."""
+    from . import REPO_ROOT
+
+    path = REPO_ROOT / "docs" / "results_states.csv"
+    if not base or not path.is_file():
+        return []
+    with open(path) as fh:
+        full = {r["state"]: r for r in csv.DictReader(fh)}
+    rows = []
+    for deck, r in base.items():
+        if deck in full and deck != "fresh":
+            rows.append([deck] + [f"{r[k]:.4f} / {float(full[deck][f'{k}/{k}0']):.4f}" for k in ("A", "D", "P", "R", "EL", "C")])
+    if not rows:
+        return []
+    out = ["Protocol check, Table 1 at n_w = 100: sensitivity protocol / the full decks on 2 ranks "
+           "(docs/results_states.md, tolerance 1e-5, guard 1e6, ramp 4e5):", ""]
+    return out + table(["state", "A/A0", "D/D0", "P/P0", "R/R0", "EL/EL0", "C/C0"], rows) + [""]
+
+
+# ---------------------------------------------------------------- the report
+def campaign_time(cache: Cache, runs: Sequence[Run]) -> tuple[float, float, int]:
+    """(sum of run wall times, elapsed from the first start to the last end of the runs made by this
+    project's cache, number of runs) over the runs that have a meta.json (s)."""
+    total, spans, n = 0.0, [], 0
+    for r in dict.fromkeys(runs):
+        m = cache.meta(r)
+        if not m:
+            continue
+        n += 1
+        total += float(m.get("wall_s", 0.0))
+        if "date" in m:
+            end = time.mktime(time.strptime(m["date"], "%Y-%m-%d %H:%M:%S UTC"))
+            spans.append((end - float(m.get("wall_s", 0.0)), end))
+    elapsed = (max(e for _, e in spans) - min(s for s, _ in spans)) if spans else math.nan
+    return total, elapsed, n
+
+
+def write_report(cache: Cache, p: dict, parts: Sequence[int], output: Path, t_run: float) -> int:
+    """Write the report; returns the number of runs it lacks."""
+    output = Path(output)
+    output.parent.mkdir(parents=True, exist_ok=True)
+    stem = output.stem
+    commits = sorted({cache.meta(r).get("commit", "?") for r in p["runs"] if cache.meta(r)})
+    total, elapsed, n = campaign_time(cache, p["runs"])
+    body, missing, heads = [], 0, []
+    if 1 in parts:
+        lines, info = part1(cache, p, output.parent, stem)
+        body += lines
+        missing += info["missing"]
+        if info["best"]:
+            heads.append(f"best consistency error {info['best'][1]:.3f} % ({info['best'][2]}, {info['best'][0]:.1f} s)")
+    if 2 in parts:
+        lines, info = part2(cache, p)
+        body += lines
+        missing += info["missing"]
+        heads.append(f"hard cases failing: {', '.join(info['fails']) or 'none'}")
+    if 3 in parts:
+        lines, info = part3(cache, p, output.parent, stem)
+        body += lines
+        missing += info["missing"]
+        heads.append("paper's findings reproduced: " + ", ".join(f"{k} {a}/{b}" for k, (a, b) in info["claims"].items()))
+    head = [f"# Results{' (tiny CI miniature: the numbers mean nothing)' if p['tiny'] else ''}", "",
+            f"Written by `cellsph-report --parts {','.join(map(str, parts))}` from {n} cached runs "
+            f"(`runs/report/`), made with commit(s) {', '.join(commits)} of this repository on {machine()}. "
+            f"The model files (decks, data files, plugin sources, builder) hash to `{cache.model}`; every run "
+            f"used here carries that hash, so a rerun only computes what changed.", "",
+            f"Wall time of the whole study: {total / 3600:.2f} h summed over the runs; {elapsed / 3600:.2f} h elapsed "
+            f"from the first run's start to the last run's end (two 1-rank runs side by side, 2-rank runs and timings "
+            f"alone). This call computed for {t_run:.0f} s."
+            + (f" **{missing} runs are missing**: run `cellsph-report` to make them." if missing else ""), "",
+            "Headlines: " + "; ".join(heads) + ".", ""]
+    output.write_text("\n".join(head + body) + "\n")
+    return missing

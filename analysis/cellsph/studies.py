@@ -1,0 +1,246 @@
+"""The studies of the report (issue 7): which runs each one needs.
+
+* Part 1, speed against error (fresh state, the decks' own steady-state criterion):
+  resolution n_w = 40..160 on 1 and 2 ranks, h0/x0 (15-26 neighbours), eps0/x0 = 1 .. 0.1,
+  time step 0.5 .. 8 x 1e-9 s.
+* Part 2, hard cases: a matrix of hard runs, each given a verdict.
+* Part 3, the paper's sensitivity studies (Fig. 8-17): the dryness states for each variant of
+  one parameter, run with the *sensitivity protocol* below.
+
+Sensitivity protocol (cheaper than the decks' defaults, checked against them in the report):
+six states (fresh, 100 kPa, 0 kPa; X/X0 = 0.6, 0.4, 0.2), steady-state tolerance 1e-4
+instead of 1e-5, stage 1 capped at 3e5 steps, stage 2 ramping the mass over 2e5 steps and
+capped at 3.5e5 steps.  Every run of part 1 and 3 uses one MPI rank (two side by side) except
+the resolution axis' 2-rank runs, which run alone.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from .campaign import M0, Run, make_run
+
+#: output cadence of every study run (not part of a run's key)
+IO = {"dumpevery": "100000", "restartevery": "50000", "thermoevery": "10000"}
+#: Part 1: the guard of the fresh-state runs (the resolution axis' runs at 800 000 steps)
+GUARD = 800000
+
+
+def fresh(nw: int = 100, nprocs: int = 1, eps0: float = 0.2, **var: object) -> Run:
+    """The fresh state with the decks' steady-state criterion and part 1's guard."""
+    var.setdefault("maxsteps", GUARD)
+    return make_run("fresh", nw, nprocs, eps0, IO, **var)
+
+
+@dataclass(frozen=True)
+class Point:
+    """One point of a part-1 axis."""
+
+    axis: str
+    value: float
+    label: str
+    run: Run
+
+
+RESOLUTIONS = (40, 60, 80, 100, 120, 140, 160)
+H0_RATIOS = (1.1, 1.2, 1.3, 1.4, 1.45)
+EPS0_RATIOS = (1.0, 0.5, 0.2, 0.1)
+TIME_STEPS = (0.5e-9, 1e-9, 2e-9, 4e-9, 8e-9)
+
+
+def part1_points(resolutions=RESOLUTIONS, h0=H0_RATIOS, eps0=EPS0_RATIOS, dts=TIME_STEPS, nw: int = 100,
+                 guard: int = GUARD) -> list[Point]:
+    """Every run of part 1 (the base setting appears on every axis; it is one run)."""
+    pts: list[Point] = []
+    for n in resolutions:
+        for p in (1, 2):
+            pts.append(Point(f"n_w ({p} rank{'s' if p > 1 else ''})", n, f"n_w = {n}",
+                             fresh(n, p, maxsteps=guard)))
+    for r in h0:
+        run = fresh(nw, maxsteps=guard) if r == 1.3 else fresh(nw, maxsteps=guard, h0ratio=r)
+        pts.append(Point("h0/x0", r, f"h0/x0 = {r:g}", run))
+    for e in eps0:
+        pts.append(Point("eps0/x0", e, f"eps0/x0 = {e:g}", fresh(nw, eps0=e, maxsteps=guard)))
+    for dt in dts:
+        s = 1e-9 / dt
+        if dt == 1e-9:
+            run = fresh(nw, maxsteps=guard)
+        elif dt > 1e-9:   # beyond the default step: the hard-case runs (their guard)
+            run = hard_case(f"dt_{dt:.0e}".replace("e-0", "e-")).run()
+        else:             # steady-state window and guard in the same physical time
+            run = fresh(nw, maxsteps=int(guard * s), dt=f"{dt:.0e}", check=int(2000 * s),
+                        minsteps=int(20000 * s))
+        pts.append(Point("dt", dt, f"dt = {dt:g} s", run))
+    return pts
+
+
+#: steps of a throughput timing (alone on the machine, no steady-state halt)
+BENCH_STEPS = 20000
+
+
+def bench(nw: int, nprocs: int, steps: int = BENCH_STEPS) -> Run:
+    """A timing of the fresh deck: ``steps`` steps alone on the machine on ``nprocs`` ranks."""
+    return make_run("fresh", nw, nprocs, io={"dumpevery": str(10 * steps), "restartevery": str(10 * steps),
+                                            "thermoevery": str(steps)}, alone=True,
+                    maxsteps=steps, minsteps=10 * steps)
+
+
+# ---------------------------------------------------------------- part 2
+@dataclass(frozen=True)
+class Case:
+    """A hard case: a deck with overrides, what it tests, the stage-2 target if any."""
+
+    name: str
+    deck: str
+    what: str
+    var: dict[str, str] = field(default_factory=dict)
+    xfrac: float | None = None
+    nw: int = 100
+    remedy: str = ""          #: the failure mechanism found and what stabilises it
+
+    def run(self, guard: int = 700000) -> Run:
+        return make_run(self.deck, self.nw, 1, io=IO, maxsteps=guard, **self.var)
+
+
+# mechanisms and remedies found for the hard cases (docs/results.md, part 2)
+_JUMP = ('Setting rho = X rho0 at once gives P = K (X^7 - 1), about -20 MPa: the wall tears (an element beyond'
+    " 1.5 L0) or a density goes negative. Built-in remedy: the stage-2 decks' mass ramp (`fix "
+    'cellfluid/drying ramp`), which keeps the suction at a few hundred Pa.')
+_RAMP = ('With the ramp the wall holds and the fluid stays inside at the target mass; the fluid detaches from '
+    'the wall and is left under strong suction, so the cell stops contracting (stronger attraction would '
+    'keep it attached).')
+_LP = ('Stable; the extra L_p drives particle jitter (r.m.s. speed above the 2e-2 m/s criterion) and a '
+    'larger consistency error. For speed use `-var implicit yes`.')
+_LP_EXPLICIT = ("The explicit Eq. 17 step takes more than a particle's mass in one step (the fix stops with an error "
+    'naming L_p). Remedy built: `transfer Lp Pi implicit` (`-var implicit yes`), backward-Euler Eq. 17 '
+    'per particle.')
+_LP_IMPLICIT = ('The remedy of lp_x100 / lp_x200.')
+_STAGE2_SLOW = ('Keeps every invariant; 4e5 of the 7e5 steps are the ramp and the softer or stiffer wall settles slowly: '
+    "a longer guard (the decks' own is 1e6) finishes it.")
+_RESOLUTION = ('Stable. The fluid-wall contact (r0 = 1.15 x0, f0 in N m) was tuned at n_w = 100; its equilibrium gap'
+    ' in units of x0 changes with resolution, hence the consistency error.')
+_DT = ("The limit is the wall-fluid contact, not the fluid's sound speed: the fluid starts 0.4 x0 from the "
+    "wall inside r0 = 1.15 x0 and is thrown off it. Keep Table 1's 1e-9 s (a softer contact start would "
+    'allow more).')
+
+HARD_CASES = (
+    Case("jump_x020", "moisture_020", "X/X0 = 0.2 set at once (rho = 0.2 rho0) on the full cell", {"rampsteps": "1"}, 0.2,
+         remedy=_JUMP),
+    Case("jump_x010", "moisture_020", "X/X0 = 0.1 set at once on the full cell", {"xfrac": "0.1", "rampsteps": "1"}, 0.1,
+         remedy=_JUMP),
+    Case("ramp_x010", "moisture_020", "X/X0 = 0.1 by the decks' 0.4 ms mass ramp", {"xfrac": "0.1"}, 0.1,
+         remedy=_RAMP),
+    Case("lp_x2", "fresh", "fresh cell, L_p x 2", {"Lp": "5e-6"},
+         remedy=_LP),
+    Case("lp_x5", "fresh", "fresh cell, L_p x 5", {"Lp": "1.25e-5"},
+         remedy=_LP),
+    Case("lp_x10", "fresh", "fresh cell, L_p x 10", {"Lp": "2.5e-5"},
+         remedy=_LP),
+    Case("lp_x20", "fresh", "fresh cell, L_p x 20", {"Lp": "5e-5"},
+         remedy=_LP),
+    Case("lp_x50", "fresh", "fresh cell, L_p x 50", {"Lp": "1.25e-4"},
+         remedy=_LP),
+    Case("lp_x100", "fresh", "fresh cell, L_p x 100 (explicit Eq. 17)", {"Lp": "2.5e-4"},
+         remedy=_LP_EXPLICIT),
+    Case("lp_x200", "fresh", "fresh cell, L_p x 200 (explicit Eq. 17)", {"Lp": "5e-4"},
+         remedy=_LP_EXPLICIT),
+    Case("lp_x100_implicit", "fresh", "fresh cell, L_p x 100, implicit Eq. 17 (the remedy)",
+         {"Lp": "2.5e-4", "implicit": "yes"},
+         remedy=_LP_IMPLICIT),
+    Case("lp_x200_implicit", "fresh", "fresh cell, L_p x 200, implicit Eq. 17 (the remedy)",
+         {"Lp": "5e-4", "implicit": "yes"},
+         remedy=_LP_IMPLICIT),
+    Case("stiff_8E", "moisture_020", "X/X0 = 0.2, wall stiffness 8 E", {"G": "144e6"}, 0.2,
+         remedy=_STAGE2_SLOW),
+    Case("kb_0.01", "moisture_040", "X/X0 = 0.4, bending 0.01 k_b", {"kb": "1e-13"}, 0.4,
+         remedy=_STAGE2_SLOW),
+    Case("kb_100", "moisture_040", "X/X0 = 0.4, bending 100 k_b", {"kb": "1e-9"}, 0.4,
+         remedy=_STAGE2_SLOW),
+    Case("fa_10", "moisture_040", "X/X0 = 0.4, attraction 10 f0_a", {"f0a": "2e-11"}, 0.4,
+         remedy=_STAGE2_SLOW),
+    Case("nw40", "fresh", "fresh cell, n_w = 40", {}, None, 40,
+         remedy=_RESOLUTION),
+    Case("nw160", "fresh", "fresh cell, n_w = 160", {}, None, 160,
+         remedy=_RESOLUTION),
+    Case("dt_2e-9", "fresh", "fresh cell, dt = 2e-9 s", {"dt": "2e-9"},
+         remedy=_DT),
+    Case("dt_4e-9", "fresh", "fresh cell, dt = 4e-9 s (the acoustic limit 0.25 h/c)", {"dt": "4e-9"},
+         remedy=_DT),
+    Case("dt_8e-9", "fresh", "fresh cell, dt = 8e-9 s (twice the acoustic limit)", {"dt": "8e-9"},
+         remedy=_DT),
+)
+
+
+# ---------------------------------------------------------------- part 3
+#: (deck, X/X0 or None for stage 1) of the sensitivity protocol
+SENS_STATES = (("fresh", None), ("turgor_100", None), ("turgor_000", None),
+               ("moisture_060", 0.6), ("moisture_040", 0.4), ("moisture_020", 0.2))
+SENS_STAGE1 = {"tol": "1e-4", "maxsteps": "300000"}
+SENS_STAGE2 = {"tol": "1e-4", "maxsteps": "350000", "rampsteps": "200000"}
+
+
+@dataclass(frozen=True)
+class Variant:
+    label: str
+    value: float              #: the varied quantity (multiple of Table 1, or n_w)
+    var: dict[str, str] = field(default_factory=dict)
+    nw: int = 100
+    base: bool = False        #: Table 1 (the reference variant)
+
+
+@dataclass(frozen=True)
+class Study:
+    """A sensitivity study: one figure pair of the paper."""
+
+    name: str
+    title: str
+    figures: str              #: the paper's figure numbers
+    variants: tuple[Variant, ...]
+    paper: str                #: the paper's finding, in one sentence
+
+    def runs(self, v: Variant, states=SENS_STATES, stage1=None, stage2=None) -> list[tuple[str, float | None, Run]]:
+        out = []
+        for deck, x in states:
+            proto = dict((stage1 or SENS_STAGE1) if x is None else (stage2 or SENS_STAGE2))
+            proto.update(v.var)
+            out.append((deck, x, make_run(deck, v.nw, 1, io=IO, **proto)))
+        return out
+
+
+BASE = Variant("Table 1", 1.0, base=True)
+
+
+def _scaled(label: str, name: str, table1: float, factors) -> tuple[Variant, ...]:
+    return tuple(BASE if f == 1 else Variant(f"{f:g} {label}", f, {name: f"{table1 * f:.6g}"}) for f in factors)
+
+
+STUDIES = (
+    Study("attraction_bending", "With and without wall bending stiffness (WBS) and wall-fluid attraction (WFAF)",
+          "8-9",
+          (Variant("WBS + WFAF", 1.0, base=True), Variant("no WBS", 2.0, {"kb": "0"}),
+           Variant("no WFAF", 3.0, {"f0a": "0"}), Variant("neither", 4.0, {"kb": "0", "f0a": "0"})),
+          "Without WBS the cell loses circularity and forms sharp local edges when dry; without WFAF the fluid "
+          "separates from the wall at X/X0 = 0.2 and the cell does not shrink at 0.4-0.85; fresh cells hardly differ."),
+    Study("f0a", "Wall-fluid attraction strength f0_a", "10-11", _scaled("f0_a", "f0a", 2e-12, (0.01, 0.1, 1, 5, 10)),
+          "Weak attraction lets the fluid lose contact with the wall; strong attraction gives more area and diameter "
+          "reduction, local wall collapse and self-folding, lower roundness; the perimeter is hardly affected."),
+    Study("kb", "Wall bending stiffness k_b", "12-13", _scaled("k_b", "kb", 1e-11, (0.01, 0.1, 1, 10, 100)),
+          "Low k_b gives sharp local bends; high k_b gives wall collapse or self-folding, a faster fall of area, "
+          "diameter and roundness; the perimeter is hardly affected."),
+    Study("E", "Wall stiffness E (through G = E/3)", "14-15", _scaled("E", "G", 18e6, (1, 2, 4, 6, 8)),
+          "Stiffer walls resist the fall of area and diameter at early and intermediate dryness (not at the end), "
+          "clearly resist the perimeter reduction, wrinkle more when dry; elongation and compactness barely change."),
+    Study("resolution", "Particle resolution n_w (n_f from the builder)", "16-17",
+          tuple(BASE if n == 100 else Variant(f"n_w = {n}", float(n), nw=n) for n in RESOLUTIONS),
+          "Low resolutions respond less to the moisture reduction (area and diameter fall less, the cell stays round, "
+          "no wrinkles); high resolutions follow the n_w = 100 model; the perimeter is the same for all."),
+)
+
+
+def hard_case(name: str) -> Case:
+    return next(c for c in HARD_CASES if c.name == name)
+
+
+def stage2_target(x: float) -> float:
+    """The stage-2 fluid mass (kg) for X/X0 = x."""
+    return x * M0
