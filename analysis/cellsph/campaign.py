@@ -244,6 +244,7 @@ class Cache:
         meta = {"run": {"deck": run.deck, "nw": run.nw, "nprocs": run.nprocs, "var": run.vars, "eps0": run.eps0},
                 "model": self.model, "commit": self.commit, "machine": machine(),
                 "date": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()),
+                "start_epoch": time.time() - wall, "end_epoch": time.time(),
                 "wall_s": wall + float(old.get("wall_s", 0.0)), "calls": int(old.get("calls", 0)) + 1,
                 "runs_sharing_machine": max(sharing, int(old.get("runs_sharing_machine", 0))),
                 "loop_s": loop_time(d / "log.lammps"), "n_f": n_fluid(datafile)}

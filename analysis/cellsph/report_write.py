@@ -7,7 +7,9 @@ checks on those numbers (:data:`CLAIMS`), so a rerun with other results rewrites
 
 from __future__ import annotations
 
+import calendar
 import csv
+import json
 import math
 import re
 import time
@@ -90,6 +92,39 @@ class Fresh:
         return 1e6 * self.wall / self.steps if self.steps else math.nan
 
 
+def spans(cache: Cache) -> dict[str, tuple[float, float]]:
+    """(start, end) in seconds since the epoch of every run in the cache that recorded its end."""
+    out = {}
+    for meta_path in cache.root.glob("*/meta.json"):
+        m = json.loads(meta_path.read_text())
+        if "end_epoch" in m:     # the last call of the run (a resumed run: its final call)
+            out[meta_path.parent.name] = (float(m["start_epoch"]), float(m["end_epoch"]))
+        elif "date" in m:
+            end = calendar.timegm(time.strptime(m["date"], "%Y-%m-%d %H:%M:%S UTC"))
+            out[meta_path.parent.name] = (end - float(m.get("wall_s", 0.0)), end)
+    return out
+
+
+def shared_fraction(key: str, sp: dict[str, tuple[float, float]]) -> float:
+    """Fraction of a run's duration during which another run of the cache was running (NaN if unknown).
+    Runs of different processes count, as the 2 cores are what they share."""
+    if key not in sp:
+        return math.nan
+    s0, e0 = sp[key]
+    if e0 <= s0:
+        return 0.0
+    cover = sorted((max(s, s0), min(e, e0)) for k, (s, e) in sp.items() if k != key and e > s0 and s < e0)
+    total, cur_s, cur_e = 0.0, None, None
+    for s, e in cover:
+        if cur_e is None or s > cur_e:
+            total += (cur_e - cur_s) if cur_e is not None else 0.0
+            cur_s, cur_e = s, e
+        else:
+            cur_e = max(cur_e, e)
+    total += (cur_e - cur_s) if cur_e is not None else 0.0
+    return total / (e0 - s0)
+
+
 # ---------------------------------------------------------------- part 1
 def part1(cache: Cache, p: dict, figdir: Path, stem: str) -> tuple[list[str], dict]:
     import matplotlib
@@ -101,8 +136,10 @@ def part1(cache: Cache, p: dict, figdir: Path, stem: str) -> tuple[list[str], di
              "Each run is the fresh deck (`inputs/fresh.lmp`, Table 1) from the built cell until the decks' steady "
              "state (docs/decks.md) or the guard; one setting changed per axis from the base (n_w = 100, h0/x0 = 1.3, "
              "eps0/x0 = 0.2, dt = 1e-9 s). Consistency error and density fluctuation as in the paper's footnotes 5-6 "
-             "(docs/decks.md); wall time = LAMMPS' loop time to the last step; 1-rank runs shared the machine with one "
-             "other 1-rank run unless stated, 2-rank runs had it alone.", ""]
+             "(docs/decks.md); wall time = LAMMPS' loop time to the last step; shared = the part of a run's time another "
+             "run used the other core (- = not recorded: runs imported from the previous session, made alone when "
+             "on 2 ranks).", ""]
+    sp = spans(cache)
     rows, front_pts, missing = [], [], 0
     axes: dict[str, list[tuple[S.Point, Fresh]]] = {}
     for pt in pts:
@@ -118,12 +155,12 @@ def part1(cache: Cache, p: dict, figdir: Path, stem: str) -> tuple[list[str], di
             rows.append([axis, _f(pt.value, "g"), fr.res.meta.get("n_f", ""),
                          f"{grid_neighbours(h)} / {math.pi * (2 * h) ** 2 - 1:.1f}", fr.steps, status,
                          _f(fr.get("cerr"), "+.3f"), _f(fr.get("rhofluc"), ".5f"), _f(fr.wall, ".1f"),
-                         pt.run.nprocs, _f(fr.steps / fr.wall if fr.wall else math.nan, ".0f"),
-                         _f(fr.us_per_step, ".0f")])
+                         pt.run.nprocs, _f(100 * shared_fraction(pt.run.key, sp), ".0f"),
+                         _f(fr.steps / fr.wall if fr.wall else math.nan, ".0f"), _f(fr.us_per_step, ".0f")])
             if fr.ok:
                 front_pts.append((fr.wall, abs(fr.get("cerr")), f"{pt.label}, {pt.run.nprocs}r", fr.steady))
     lines += table(["axis", "value", "n_f", "neighbours within 2 h0: grid / pi(2h0/x0)^2-1", "steps", "end", "consistency error (%)",
-                    "density fluctuation (%)", "wall time (s)", "ranks", "steps/s", "us/step"], rows)
+                    "density fluctuation (%)", "wall time (s)", "ranks", "shared (%)", "steps/s", "us/step"], rows)
     lines.append("")
     # Pareto front: no other run is both faster and more accurate
     front = sorted([q for q in front_pts if not any(o[0] <= q[0] and o[1] < q[1] or o[0] < q[0] and o[1] <= q[1]
@@ -174,12 +211,13 @@ def throughput(cache: Cache, p: dict, axes: dict) -> list[str]:
     """Cost per step alone on 1 and 2 ranks, side by side on 1 rank, and the profile."""
     bench = {(r.nw, r.nprocs): Fresh(cache.result(r)) for r in p["bench"]}
     side = {}
+    sp = spans(cache)
     for st in p["studies"]:
         if st.name == "resolution":
             for v in st.variants:
                 deck, _, run = st.runs(v, p["states"])[0]
                 fr = Fresh(cache.result(run))
-                if fr.ok and fr.res.meta.get("runs_sharing_machine", 1) > 1:
+                if fr.ok and shared_fraction(run.key, sp) > 0.9:
                     side[v.nw] = fr.us_per_step
     lines = ["### Where the time goes, and how to use the 2 cores", "",
              f"Timings of {p['bench'][0].vars['maxsteps']} steps of the fresh deck from the built cell, each alone on "
@@ -515,19 +553,19 @@ def protocol_check(base: dict | None) -> list[str]:
 
 # ---------------------------------------------------------------- the report
 def campaign_time(cache: Cache, runs: Sequence[Run]) -> tuple[float, float, int]:
-    """(sum of run wall times, elapsed from the first start to the last end of the runs made by this
-    project's cache, number of runs) over the runs that have a meta.json (s)."""
-    total, spans, n = 0.0, [], 0
+    """(sum of the runs' wall times, elapsed from the first start to the last end of the runs that
+    recorded them, number of runs) over the runs that have a meta.json (s)."""
+    sp = spans(cache)
+    total, n, ends = 0.0, 0, []
     for r in dict.fromkeys(runs):
         m = cache.meta(r)
         if not m:
             continue
         n += 1
         total += float(m.get("wall_s", 0.0))
-        if "date" in m:
-            end = time.mktime(time.strptime(m["date"], "%Y-%m-%d %H:%M:%S UTC"))
-            spans.append((end - float(m.get("wall_s", 0.0)), end))
-    elapsed = (max(e for _, e in spans) - min(s for s, _ in spans)) if spans else math.nan
+        if r.key in sp:
+            ends.append(sp[r.key])
+    elapsed = (max(e for _, e in ends) - min(s for s, _ in ends)) if ends else math.nan
     return total, elapsed, n
 
 
@@ -560,7 +598,8 @@ def write_report(cache: Cache, p: dict, parts: Sequence[int], output: Path, t_ru
             f"(`runs/report/`), made with commit(s) {', '.join(commits)} of this repository on {machine()}. "
             f"The model files (decks, data files, plugin sources, builder) hash to `{cache.model}`; every run "
             f"used here carries that hash, so a rerun only computes what changed.", "",
-            f"Wall time of the whole study: {total / 3600:.2f} h summed over the runs; {elapsed / 3600:.2f} h elapsed "
+            f"Wall time of the whole study: {total:.0f} s ({total / 3600:.2f} h) summed over the runs; {elapsed:.0f} s "
+            f"({elapsed / 3600:.2f} h) elapsed "
             f"from the first run's start to the last run's end (two 1-rank runs side by side, 2-rank runs and timings "
             f"alone). This call computed for {t_run:.0f} s."
             + (f" **{missing} runs are missing**: run `cellsph-report` to make them." if missing else ""), "",
