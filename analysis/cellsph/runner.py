@@ -20,6 +20,7 @@ import csv
 import subprocess
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
@@ -164,7 +165,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--out", default="results", help="output directory (default %(default)s)")
     ap.add_argument("--nw", type=int, default=100, help="wall particles n_w; inputs/data/cell_nw<N>.data "
                     "must exist (100 and 40 ship; make others with cellsph-build-cell) (default %(default)s)")
-    ap.add_argument("--np", type=int, default=2, dest="nprocs", help="MPI ranks (default %(default)s)")
+    ap.add_argument("--np", type=int, default=2, dest="nprocs", help="MPI ranks per state (default %(default)s)")
+    ap.add_argument("--jobs", type=int, default=1, help="states run side by side (default %(default)s); whether --np 1 "
+                    "--jobs 2 beats --np 2 on 2 cores is measured in docs/results.md, part 1")
     ap.add_argument("--states", default="all",
                     help="comma-separated state names (default: all nine, fresh first)")
     ap.add_argument("--var", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
@@ -172,6 +175,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--fresh", action="store_true", help="discard earlier results of these states")
     ap.add_argument("--no-figures", action="store_true", help="write the tables only")
     ns = ap.parse_args(argv)
+    if ns.jobs < 1 or ns.nprocs < 1:
+        print(f"cellsph-run-states: error: --jobs {ns.jobs} and --np {ns.nprocs} must be >= 1", file=sys.stderr)
+        return 2
 
     names = [s.name for s in STATES]
     wanted = names if ns.states == "all" else [n.strip() for n in ns.states.split(",")]
@@ -192,6 +198,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     extra = ["-var", "nw", str(ns.nw)] + [a for kv in ns.var for a in ("-var", kv[0], kv[1])]
 
     t_all = time.perf_counter()
+    todo = []
     for k, s in enumerate(states, 1):
         outdir = out / s.name
         if ns.fresh and outdir.exists():
@@ -199,18 +206,30 @@ def main(argv: Sequence[str] | None = None) -> int:
                 p.unlink()
         if (outdir / "final.txt").is_file():
             print(f"[{k}/{len(states)}] {s.name:13s} done earlier, skipped", flush=True)
-            continue
+        else:
+            todo.append((k, s))
+
+    def one(item: tuple[int, State]) -> str | None:
+        k, s = item
         print(f"[{k}/{len(states)}] {s.name:13s} running on {ns.nprocs} rank(s) ...", flush=True)
         try:
             wall, resumed = run_state(s, out, ns.nprocs, extra)
         except RuntimeError as exc:
-            print(f"cellsph-run-states: error: {exc}", file=sys.stderr)
-            return 1
-        f = read_final(outdir / "final.txt")
+            return str(exc)
+        f = read_final(out / s.name / "final.txt")
         print(f"[{k}/{len(states)}] {s.name:13s} {'resumed, ' if resumed else ''}{int(f['step'])} steps, "
               f"{'steady' if f['steady'] else 'NOT steady (maxsteps)'}, {wall:.1f} s: D/D0_init "
               f"{f['D'] / 1.5e-4:.4f}, R {f['R']:.4f}, P {f['Pmean'] / 1e3:.2f} kPa, mass {f['mass']:.4e} kg",
               flush=True)
+        return None
+
+    # the states are independent (each starts from the built cell): --jobs of them side by side
+    with ThreadPoolExecutor(max_workers=ns.jobs) as pool:
+        errors = [e for e in pool.map(one, todo) if e]
+    if errors:
+        for e in errors:
+            print(f"cellsph-run-states: error: {e}", file=sys.stderr)
+        return 1
     try:
         rows = table_rows(out, states)
         write_outputs(out, rows, ns.nw, figures=not ns.no_figures)
