@@ -138,7 +138,7 @@ def test_tiny_report_runs_every_study(tmp_path) -> None:
     assert "runs are missing" not in text
     # the explicit jump to X/X0 = 0.2 tears the n_w = 40 wall at once: its verdict must say so
     jump = next(l for l in text.splitlines() if l.startswith("| tiny_jump"))
-    assert "| FAIL |" in jump and "longer than" in jump
+    assert "| FAIL |" in jump and "longer than" in jump and ".cpp" not in jump
     for name in ("speed", "f0a", "f0a_x020", "kb", "E", "attraction_bending_x020"):
         assert (doc.parent / f"results_{name}.png").stat().st_size > 5000
     again = subprocess.run(cmd, capture_output=True, text=True, timeout=600)

@@ -224,10 +224,11 @@ class Cache:
             sharing = self._active
         t0 = time.perf_counter()
         try:
-            # every run holds the cache's machine lock shared, a timing holds it alone, so a timing
-            # never shares the machine with a run of this or another report command
+            # one-rank runs hold the cache's machine lock shared; timings and multi-rank runs (which
+            # need every core) hold it alone, so they never share the machine with another run of
+            # this or another report command
             with open(self.root / ".machine", "w") as mlock:
-                fcntl.flock(mlock, fcntl.LOCK_EX if run.alone else fcntl.LOCK_SH)
+                fcntl.flock(mlock, fcntl.LOCK_EX if run.alone or run.nprocs > 1 else fcntl.LOCK_SH)
                 t0 = time.perf_counter()
                 proc = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True)
         finally:

@@ -179,11 +179,12 @@ def part1(cache: Cache, p: dict, figdir: Path, stem: str) -> tuple[list[str], di
     lines.append("")
     # figures: Pareto, error and time against resolution
     fig, ax = plt.subplots(1, 3, figsize=(13.5, 3.8))
-    marks = {"n_w (1 rank)": "o", "n_w (2 ranks)": "s", "h0/x0": "^", "eps0/x0": "v", "dt": "D"}
+    marks = {"n_w": "o", "h0/x0": "^", "eps0/x0": "v", "dt": "D"}
     for axis, items in axes.items():
         q = [(fr.wall, abs(fr.get("cerr"))) for _, fr in items if fr.ok]
         if q:
-            ax[0].scatter(*zip(*q), marker=marks.get(axis, "x"), label=axis, s=25)
+            ax[0].scatter(*zip(*q), marker=marks.get(axis.split(" (")[0], "x"), label=axis, s=25,
+                          facecolors="none" if "2 ranks" in axis else None)
     if front:
         ax[0].plot([q[0] for q in front], [q[1] for q in front], "k--", lw=0.8, label="Pareto front")
     ax[0].axhline(PAPER_ERROR_PCT, color="gray", lw=0.8, ls=":")
@@ -261,7 +262,7 @@ def part2(cache: Cache, p: dict) -> tuple[list[str], dict]:
              f"Each case: one deck with overrides, 1 rank, guard {p['hard_guard']} steps, checked for a clean LAMMPS "
              "exit, finite values, no fluid particle outside the wall polygon, no wall self-crossing, fluid mass "
              "within 1 % of its target (stage 2) and the steady state before the guard.", ""]
-    rows, fails, missing = [], [], 0
+    rows, fails, slow, missing = [], [], [], 0
     for c in p["hard"]:
         r = cache.result(c.run(p["hard_guard"]))
         if not r.meta:
@@ -270,7 +271,10 @@ def part2(cache: Cache, p: dict) -> tuple[list[str], dict]:
             continue
         wall = r.meta.get("wall_s", math.nan)
         if not r.ok:
-            verdict, why = "FAIL", f"LAMMPS stopped at step {r.last_step()}: {r.error} ({wall:.0f} s)"
+            err = re.sub(r" \(/[^)]*\.cpp:\d+\)", "", r.error)     # drop the source location
+            last = r.last_step()
+            at = f"after step {last}" if last else "before the first thermo output"
+            verdict, why = "FAIL", f"LAMMPS stopped {at}: {err} ({wall:.0f} s)"
         else:
             f = r.final
             bad = [k for k, v in f.items() if isinstance(v, float) and not math.isfinite(v)]
@@ -286,13 +290,17 @@ def part2(cache: Cache, p: dict) -> tuple[list[str], dict]:
                 probs.append(f"not steady by step {int(f['step'])}")
             figs = (f"{int(f['step'])} steps, {wall:.0f} s; D/D0 {f['D'] / 150e-6:.4f}, R {f['R']:.4f}, "
                     f"P {f['Pmean'] / 1e3:.2f} kPa" + (f", consistency error {f['cerr']:+.2f} %" if c.deck == "fresh" else ""))
-            verdict, why = ("FAIL" if probs else "PASS"), "; ".join(probs + [figs])
+            only_slow = len(probs) == 1 and probs[0].startswith("not steady")
+            verdict = "PASS" if not probs else ("FAIL (stable, not steady)" if only_slow else "FAIL")
+            why = "; ".join(probs + [figs])
         if verdict == "FAIL":
             fails.append(c.name)
+        elif verdict != "PASS":
+            slow.append(c.name)
         rows.append([c.name, c.what, verdict, why.replace("|", "/"), c.remedy])
     lines += table(["case", "what", "verdict", "checks and figures", "mechanism and remedy"], rows)
     lines.append("")
-    return lines, {"fails": fails, "missing": missing}
+    return lines, {"fails": fails, "slow": slow, "missing": missing}
 
 
 # ---------------------------------------------------------------- part 3
@@ -587,7 +595,8 @@ def write_report(cache: Cache, p: dict, parts: Sequence[int], output: Path, t_ru
         lines, info = part2(cache, p)
         body += lines
         missing += info["missing"]
-        heads.append(f"hard cases failing: {', '.join(info['fails']) or 'none'}")
+        heads.append(f"hard cases that break: {', '.join(info['fails']) or 'none'}; stable but not steady by the "
+                     f"guard: {', '.join(info['slow']) or 'none'}")
     if 3 in parts:
         lines, info = part3(cache, p, output.parent, stem)
         body += lines

@@ -56,11 +56,13 @@ def part1_points(resolutions=RESOLUTIONS, h0=H0_RATIOS, eps0=EPS0_RATIOS, dts=TI
         for p in (1, 2):
             pts.append(Point(f"n_w ({p} rank{'s' if p > 1 else ''})", n, f"n_w = {n}",
                              fresh(n, p, maxsteps=guard)))
-    for r in h0:
-        run = fresh(nw, maxsteps=guard) if r == 1.3 else fresh(nw, maxsteps=guard, h0ratio=r)
-        pts.append(Point("h0/x0", r, f"h0/x0 = {r:g}", run))
-    for e in eps0:
-        pts.append(Point("eps0/x0", e, f"eps0/x0 = {e:g}", fresh(nw, eps0=e, maxsteps=guard)))
+    for p in (1, 2):
+        ranks = f" ({p} rank{'s' if p > 1 else ''})"
+        for r in h0:
+            run = fresh(nw, p, maxsteps=guard) if r == 1.3 else fresh(nw, p, maxsteps=guard, h0ratio=r)
+            pts.append(Point("h0/x0" + ranks, r, f"h0/x0 = {r:g}", run))
+        for e in eps0:
+            pts.append(Point("eps0/x0" + ranks, e, f"eps0/x0 = {e:g}", fresh(nw, p, eps0=e, maxsteps=guard)))
     for dt in dts:
         s = 1e-9 / dt
         if dt == 1e-9:
@@ -70,7 +72,11 @@ def part1_points(resolutions=RESOLUTIONS, h0=H0_RATIOS, eps0=EPS0_RATIOS, dts=TI
         else:             # steady-state window and guard in the same physical time
             run = fresh(nw, maxsteps=int(guard * s), dt=f"{dt:.0e}", check=int(2000 * s),
                         minsteps=int(20000 * s))
-        pts.append(Point("dt", dt, f"dt = {dt:g} s", run))
+        pts.append(Point("dt (1 rank)", dt, f"dt = {dt:g} s", run))
+        if dt < 1e-9:     # the stable steps also on 2 ranks (the unstable ones fail the same way)
+            pts.append(Point("dt (2 ranks)", dt, f"dt = {dt:g} s", run.with_(nprocs=2)))
+        elif dt == 1e-9:
+            pts.append(Point("dt (2 ranks)", dt, f"dt = {dt:g} s", fresh(nw, 2, maxsteps=guard)))
     return pts
 
 
@@ -97,9 +103,10 @@ class Case:
     xfrac: float | None = None
     nw: int = 100
     remedy: str = ""          #: the failure mechanism found and what stabilises it
+    guard: int | None = None  #: this case's own guard (steps), else the matrix's
 
     def run(self, guard: int = 700000) -> Run:
-        return make_run(self.deck, self.nw, 1, io=IO, maxsteps=guard, **self.var)
+        return make_run(self.deck, self.nw, 1, io=IO, maxsteps=self.guard or guard, **self.var)
 
 
 # mechanisms and remedies found for the hard cases (docs/results.md, part 2)
@@ -116,12 +123,13 @@ _LP_EXPLICIT = ("The explicit Eq. 17 step takes more than a particle's mass in o
     'per particle.')
 _LP_IMPLICIT = ('The remedy of lp_x100 / lp_x200.')
 _STAGE2_SLOW = ('Keeps every invariant; 4e5 of the 7e5 steps are the ramp and the softer or stiffer wall settles slowly: '
-    "a longer guard (the decks' own is 1e6) finishes it.")
+    'the same case with a 1.5e6-step guard (next rows) tells whether a longer run finishes it.')
 _RESOLUTION = ('Stable. The fluid-wall contact (r0 = 1.15 x0, f0 in N m) was tuned at n_w = 100; its equilibrium gap'
     ' in units of x0 changes with resolution, hence the consistency error.')
 _DT = ("The limit is the wall-fluid contact, not the fluid's sound speed: the fluid starts 0.4 x0 from the "
     "wall inside r0 = 1.15 x0 and is thrown off it. Keep Table 1's 1e-9 s (a softer contact start would "
     'allow more).')
+_LONGER = 'Does a longer run reach the steady state? (the verdict says)'
 
 HARD_CASES = (
     Case("jump_x020", "moisture_020", "X/X0 = 0.2 set at once (rho = 0.2 rho0) on the full cell", {"rampsteps": "1"}, 0.2,
@@ -158,6 +166,14 @@ HARD_CASES = (
          remedy=_STAGE2_SLOW),
     Case("fa_10", "moisture_040", "X/X0 = 0.4, attraction 10 f0_a", {"f0a": "2e-11"}, 0.4,
          remedy=_STAGE2_SLOW),
+    Case("stiff_8E_long", "moisture_020", "stiff_8E with a 1.5e6-step guard", {"G": "144e6"}, 0.2,
+         remedy=_LONGER, guard=1500000),
+    Case("kb_0.01_long", "moisture_040", "kb_0.01 with a 1.5e6-step guard", {"kb": "1e-13"}, 0.4,
+         remedy=_LONGER, guard=1500000),
+    Case("kb_100_long", "moisture_040", "kb_100 with a 1.5e6-step guard", {"kb": "1e-9"}, 0.4,
+         remedy=_LONGER, guard=1500000),
+    Case("fa_10_long", "moisture_040", "fa_10 with a 1.5e6-step guard", {"f0a": "2e-11"}, 0.4,
+         remedy=_LONGER, guard=1500000),
     Case("nw40", "fresh", "fresh cell, n_w = 40", {}, None, 40,
          remedy=_RESOLUTION),
     Case("nw160", "fresh", "fresh cell, n_w = 160", {}, None, 160,
