@@ -151,3 +151,29 @@ def test_report_rejects_bad_arguments(tmp_path) -> None:
         proc = subprocess.run([str(BIN / "cellsph-report"), "--out", str(tmp_path)] + args, capture_output=True,
                               text=True)
         assert proc.returncode == 2 and msg in proc.stderr
+
+
+def test_longer_guard_continues_the_shorter_run(tmp_path) -> None:
+    io = {"dumpevery": "1000", "restartevery": "1000"}
+    short = make_run("fresh", 40, 1, io=io, maxsteps=2000, minsteps=10 ** 6)
+    longer = short.with_(var={"maxsteps": 4000})
+    cache = Cache(tmp_path / "a")
+    run_all(cache, [short, longer], jobs=1)
+    meta = cache.meta(longer)
+    assert meta["extended_from"] == short.key and meta["calls"] == 2
+    assert cache.result(longer).final["step"] == 4000
+    straight = Cache(tmp_path / "b")
+    run_all(straight, [longer], jobs=1)
+    assert "extended_from" not in straight.meta(longer)
+    a, b = cache.result(longer).final, straight.result(longer).final
+    # a resumed run = an uninterrupted one, up to the forces re-evaluated when a run starts
+    for k in ("A", "D", "mass"):
+        assert a[k] == pytest.approx(b[k], rel=1e-6)
+    assert a["Pmean"] == pytest.approx(b["Pmean"], rel=1e-5)
+    # a steady run is its own result for any longer guard: copied, not run
+    steady = make_run("fresh", 40, 1, io=io, maxsteps=3000, minsteps=1000, check=500, tol=1, vtol=100)
+    run_all(cache, [steady], jobs=1)
+    assert cache.result(steady).final["steady"] == 1
+    more = steady.with_(var={"maxsteps": 9000})
+    run_all(cache, [more], jobs=1)
+    assert cache.meta(more)["copied"] and cache.result(more).final == cache.result(steady).final

@@ -22,6 +22,7 @@ import json
 import math
 import platform
 import re
+import shutil
 import subprocess
 import sys
 import threading
@@ -205,6 +206,11 @@ class Cache:
         d.mkdir(parents=True, exist_ok=True)
         for p in (d / "final.txt", d / "error.txt"):
             p.unlink(missing_ok=True)
+        inherited = {}
+        if not any((d / f).is_file() for f in ("restart.a", "restart.b")):
+            inherited = self._extend(run)
+            if inherited.get("copied"):
+                return
         bindir = Path(sys.executable).parent
         datafile = data_file(run, self.root)
         var = {"nw": str(run.nw), "datafile": str(datafile), "outdir": str(d)}
@@ -236,13 +242,14 @@ class Cache:
                 sharing = max(sharing, self._active)
                 self._active -= 1
         wall = time.perf_counter() - t0
-        old = self.meta(run) if restarts else {}
+        old = self.meta(run) if restarts and not inherited else inherited
         if proc.returncode != 0 or not (d / "final.txt").is_file():
             log = d / "log.lammps"
             lines = log.read_text().splitlines() if log.is_file() else []
             err = [l for l in lines if "ERROR" in l] or proc.stderr.strip().splitlines()[-1:]
             (d / "error.txt").write_text((err[-1] if err else f"exit {proc.returncode}") + "\n")
         meta = {"run": {"deck": run.deck, "nw": run.nw, "nprocs": run.nprocs, "var": run.vars, "eps0": run.eps0},
+                **({"extended_from": old["extended_from"]} if "extended_from" in old else {}),
                 "model": self.model, "commit": self.commit, "machine": machine(),
                 "date": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()),
                 "start_epoch": time.time() - wall, "end_epoch": time.time(),
@@ -250,6 +257,55 @@ class Cache:
                 "runs_sharing_machine": max(sharing, int(old.get("runs_sharing_machine", 0))),
                 "loop_s": loop_time(d / "log.lammps"), "n_f": n_fluid(datafile)}
         (d / "meta.json").write_text(json.dumps(meta, indent=1) + "\n")
+
+    def _predecessor(self, run: Run) -> Run | None:
+        """The done run with the same settings but a shorter guard (the longest such), if any."""
+        steps = int(run.vars.get("maxsteps", 0))
+        best, best_steps = None, 0
+        for meta_path in self.root.glob("*/meta.json"):
+            m = json.loads(meta_path.read_text())
+            r = m.get("run", {})
+            var = dict(r.get("var", {}))
+            prev = int(var.pop("maxsteps", 0))
+            mine = dict(run.vars)
+            mine.pop("maxsteps", None)
+            if (m.get("model") == self.model and r.get("deck") == run.deck and r.get("nw") == run.nw
+                    and r.get("nprocs") == run.nprocs and r.get("eps0") == run.eps0 and var == mine
+                    and meta_path.parent.name.endswith("-alone") == run.alone
+                    and best_steps < prev < steps and (meta_path.parent / "final.txt").is_file()):
+                best = Run(run.deck, run.nw, run.nprocs, tuple(sorted({**var, "maxsteps": str(prev)}.items())),
+                           run.eps0, run.io, run.alone)
+                best_steps = prev
+        return best
+
+    def _extend(self, run: Run) -> dict:
+        """Start a run from its predecessor with a shorter guard: a steady predecessor is the result
+        (the guard never acted), one stopped by its guard continues from its last restart file.
+        Returns the predecessor's meta (with 'copied' when nothing is left to run), or {}."""
+        pre = self._predecessor(run)
+        if pre is None:
+            return {}
+        src, d = self.dir(pre), self.dir(run)
+        from .runner import read_final
+
+        f = read_final(src / "final.txt")
+        last = max((p for p in (src / "restart.a", src / "restart.b") if p.is_file()),
+                   key=lambda p: p.stat().st_mtime, default=None)
+        meta = dict(self.meta(pre))
+        if f.get("steady") == 1:
+            names = [p.name for p in src.iterdir() if p.name not in ("meta.json", ".lock")]
+        elif last is not None:
+            names = [last.name, "log.lammps", "steady.txt", "dump.lammpstrj"]
+        else:
+            return {}
+        for name in names:
+            if (src / name).is_file():
+                shutil.copy2(src / name, d / name)
+        meta["extended_from"] = pre.key
+        if f.get("steady") == 1:
+            meta.update(copied=True, run={**meta["run"], "var": run.vars})
+            (d / "meta.json").write_text(json.dumps(meta, indent=1) + "\n")
+        return meta
 
     def result(self, run: Run) -> "Result":
         return Result(run, self.dir(run), self.meta(run))
