@@ -391,13 +391,35 @@ def _ends(st):
     return vs[0], vs[-1]
 
 
+#: per descriptor, the largest stage-2 difference between the sensitivity protocol and the full decks
+#: for Table 1 (set by :func:`part3`): a difference between variants below it decides nothing
+UNCERTAINTY: dict[str, float] = {}
+UNDECIDED = "undecided"
+
+
 def _cmp(tab, a, b, deck, key, greater: bool, what: str):
     if a is b:
         return None
     x, y = _v(tab, a.label, deck, key), _v(tab, b.label, deck, key)
     if not (math.isfinite(x) and math.isfinite(y)):
         return None
-    return (x > y) == greater, f"{what}: {key} {x:.3g} ({a.label}) vs {y:.3g} ({b.label})"
+    text = f"{what}: {key} {x:.3g} ({a.label}) vs {y:.3g} ({b.label})"
+    u = UNCERTAINTY.get(key, 0.0)
+    if abs(x - y) <= u:
+        return UNDECIDED, f"{text}, within the protocol uncertainty {u:.2g}"
+    return (x > y) == greater, text
+
+
+def _trend_claim(tab, st, deck, key, sign: int, what: str):
+    """The paper's 'key rises (sign +1) or falls (-1) with the varied value' at ``deck``."""
+    t = _trend(tab, st, deck, key)
+    if not math.isfinite(t):
+        return None
+    text = f"{what}: rank correlation {t:+.2f}"
+    u, spread = UNCERTAINTY.get(key, 0.0), _spread(tab, st, deck, key)
+    if spread <= u:
+        return UNDECIDED, f"{text}, spread {spread:.2g} within the protocol uncertainty {u:.2g}"
+    return t * sign > 0, text
 
 
 def _perimeter_flat(tab, st):
@@ -425,9 +447,7 @@ def claims_attraction_bending(tab, st):
 def claims_f0a(tab, st):
     lo, hi = _ends(st)
     out = [_cmp(tab, lo, hi, "moisture_020", "detached", True, "weak attraction detaches more wall at 0.2 (%)")]
-    t = _trend(tab, st, "moisture_020", "A")
-    if math.isfinite(t):
-        out.append((t < 0, f"area at 0.2 falls with f0_a: rank correlation {t:+.2f}"))
+    out.append(_trend_claim(tab, st, "moisture_020", "A", -1, "area at 0.2 falls with f0_a"))
     out.append(_perimeter_flat(tab, st))
     out.append(_cmp(tab, hi, _base(st), "moisture_020", "R", False, "strong attraction lowers roundness at 0.2"))
     return out
@@ -444,13 +464,9 @@ def claims_kb(tab, st):
 
 
 def claims_E(tab, st):
-    out = []
-    for deck, key, sign, what in (("moisture_060", "A", 1, "stiffer wall keeps more area at 0.6"),
-                                  ("moisture_060", "P", 1, "stiffer wall keeps more perimeter at 0.6"),
-                                  ("turgor_000", "P", 1, "stiffer wall keeps more perimeter at 0 kPa")):
-        t = _trend(tab, st, deck, key)
-        if math.isfinite(t):
-            out.append((t * sign > 0, f"{what}: rank correlation {t:+.2f}"))
+    out = [_trend_claim(tab, st, "moisture_060", "A", 1, "stiffer wall keeps more area at 0.6"),
+           _trend_claim(tab, st, "moisture_060", "P", 1, "stiffer wall keeps more perimeter at 0.6"),
+           _trend_claim(tab, st, "turgor_000", "P", 1, "stiffer wall keeps more perimeter at 0 kPa")]
     s = _spread(tab, st, "moisture_020", "C")
     if math.isfinite(s):
         out.append((s < 0.1, f"compactness barely changes: C/C0 spread at 0.2 {s:.3g}"))
@@ -475,35 +491,40 @@ def part3(cache: Cache, p: dict, figdir: Path, stem: str) -> tuple[list[str], di
     from .plots import states_figure, snapshot_figure
     from .table import RunSpec
 
+    s1, s2 = p.get("protocol") or (S.SENS_STAGE1, S.SENS_STAGE2)
     lines = ["## 3. The paper's sensitivity studies (Fig. 8-17)", "",
              "Sensitivity protocol (`cellsph.studies`): for each variant the states "
              + ", ".join(d for d, _ in p["states"]) + ", each from the built cell on 1 rank (two side by side), "
-             "steady-state tolerance 1e-4, stage 1 guard 3e5 steps, stage 2 mass ramp over 2e5 steps and guard "
-             "3.5e5 steps. Descriptors normalised by the variant's own fresh state; X/X0 of stage 1 = steady mass / "
-             "fresh mass. Detached = wall particles with no fluid within the attraction's reach 2 h0. Max curvature "
-             "in units of 1/R0.", ""]
-    intro = len(lines)
-    summary, missing = {}, 0
-    base_tab = None
+             f"steady-state tolerance {s1['tol']} (the decks: 1e-5), stage 1 guard {int(s1['maxsteps']):.1e} steps, "
+             f"stage 2 mass ramp over {int(s2['rampsteps']):.1e} steps and guard {int(s2['maxsteps']):.1e} steps. "
+             "Descriptors normalised by the variant's own fresh state; X/X0 of stage 1 = steady mass / fresh mass. "
+             "Detached = wall particles with no fluid within the attraction's reach 2 h0. Max curvature in units "
+             "of 1/R0.", ""]
+    # measure every state once (the Table-1 variant is shared by the studies)
+    measured: dict[str, StateFig] = {}
+    missing, studies = 0, []
     for st in p["studies"]:
         tab: dict[str, dict[str, dict[str, float]]] = {}
-        specs, snaps = [], []
+        snaps = []
         for v in st.variants:
             states = {}
             for deck, x, run in st.runs(v, p["states"], *(p.get("protocol") or (None, None))):
-                r = cache.result(run)
-                if not r.meta:
-                    missing += 1
-                states[deck] = StateFig(deck, x, r)
-            x0 = 150e-6 * math.sin(math.pi / v.nw)
-            for sf in states.values():
-                measure_state(sf, 2.6 * x0)
+                if run.key not in measured:
+                    r = cache.result(run)
+                    missing += 0 if r.meta else 1
+                    measured[run.key] = StateFig(deck, x, r)
+                    measure_state(measured[run.key], 2.6 * 150e-6 * math.sin(math.pi / v.nw))
+                states[deck] = measured[run.key]
             tab[v.label] = normalised(states)
             sf = states.get("moisture_020")
             if sf is not None and sf.ok:
                 snaps.append(RunSpec(v.label, 0.2, str(sf.res.dump), str(sf.res.data), v.label))
-        if st.name == "attraction_bending":
-            base_tab = tab.get(_base(st).label)
+        studies.append((st, tab, snaps))
+    base = next((tab.get(_base(st).label) for st, tab, _ in studies), None)
+    UNCERTAINTY.clear()
+    lines += protocol_check(base)       # sets UNCERTAINTY before the findings are checked
+    summary = {}
+    for st, tab, snaps in studies:
         rows = [{"variant": lab, "x_over_x0": row["X"], **{f"{k}_{k}0": row[k] for k in DESCRIPTORS},
                  **{f"{k}_{k}0_std": 0.0 for k in DESCRIPTORS}}
                 for lab, states in tab.items() for row in states.values()]
@@ -526,17 +547,20 @@ def part3(cache: Cache, p: dict, figdir: Path, stem: str) -> tuple[list[str], di
         lines += table(["variant", "X/X0", "A/A0", "D/D0", "P/P0", "R/R0", "EL/EL0", "C/C0", "detached (%)",
                         "max curvature x R0", "curvature sign changes", "fluid outside", "crossings", "steady"], trows)
         lines.append("")
-        checks = [c for c in CLAIMS[st.name](tab, st) if c is not None] if st.name in CLAIMS else []
-        agree = sum(ok for ok, _ in checks)
-        lines.append(f"*Paper:* {st.paper}")
-        lines.append("")
-        lines.append(f"*Here:* {agree} of {len(checks)} of the paper's findings hold"
-                     + (": " + "; ".join(f"{'yes' if ok else 'NO'} - {txt}" for ok, txt in checks) if checks else "")
-                     + ".")
-        lines.append("")
-        summary[st.name] = (agree, len(checks))
-    lines[intro:intro] = protocol_check(base_tab)
+        summary[st.name] = claim_lines(lines, st, tab)
     return lines, {"missing": missing, "claims": summary}
+
+
+def claim_lines(lines: list[str], st: S.Study, tab: dict) -> tuple[int, int, int]:
+    """Append the paper's finding and the checks of it; returns (hold, undecided, checks)."""
+    checks = [c for c in CLAIMS[st.name](tab, st) if c is not None] if st.name in CLAIMS else []
+    agree = sum(ok is True for ok, _ in checks)
+    undecided = sum(ok == UNDECIDED for ok, _ in checks)
+    word = {True: "yes", False: "NO", UNDECIDED: "undecided"}
+    lines += [f"*Paper:* {st.paper}", "",
+              f"*Here:* {agree} of {len(checks)} of the paper's findings hold, {undecided} undecided"
+              + (": " + "; ".join(f"{word[ok]} - {txt}" for ok, txt in checks) if checks else "") + ".", ""]
+    return agree, undecided, len(checks)
 
 
 def protocol_check(base: dict | None) -> list[str]:
@@ -551,12 +575,21 @@ def protocol_check(base: dict | None) -> list[str]:
     rows = []
     for deck, r in base.items():
         if deck in full and deck != "fresh":
-            rows.append([deck] + [f"{r[k]:.4f} / {float(full[deck][f'{k}/{k}0']):.4f}" for k in ("A", "D", "P", "R", "EL", "C")])
+            rows.append([deck] + [f"{r[k]:.4f} / {float(full[deck][f'{k}/{k}0']):.4f}" for k in DESCRIPTORS])
+            if deck.startswith("moisture"):
+                for k in DESCRIPTORS:
+                    d = abs(r[k] - float(full[deck][f"{k}/{k}0"]))
+                    UNCERTAINTY[k] = max(UNCERTAINTY.get(k, 0.0), d)
     if not rows:
         return []
     out = ["Protocol check, Table 1 at n_w = 100: sensitivity protocol / the full decks on 2 ranks "
            "(docs/results_states.md, tolerance 1e-5, guard 1e6, ramp 4e5):", ""]
-    return out + table(["state", "A/A0", "D/D0", "P/P0", "R/R0", "EL/EL0", "C/C0"], rows) + [""]
+    out += table(["state", "A/A0", "D/D0", "P/P0", "R/R0", "EL/EL0", "C/C0"], rows) + [""]
+    out += ["The stage-2 shape depends on the protocol (ramp speed, run length): the largest stage-2 difference "
+            "per descriptor is taken as the protocol uncertainty, and a finding resting on a smaller difference "
+            "between variants is reported as undecided: "
+            + ", ".join(f"{k} {UNCERTAINTY.get(k, 0.0):.3g}" for k in DESCRIPTORS) + ".", ""]
+    return out
 
 
 # ---------------------------------------------------------------- the report
@@ -601,7 +634,8 @@ def write_report(cache: Cache, p: dict, parts: Sequence[int], output: Path, t_ru
         lines, info = part3(cache, p, output.parent, stem)
         body += lines
         missing += info["missing"]
-        heads.append("paper's findings reproduced: " + ", ".join(f"{k} {a}/{b}" for k, (a, b) in info["claims"].items()))
+        heads.append("paper's findings that hold (of those checked; undecided in brackets): "
+                     + ", ".join(f"{k} {a}/{n} ({u})" for k, (a, u, n) in info["claims"].items()))
     head = [f"# Results{' (tiny CI miniature: the numbers mean nothing)' if p['tiny'] else ''}", "",
             f"Written by `cellsph-report --parts {','.join(map(str, parts))}` from {n} cached runs "
             f"(`runs/report/`), made with commit(s) {', '.join(commits)} of this repository on {machine()}. "
