@@ -140,7 +140,8 @@ def part1(cache: Cache, p: dict, figdir: Path, stem: str) -> tuple[list[str], di
              "run used the other core (- = not recorded: runs imported from the previous session, made alone when "
              "on 2 ranks).", ""]
     sp = spans(cache)
-    rows, front_pts, missing = [], [], 0
+    rows, front_pts, missing, seen = [], [], 0, set()
+    base_runs = {S.fresh(100, 1), S.fresh(100, 2)}
     axes: dict[str, list[tuple[S.Point, Fresh]]] = {}
     for pt in pts:
         fr = Fresh(cache.result(pt.run))
@@ -151,14 +152,23 @@ def part1(cache: Cache, p: dict, figdir: Path, stem: str) -> tuple[list[str], di
     for axis, items in axes.items():
         for pt, fr in items:
             h = float(pt.run.vars.get("h0ratio", 1.3))
-            status = ("steady" if fr.steady else "guard") if fr.ok else f"**unstable** at step {fr.steps}: {fr.res.error[:90]}"
+            if fr.ok:
+                status = "steady" if fr.steady else "guard"
+            else:
+                err = re.sub(r"^ERROR on proc \d+: | \(/[^)]*\.cpp:\d+\)", "", fr.res.error)
+                status = (f"**unstable** {'after step ' + str(fr.steps) if fr.steps else 'at once'}: "
+                          f"{err[:80]}")
             rows.append([axis, _f(pt.value, "g"), fr.res.meta.get("n_f", ""),
                          f"{grid_neighbours(h)} / {math.pi * (2 * h) ** 2 - 1:.1f}", fr.steps, status,
-                         _f(fr.get("cerr"), "+.3f"), _f(fr.get("rhofluc"), ".5f"), _f(fr.wall, ".1f"),
+                         _f(fr.get("cerr"), "+.3f"), _f(fr.get("rhofluc"), ".5f"), _f(fr.wall if fr.ok else math.nan, ".1f"),
                          pt.run.nprocs, _f(100 * shared_fraction(pt.run.key, sp), ".0f"),
-                         _f(fr.steps / fr.wall if fr.wall else math.nan, ".0f"), _f(fr.us_per_step, ".0f")])
-            if fr.ok:
-                front_pts.append((fr.wall, abs(fr.get("cerr")), f"{pt.label}, {pt.run.nprocs}r", fr.steady))
+                         _f(fr.steps / fr.wall if fr.ok and fr.wall else math.nan, ".0f"),
+                         _f(fr.us_per_step if fr.ok else math.nan, ".0f")])
+            if fr.ok and pt.run.key not in seen:
+                seen.add(pt.run.key)
+                label = "base" if pt.run in base_runs else pt.label
+                front_pts.append((fr.wall, abs(fr.get("cerr")), f"{label}, {pt.run.nprocs} rank{'s' * (pt.run.nprocs > 1)}",
+                                  fr.steady))
     lines += table(["axis", "value", "n_f", "neighbours within 2 h0: grid / pi(2h0/x0)^2-1", "steps", "end", "consistency error (%)",
                     "density fluctuation (%)", "wall time (s)", "ranks", "shared (%)", "steps/s", "us/step"], rows)
     lines.append("")
