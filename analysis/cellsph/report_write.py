@@ -528,7 +528,7 @@ def part3(cache: Cache, p: dict, figdir: Path, stem: str) -> tuple[list[str], di
             tab[v.label] = normalised(states)
             sf = states.get("moisture_020")
             if sf is not None and sf.ok:
-                snaps.append(RunSpec(v.label, 0.2, str(sf.res.dump), str(sf.res.data), v.label))
+                snaps.append(RunSpec(v.label, 0.2, str(sf.res.dump), str(sf.res.data), st.name))
         studies.append((st, tab, snaps))
     base = next((tab.get(_base(st).label) for st, tab, _ in studies), None)
     UNCERTAINTY.clear()
