@@ -201,7 +201,7 @@ def part1(cache: Cache, p: dict, figdir: Path, stem: str) -> tuple[list[str], di
     ax[0].set_xscale("log"); ax[0].set_yscale("log")
     ax[0].set_xlabel("wall time to steady state or guard (s)"); ax[0].set_ylabel("|consistency error| (%)")
     ax[0].legend(fontsize=7)
-    for axis, mk in (("n_w (1 rank)", "o-"), ("n_w (2 ranks)", "s-")):
+    for axis, mk in (("n_w (1 rank)", "o-"), ("n_w (2 ranks)", "s-"), ("n_w, f0_rf ~ x0^2 (1 rank)", "^--")):
         items = [(pt.value, fr) for pt, fr in axes.get(axis, []) if fr.ok]
         if items:
             ax[1].plot([v for v, _ in items], [abs(fr.get("cerr")) for _, fr in items], mk, label=axis)

@@ -16,6 +16,7 @@ the resolution axis' 2-rank runs, which run alone.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from .campaign import M0, Run, make_run
@@ -30,6 +31,13 @@ def fresh(nw: int = 100, nprocs: int = 1, eps0: float = 0.2, **var: object) -> R
     """The fresh state with the decks' steady-state criterion and part 1's guard."""
     var.setdefault("maxsteps", GUARD)
     return make_run("fresh", nw, nprocs, eps0, IO, **var)
+
+
+def scaled_contact(n: int, ref: int = 100, f0: float = 1e-12) -> float:
+    """Fluid-wall repulsion strength f0_rf (N m) at resolution ``n`` that keeps f0/x0^2 at its
+    Table-1 value for n_w = ``ref``: the load a fluid particle puts on the wall, P x0 Z, grows with
+    x0, the Eq. 6 force at a given r/r0 falls as f0/x0."""
+    return f0 * (math.sin(math.pi / n) / math.sin(math.pi / ref)) ** 2
 
 
 @dataclass(frozen=True)
@@ -56,6 +64,12 @@ def part1_points(resolutions=RESOLUTIONS, h0=H0_RATIOS, eps0=EPS0_RATIOS, dts=TI
         for p in (1, 2):
             pts.append(Point(f"n_w ({p} rank{'s' if p > 1 else ''})", n, f"n_w = {n}",
                              fresh(n, p, maxsteps=guard)))
+    # the contact strength scaled with the load per fluid particle (f0 ~ x0^2, Table 1 at n_w = 100):
+    # the fluid's equilibrium gap in units of x0, and with it the error, should not depend on n_w
+    for n in resolutions:
+        run = fresh(n, 1, maxsteps=guard) if n == nw else fresh(n, 1, maxsteps=guard,
+                                                                f0rf=f"{scaled_contact(n, nw):.6g}")
+        pts.append(Point("n_w, f0_rf ~ x0^2 (1 rank)", n, f"n_w = {n}, scaled contact", run))
     for p in (1, 2):
         ranks = f" ({p} rank{'s' if p > 1 else ''})"
         for r in h0:
