@@ -176,7 +176,7 @@ def part1(cache: Cache, p: dict, figdir: Path, stem: str) -> tuple[list[str], di
     front = sorted([q for q in front_pts if not any(o[0] <= q[0] and o[1] < q[1] or o[0] < q[0] and o[1] <= q[1]
                                                      for o in front_pts)])
     within = sorted([q for q in front_pts if q[1] <= PAPER_ERROR_PCT])
-    best = min(front_pts, key=lambda q: q[1]) if front_pts else None
+    best = min(front_pts, key=lambda q: (q[1], q[0])) if front_pts else None
     if within:
         lines.append(f"**Cheapest setting within the paper's {PAPER_ERROR_PCT} %:** {within[0][2]}, "
                      f"|error| {within[0][1]:.3f} % in {within[0][0]:.1f} s.")
@@ -186,6 +186,7 @@ def part1(cache: Cache, p: dict, figdir: Path, stem: str) -> tuple[list[str], di
     if front:
         lines.append("**Fastest to steady state for a given error (the Pareto front, fastest first):** "
                      + "; ".join(f"{q[2]}: {q[1]:.3g} % in {q[0]:.1f} s" for q in front) + ".")
+    lines += contact_scaling(axes)
     lines.append("")
     # figures: Pareto, error and time against resolution
     fig, ax = plt.subplots(1, 3, figsize=(13.5, 3.8))
@@ -216,6 +217,24 @@ def part1(cache: Cache, p: dict, figdir: Path, stem: str) -> tuple[list[str], di
     lines += [f"![Pareto front; error and wall time against resolution]({png.name})", ""]
     lines += throughput(cache, p, axes)
     return lines, {"missing": missing, "best": best, "within": within, "front": front}
+
+
+def contact_scaling(axes: dict) -> list[str]:
+    """Does scaling the contact strength with x0^2 remove the resolution dependence of the error?"""
+    plain = {pt.value: fr.get("cerr") for pt, fr in axes.get("n_w (1 rank)", []) if fr.ok}
+    scaled = {pt.value: fr.get("cerr") for pt, fr in axes.get("n_w, f0_rf ~ x0^2 (1 rank)", []) if fr.ok}
+    both = sorted(set(plain) & set(scaled) - {100})
+    if not both:
+        return []
+    change = max(abs(scaled[n] - plain[n]) for n in both)
+    worst = max(both, key=lambda n: abs(scaled[n] - plain[n]))
+    spread = lambda d: max(d[n] for n in both) - min(d[n] for n in both)  # noqa: E731
+    return ["", f"**Contact scaled with the load (f0_rf ~ x0^2):** the consistency error changes by at most "
+            f"{change:.2f} points (n_w = {worst:.0f}: {plain[worst]:+.2f} -> {scaled[worst]:+.2f} %); its spread over "
+            f"n_w = {', '.join(f'{n:.0f}' for n in both)} goes from {spread(plain):.2f} to {spread(scaled):.2f} points. "
+            + ("The contact strength is not what makes the error depend on resolution."
+               if spread(scaled) > 0.5 * spread(plain) else
+               "Most of the resolution dependence comes from the contact strength.")]
 
 
 def throughput(cache: Cache, p: dict, axes: dict) -> list[str]:
