@@ -186,7 +186,7 @@ def part1(cache: Cache, p: dict, figdir: Path, stem: str) -> tuple[list[str], di
     if front:
         lines.append("**Fastest to steady state for a given error (the Pareto front, fastest first):** "
                      + "; ".join(f"{q[2]}: {q[1]:.3g} % in {q[0]:.1f} s" for q in front) + ".")
-    lines += contact_scaling(axes)
+    lines += contact_scaling(axes) + repeatability(axes)
     lines.append("")
     # figures: Pareto, error and time against resolution
     fig, ax = plt.subplots(1, 3, figsize=(13.5, 3.8))
@@ -217,6 +217,26 @@ def part1(cache: Cache, p: dict, figdir: Path, stem: str) -> tuple[list[str], di
     lines += [f"![Pareto front; error and wall time against resolution]({png.name})", ""]
     lines += throughput(cache, p, axes)
     return lines, {"missing": missing, "best": best, "within": within, "front": front}
+
+
+def repeatability(axes: dict) -> list[str]:
+    """Runs with different settings that computed the same thing (identical final.txt): their wall
+    times measure the timing noise of the machine."""
+    groups: dict[tuple[int, str], dict[str, float]] = {}
+    for items in axes.values():
+        for pt, fr in items:
+            if fr.ok:
+                f = fr.res.final           # the same trajectory: same halt step, area and mass
+                same = (pt.run.nprocs, int(f["step"]), f"{f['A']:.10e}", f"{f['mass']:.10e}")
+                groups.setdefault(same, {})[pt.run.key] = fr.wall
+    same = [g for g in groups.values() if len(g) > 1]
+    if not same:
+        return []
+    return ["", "**Timing noise:** runs that computed the same cell (identical results, e.g. eps0/x0 = 0.1 and "
+            "0.2 build the same n_w = 100 cell) took " + "; ".join(
+                " and ".join(f"{t:.1f} s" for t in g.values())
+                + f" ({next(iter(g)).split('-')[2].replace('np', '')} rank(s))" for g in same)
+            + ": wall times differ by this much between sessions and machine loads."]
 
 
 def contact_scaling(axes: dict) -> list[str]:
@@ -498,7 +518,10 @@ def claims_E(tab, st):
            _trend_claim(tab, st, "turgor_000", "P", 1, "stiffer wall keeps more perimeter at 0 kPa")]
     s = _spread(tab, st, "moisture_020", "C")
     if math.isfinite(s):
-        out.append((s < 0.1, f"compactness barely changes: C/C0 spread at 0.2 {s:.3g}"))
+        u = UNCERTAINTY.get("C", 0.0)
+        text = f"compactness barely changes: C/C0 spread at 0.2 {s:.3g}"
+        out.append((UNDECIDED, f"{text}, within the protocol uncertainty {u:.2g}") if 0.1 <= s <= u
+                   else (s < 0.1, text))
     return out
 
 
@@ -623,8 +646,9 @@ def protocol_check(base: dict | None) -> list[str]:
 
 # ---------------------------------------------------------------- the report
 def campaign_time(cache: Cache, runs: Sequence[Run]) -> tuple[float, float, int]:
-    """(sum of the runs' wall times, elapsed from the first start to the last end of the runs that
-    recorded them, number of runs) over the runs that have a meta.json (s)."""
+    """(sum of the runs' wall times, elapsed from the first start to the last end of the runs this
+    cache made (not those imported from earlier sessions), number of runs) over the runs that have
+    a meta.json (s)."""
     sp = spans(cache)
     total, n, ends = 0.0, 0, []
     for r in dict.fromkeys(runs):
@@ -633,7 +657,7 @@ def campaign_time(cache: Cache, runs: Sequence[Run]) -> tuple[float, float, int]
             continue
         n += 1
         total += float(m.get("wall_s", 0.0))
-        if r.key in sp:
+        if r.key in sp and "imported" not in m:
             ends.append(sp[r.key])
     elapsed = (max(e for _, e in ends) - min(s for s, _ in ends)) if ends else math.nan
     return total, elapsed, n
@@ -646,6 +670,7 @@ def write_report(cache: Cache, p: dict, parts: Sequence[int], output: Path, t_ru
     stem = output.stem
     commits = sorted({cache.meta(r).get("commit", "?") for r in p["runs"] if cache.meta(r)})
     total, elapsed, n = campaign_time(cache, p["runs"])
+    n_imported = sum(1 for r in dict.fromkeys(p["runs"]) if "imported" in cache.meta(r))
     body, missing, heads = [], 0, []
     if 1 in parts:
         lines, info = part1(cache, p, output.parent, stem)
@@ -672,8 +697,10 @@ def write_report(cache: Cache, p: dict, parts: Sequence[int], output: Path, t_ru
             f"used here carries that hash, so a rerun only computes what changed.", "",
             f"Wall time of the whole study: {total:.0f} s ({total / 3600:.2f} h) summed over the runs; {elapsed:.0f} s "
             f"({elapsed / 3600:.2f} h) elapsed "
-            f"from the first run's start to the last run's end (two 1-rank runs side by side, 2-rank runs and timings "
-            f"alone). This call computed for {t_run:.0f} s."
+            f"from the first start to the last end of the {n - n_imported} runs made by `cellsph-report` (two 1-rank "
+            f"runs side by side, 2-rank runs and timings alone; {n_imported} runs were imported from the previous "
+            f"session's study scripts after checking that the model gives bit-identical results). This call computed "
+            f"for {t_run:.0f} s."
             + (f" **{missing} runs are missing**: run `cellsph-report` to make them." if missing else ""), "",
             "Headlines: " + "; ".join(heads) + ".", ""]
     output.write_text("\n".join(head + body) + "\n")

@@ -261,7 +261,8 @@ STUDIES = (
           "Stiffer walls resist the fall of area and diameter at early and intermediate dryness (not at the end), "
           "clearly resist the perimeter reduction, wrinkle more when dry; elongation and compactness barely change."),
     Study("resolution", "Particle resolution n_w (n_f from the builder)", "16-17",
-          tuple(BASE if n == 100 else Variant(f"n_w = {n}", float(n), nw=n) for n in RESOLUTIONS),
+          tuple(Variant("Table 1 (n_w = 100)", 100.0, base=True) if n == 100 else Variant(f"n_w = {n}", float(n), nw=n)
+                for n in RESOLUTIONS),
           "Low resolutions respond less to the moisture reduction (area and diameter fall less, the cell stays round, "
           "no wrinkles); high resolutions follow the n_w = 100 model; the perimeter is the same for all."),
 )
