@@ -130,6 +130,7 @@ def part1(cache: Cache, p: dict, figdir: Path, stem: str) -> tuple[list[str], di
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
 
     pts: list[S.Point] = p["part1"]
     lines = ["## 1. Speed against error (fresh state; the paper's Fig. 4, extended)", "",
@@ -191,15 +192,17 @@ def part1(cache: Cache, p: dict, figdir: Path, stem: str) -> tuple[list[str], di
     # figures: Pareto, error and time against resolution
     fig, ax = plt.subplots(1, 3, figsize=(13.5, 3.8))
     marks = {"n_w": "o", "h0/x0": "^", "eps0/x0": "v", "dt": "D"}
-    for axis, items in axes.items():
+    for k, (axis, items) in enumerate(axes.items()):
         q = [(fr.wall, abs(fr.get("cerr"))) for _, fr in items if fr.ok]
         if q:
-            ax[0].scatter(*zip(*q), marker=marks.get(axis.split(" (")[0], "x"), label=axis, s=25,
-                          facecolors="none" if "2 ranks" in axis else None)
+            hollow = "2 ranks" in axis      # 2-rank runs: hollow markers in their axis' colour
+            ax[0].scatter(*zip(*q), marker=marks.get(axis.split(" (")[0].split(",")[0], "x"), label=axis, s=25,
+                          facecolors="none" if hollow else f"C{k}", edgecolors=f"C{k}")
     if front:
         ax[0].plot([q[0] for q in front], [q[1] for q in front], "k--", lw=0.8, label="Pareto front")
     ax[0].axhline(PAPER_ERROR_PCT, color="gray", lw=0.8, ls=":")
     ax[0].set_xscale("log"); ax[0].set_yscale("log")
+    ax[0].xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     ax[0].set_xlabel("wall time to steady state or guard (s)"); ax[0].set_ylabel("|consistency error| (%)")
     ax[0].legend(fontsize=7)
     for axis, mk in (("n_w (1 rank)", "o-"), ("n_w (2 ranks)", "s-"), ("n_w, f0_rf ~ x0^2 (1 rank)", "^--")):
