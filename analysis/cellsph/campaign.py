@@ -30,12 +30,14 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Iterable, Sequence
+from typing import Callable, Iterable
 
 from . import REPO_ROOT
+from .builder import CellSpec
 
-#: fresh fluid mass M0 = rho0 pi R0^2 Z0 of Table 1 (kg)
-M0 = 1000.0 * math.pi * (75e-6) ** 2 * 100e-6
+#: the Table-1 cell the decks build (D0, Z0, rho0; its fresh fluid mass M0 = TABLE1.m0)
+TABLE1 = CellSpec()
+M0 = TABLE1.m0
 #: the builder's default fluid-wall gap eps0/x0 (the shipped cells)
 EPS0_DEFAULT = 0.2
 #: files whose content decides a run's result
@@ -160,9 +162,7 @@ class Cache:
         self.root.mkdir(parents=True, exist_ok=True)
         self.model = model or model_hash()
         self.commit = git_commit()
-        self.log: Callable[[str], None] = lambda s: print(s, flush=True)
         self._lock = threading.Lock()
-        self._active = 0
 
     def dir(self, run: Run) -> Path:
         return self.root / run.key
@@ -225,22 +225,13 @@ class Cache:
             cmd += ["-var", k, v]
         if run.nprocs > 1:
             cmd = [str(bindir / "mpiexec"), "-n", str(run.nprocs)] + cmd
-        with self._lock:
-            self._active += 1
-            sharing = self._active
-        t0 = time.perf_counter()
-        try:
-            # one-rank runs hold the cache's machine lock shared; timings and multi-rank runs (which
-            # need every core) hold it alone, so they never share the machine with another run of
-            # this or another report command
-            with open(self.root / ".machine", "w") as mlock:
-                fcntl.flock(mlock, fcntl.LOCK_EX if run.alone or run.nprocs > 1 else fcntl.LOCK_SH)
-                t0 = time.perf_counter()
-                proc = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True)
-        finally:
-            with self._lock:
-                sharing = max(sharing, self._active)
-                self._active -= 1
+        # one-rank runs hold the cache's machine lock shared; timings and multi-rank runs (which
+        # need every core) hold it alone, so they never share the machine with another run of
+        # this or another report command
+        with open(self.root / ".machine", "w") as mlock:
+            fcntl.flock(mlock, fcntl.LOCK_EX if run.alone or run.nprocs > 1 else fcntl.LOCK_SH)
+            t0 = time.perf_counter()
+            proc = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True)
         wall = time.perf_counter() - t0
         old = self.meta(run) if restarts and not inherited else inherited
         if proc.returncode != 0 or not (d / "final.txt").is_file():
@@ -254,7 +245,6 @@ class Cache:
                 "date": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime()),
                 "start_epoch": time.time() - wall, "end_epoch": time.time(),
                 "wall_s": wall + float(old.get("wall_s", 0.0)), "calls": int(old.get("calls", 0)) + 1,
-                "runs_sharing_machine": max(sharing, int(old.get("runs_sharing_machine", 0))),
                 "loop_s": loop_time(d / "log.lammps"), "n_f": n_fluid(datafile)}
         (d / "meta.json").write_text(json.dumps(meta, indent=1) + "\n")
 
@@ -360,12 +350,6 @@ class Result:
         return int(steps[-1]) if steps else 0
 
 
-def estimated_cost(run: Run) -> float:
-    """Relative cost for ordering (particles x guard steps / ranks)."""
-    steps = float(run.vars.get("maxsteps", 1e6))
-    return (run.nw + 0.08 * run.nw ** 2) * steps / run.nprocs
-
-
 def run_all(cache: Cache, runs: Iterable[Run], jobs: int = 2,
             progress: Callable[[int, int, Run, float], None] | None = None) -> None:
     """Run every run of ``runs`` that is not done: one-rank runs ``jobs`` side by side in the given
@@ -394,7 +378,3 @@ def run_all(cache: Cache, runs: Iterable[Run], jobs: int = 2,
         list(pool.map(lambda r: one(r, True), busy))
     for r in serial:
         one(r, True)
-
-
-def results(cache: Cache, runs: Sequence[Run]) -> list[Result]:
-    return [cache.result(r) for r in runs]

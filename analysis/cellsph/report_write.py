@@ -20,7 +20,8 @@ from typing import Callable, Sequence
 import numpy as np
 
 from . import studies as S
-from .campaign import M0, Cache, Result, Run, git_commit, machine
+from .builder import CellSpec
+from .campaign import M0, TABLE1, Cache, Result, Run, machine
 
 PAPER_ERROR_PCT = 0.07       #: the paper's consistency error at n_w = 100 (Section 5.1)
 DESCRIPTORS = ("A", "D", "P", "R", "EL", "C")
@@ -340,7 +341,7 @@ def part2(cache: Cache, p: dict) -> tuple[list[str], dict]:
                 probs.append(f"mass {f['mass'] / (c.xfrac * M0) - 1:+.2%} off target")
             if not f["steady"]:
                 probs.append(f"not steady by step {int(f['step'])}")
-            figs = (f"{int(f['step'])} steps, {wall:.0f} s; D/D0 {f['D'] / 150e-6:.4f}, R {f['R']:.4f}, "
+            figs = (f"{int(f['step'])} steps, {wall:.0f} s; D/D0 {f['D'] / TABLE1.d0:.4f}, R {f['R']:.4f}, "
                     f"P {f['Pmean'] / 1e3:.2f} kPa" + (f", consistency error {f['cerr']:+.2f} %" if c.deck == "fresh" else ""))
             only_slow = len(probs) == 1 and probs[0].startswith("not steady")
             verdict = "PASS" if not probs else ("FAIL (stable, not steady)" if only_slow else "FAIL")
@@ -404,8 +405,7 @@ def normalised(states: dict[str, StateFig]) -> dict[str, dict[str, float]]:
         row["outside"] = g.get("n_outside", math.nan)
         row["crossings"] = g.get("n_self_intersections", math.nan)
         row["signs"] = g.get("curv_sign_changes", math.nan)
-        row["kappa_max"] = g.get("kappa_max_per_m", math.nan) * ref.res.final["D"] / 2  # in units of 1/R
-        row["mass_err"] = (f["mass"] / (sf.x * M0) - 1) if sf.x is not None else 0.0
+        row["kappa_max"] = g.get("kappa_max_per_m", math.nan) * TABLE1.d0 / 2     # in units of 1/R0
         out[deck] = row
     return out
 
@@ -568,7 +568,8 @@ def part3(cache: Cache, p: dict, figdir: Path, stem: str) -> tuple[list[str], di
                     r = cache.result(run)
                     missing += 0 if r.meta else 1
                     measured[run.key] = StateFig(deck, x, r)
-                    measure_state(measured[run.key], 2.6 * 150e-6 * math.sin(math.pi / v.nw))
+                    # the attraction's reach 2 h0 = 2 (h0/x0) x0 of this resolution
+                    measure_state(measured[run.key], 2 * 1.3 * CellSpec(n_w=v.nw).x0)
                 states[deck] = measured[run.key]
             tab[v.label] = normalised(states)
             sf = states.get("moisture_020")

@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from .campaign import M0, Run, make_run
+from .campaign import Run, make_run
 
 #: output cadence of every study run (not part of a run's key)
 IO = {"dumpevery": "100000", "restartevery": "50000", "thermoevery": "10000"}
@@ -270,8 +270,3 @@ STUDIES = (
 
 def hard_case(name: str) -> Case:
     return next(c for c in HARD_CASES if c.name == name)
-
-
-def stage2_target(x: float) -> float:
-    """The stage-2 fluid mass (kg) for X/X0 = x."""
-    return x * M0
