@@ -21,8 +21,10 @@
 #include "memory.h"
 #include "neigh_list.h"
 #include "neighbor.h"
+#include "update.h"
 #include "utils.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -45,6 +47,7 @@ PairSPHCellfluid::PairSPHCellfluid(LAMMPS *lmp) : Pair(lmp)
   press = drho = nullptr;
   nmax = 0;
   rho_index = press_index = -1;
+  dt_warned = 0.0;
 }
 
 PairSPHCellfluid::~PairSPHCellfluid()
@@ -294,6 +297,38 @@ void PairSPHCellfluid::init_style()
   if (!force->newton_pair && comm->me == 0)
     error->warning(FLERR, "Pair sph/cellfluid is faster with newton_pair on");
   neighbor->add_request(this);
+  check_timestep();
+}
+
+/* ----------------------------------------------------------------------
+   warn at setup when dt exceeds the fluid's stability limit (once per dt):
+   acoustic 0.1 h/c with c = sqrt(7 K/rho0) the EOS sound speed, viscous
+   0.125 h^2 rho0/mu.  0.1 is below the 0.25 of the SPH CFL condition: the
+   coupled cell breaks already at 0.12 h/c (docs/styles/pair_sph_cellfluid.md)
+------------------------------------------------------------------------- */
+
+void PairSPHCellfluid::check_timestep()
+{
+  double csound = 0.0, nu = 0.0;
+  for (int t = 1; t <= atom->ntypes; t++)
+    if (setflag[t][t]) {
+      csound = std::max(csound, std::sqrt(7.0 * bulk[t] / rho0[t]));
+      nu = std::max(nu, visc[t] / rho0[t]);
+    }
+  if (!(csound > 0.0)) return;
+  const double acoustic = 0.1 * h / csound;
+  const double viscous = (nu > 0.0) ? 0.125 * h * h / nu : acoustic;
+  const double limit = std::min(acoustic, viscous);
+  const double dt = update->dt;
+  if (dt > limit && dt != dt_warned) {
+    if (comm->me == 0)
+      error->warning(FLERR,
+                     "Pair sph/cellfluid: time step dt = {:.3g} s exceeds the stability limit {:.3g} s "
+                     "(acoustic 0.1 h/c = {:.3g} s with h = {:.3g} m, c = sqrt(7 K/rho0) = {:.4g} m/s; "
+                     "viscous 0.125 h^2 rho0/mu = {:.3g} s): expect the run to break",
+                     dt, limit, acoustic, h, csound, viscous);
+    dt_warned = dt;
+  }
 }
 
 /* ---------------------------------------------------------------------- */

@@ -53,8 +53,11 @@ class PairSPHCellfluid : public Pair {
   int rho_index;         // index of the custom double vector 'rho'
   int press_index;       // index of an optional custom vector 'pressure' (-1: none)
 
+  double dt_warned;      // time step of the last stability warning (0: none yet)
+
   void allocate();
   void grow_peratom();
+  void check_timestep();
 };
 
 }    // namespace LAMMPS_NS
