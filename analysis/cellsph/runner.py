@@ -19,6 +19,7 @@ import argparse
 import csv
 import subprocess
 import sys
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -26,6 +27,8 @@ from pathlib import Path
 from typing import Sequence
 
 from . import REPO_ROOT
+from .launch import run_deck
+from .params import param
 
 
 @dataclass(frozen=True)
@@ -55,15 +58,6 @@ COLUMNS = ["state", "stage", "X/X0", "A/A0", "D/D0", "P/P0", "R/R0", "EL/EL0", "
            "wall_time_s", "steady", "fluid_mass_kg", "A_m2", "D_m"]
 
 
-def lmp_command(nprocs: int) -> list[str]:
-    """The venv's lmp launcher, through mpiexec when ``nprocs`` > 1."""
-    bindir = Path(sys.executable).parent
-    cmd = [str(bindir / "lmp")]
-    if nprocs > 1:
-        cmd = [str(bindir / "mpiexec"), "-n", str(nprocs)] + cmd
-    return cmd
-
-
 def read_final(path: Path) -> dict[str, float | str]:
     """The ``final.txt`` line a state deck prints: alternating keys and values."""
     tok = path.read_text().split()
@@ -76,33 +70,16 @@ def read_final(path: Path) -> dict[str, float | str]:
     return out
 
 
-def newest_restart(outdir: Path) -> Path | None:
-    """The newer of the two toggling restart files of a state, if any."""
-    files = [p for p in (outdir / "restart.a", outdir / "restart.b") if p.is_file()]
-    return max(files, key=lambda p: p.stat().st_mtime) if files else None
-
-
-def run_state(state: State, out: Path, nprocs: int, extra: Sequence[str]) -> tuple[float, bool]:
+def run_state(state: State, out: Path, nprocs: int, variables: dict[str, str],
+              progress: str | None = None, position: int = 0) -> tuple[float, bool]:
     """Run (or resume) one state; returns (wall time of this call in s, resumed?)."""
     outdir = out / state.name
-    outdir.mkdir(parents=True, exist_ok=True)
-    cmd = lmp_command(nprocs) + ["-in", str(REPO_ROOT / "inputs" / f"{state.name}.lmp"), "-log", "none",
-                                 "-screen", "none", "-nocite", "-var", "outdir", str(outdir)]
-    restart = newest_restart(outdir)
-    if restart is not None:
-        cmd += ["-var", "restart", restart.suffix.lstrip(".")]
-    cmd += list(extra)
-    t0 = time.perf_counter()
-    proc = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True)
-    wall = time.perf_counter() - t0
-    if proc.returncode != 0 or not (outdir / "final.txt").is_file():
-        log = outdir / "log.lammps"
-        errors = [l for l in (log.read_text().splitlines() if log.is_file() else []) if "ERROR" in l]
-        msg = errors[-1] if errors else (proc.stderr.strip().splitlines() or ["no output"])[-1]
-        raise RuntimeError(f"state {state.name} failed: {msg}")
+    res = run_deck(state.name, outdir, variables, nprocs, progress=progress, position=position)
+    if res.error is not None:
+        raise RuntimeError(f"state {state.name} failed: {res.error}")
     # a resumed state records the time of the call that finished it
-    (outdir / "wall_time.txt").write_text(f"{wall:.3f}\n")
-    return wall, restart is not None
+    (outdir / "wall_time.txt").write_text(f"{res.wall_s:.3f}\n")
+    return res.wall_s, res.resumed
 
 
 def table_rows(out: Path, states: Sequence[State]) -> list[dict[str, object]]:
@@ -174,6 +151,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                     help="pass -var NAME VALUE to every deck (e.g. --var maxsteps 200000)")
     ap.add_argument("--fresh", action="store_true", help="discard earlier results of these states")
     ap.add_argument("--no-figures", action="store_true", help="write the tables only")
+    ap.add_argument("--quiet", action="store_true", help="no live progress inside a state (on a terminal a bar "
+                    "per state; otherwise a line per minute with the step, the steady-state distance and the time left)")
     ns = ap.parse_args(argv)
     if ns.jobs < 1 or ns.nprocs < 1:
         print(f"cellsph-run-states: error: --jobs {ns.jobs} and --np {ns.nprocs} must be >= 1", file=sys.stderr)
@@ -195,7 +174,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     out = Path(ns.out).resolve()
     out.mkdir(parents=True, exist_ok=True)
-    extra = ["-var", "nw", str(ns.nw)] + [a for kv in ns.var for a in ("-var", kv[0], kv[1])]
+    variables = {"nw": str(ns.nw), **{k: v for k, v in ns.var}}
 
     t_all = time.perf_counter()
     todo = []
@@ -209,17 +188,27 @@ def main(argv: Sequence[str] | None = None) -> int:
         else:
             todo.append((k, s))
 
+    d0 = param("D0")
+    slots = list(range(ns.jobs))            # terminal rows of the progress bars side by side
+    lock = threading.Lock()
+
     def one(item: tuple[int, State]) -> str | None:
         k, s = item
+        with lock:
+            row = slots.pop(0)
         print(f"[{k}/{len(states)}] {s.name:13s} running on {ns.nprocs} rank(s) ...", flush=True)
         try:
-            wall, resumed = run_state(s, out, ns.nprocs, extra)
+            wall, resumed = run_state(s, out, ns.nprocs, variables,
+                                      progress=None if ns.quiet else f"[{k}/{len(states)}] {s.name}", position=row)
         except RuntimeError as exc:
             return str(exc)
+        finally:
+            with lock:
+                slots.append(row)
         f = read_final(out / s.name / "final.txt")
         print(f"[{k}/{len(states)}] {s.name:13s} {'resumed, ' if resumed else ''}{int(f['step'])} steps, "
               f"{'steady' if f['steady'] else 'NOT steady (maxsteps)'}, {wall:.1f} s: D/D0_init "
-              f"{f['D'] / 1.5e-4:.4f}, R {f['R']:.4f}, P {f['Pmean'] / 1e3:.2f} kPa, mass {f['mass']:.4e} kg",
+              f"{f['D'] / d0:.4f}, R {f['R']:.4f}, P {f['Pmean'] / 1e3:.2f} kPa, mass {f['mass']:.4e} kg",
               flush=True)
         return None
 
