@@ -29,6 +29,10 @@ class AnalysisError(Exception):
     """A problem with an input file; the message is one line that names it."""
 
 
+class TruncatedDumpWarning(UserWarning):
+    """A dump file ends inside a frame; the complete frames before it are read."""
+
+
 def _require_file(path: str | Path, what: str) -> Path:
     p = Path(path)
     if not p.is_file():
@@ -216,6 +220,23 @@ class Dump:
             except (ValueError, IndexError, EOFError) as exc:
                 raise AnalysisError(f"dump {self.path} cannot be read ({exc})") from None
         self.n_atoms = self._reader.n_atoms
+        self._check_complete()
+
+    def _check_complete(self) -> None:
+        """Warn about a last frame that is cut short (a run still writing, or killed): MDAnalysis
+        leaves it out without a word."""
+        with open(self.path, "rb") as fh:
+            headers = [k for k, line in enumerate(fh) if line.startswith(b"ITEM: TIMESTEP")]
+        if len(headers) > self.n_frames:
+            with open(self.path) as fh:
+                for k, line in enumerate(fh):
+                    if k == headers[-1] + 1:
+                        step = line.strip()
+                        break
+                else:
+                    step = "?"
+            warnings.warn(f"dump {self.path}: the last frame (step {step}) is incomplete and is left out; "
+                          f"{self.n_frames} complete frames", TruncatedDumpWarning, stacklevel=3)
 
     def __len__(self) -> int:
         return self.n_frames
