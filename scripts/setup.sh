@@ -37,5 +37,9 @@ if ! "$venv/bin/python" -c "import cellsph.plugin" >/dev/null 2>&1 \
   "$venv/bin/python" -m pip install -q --no-deps --no-build-isolation -e . >&2
   touch "$venv/.cellsph-installed"
 fi
+# 'from lammps import lammps' needs the venv's libmpi.so.12 loaded first: a .pth file makes every
+# start of the venv's Python register the hook of cellsph._mpipreload that does it
+site=$("$venv/bin/python" -c "import sysconfig; print(sysconfig.get_paths()['purelib'])")
+echo "import cellsph._mpipreload" > "$site/cellsph_mpipreload.pth"
 # fail here, not in a deck, when the styles are not found
 "$venv/bin/python" -m cellsph.plugin --check >&2
