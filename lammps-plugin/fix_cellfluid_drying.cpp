@@ -18,6 +18,7 @@
 
 #include "atom.h"
 #include "bond.h"
+#include "cellsph_eos.h"
 #include "comm.h"
 #include "compute.h"
 #include "error.h"
@@ -381,9 +382,8 @@ double FixCellfluidDrying::implicit_ratio(double a, double rho, double rho0, dou
 {
   double s = 1.0;
   for (int it = 0; it < 50; it++) {
-    const double q = rho * s / rho0;
-    const double q2 = q * q, q7 = q2 * q2 * q2 * q;
-    const double p = pturgor + bulk * (q7 - 1.0) + osmotic;
+    double q7;    // (rho s / rho0)^7
+    const double p = Cellsph::tait_pressure(rho * s, rho0, bulk, pturgor, &q7) + osmotic;
     const double g = s - 1.0 - a * s * p;
     const double dg = 1.0 - a * p - 7.0 * a * bulk * q7;
     double snew = s - g / dg;

@@ -5,7 +5,7 @@
      W(r,h)  = 15/(7 pi h^2) (2/3 - 9/8 S^2 + 19/24 S^3 - 5/32 S^4), S = r/h <= 2   (Eq. 11)
      F^p_i   = -m_i sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2) (1/Z) grad_i W_ij          (Eq. 9)
      F^v_i   =  m_i sum_j m_j (mu_i + mu_j) v_ij / (rho_i rho_j) (1/Z) (1/r) dW/dr   (Eq. 10)
-     P_i     =  P_T + K ((rho_i/rho0)^7 - 1)                                         (Eq. 13)
+     P_i     =  P_T + K ((rho_i/rho0)^7 - 1)   (cellsph_eos.h)                       (Eq. 13)
      drho_i  = (1/Z) sum_j m_j v_ij . grad_i W_ij                                    (Eq. 14-15)
    Masses are 3-D masses (atom->rmass), rho the 3-D density (custom vector
    'rho').  Pressures are computed once per atom and step, rho and rmass are
@@ -15,6 +15,7 @@
 #include "pair_sph_cellfluid.h"
 
 #include "atom.h"
+#include "cellsph_eos.h"
 #include "comm.h"
 #include "error.h"
 #include "force.h"
@@ -104,13 +105,7 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
   for (int i = 0; i < nall; i++) {
     const int t = type[i];
     drho[i] = 0.0;
-    if (rho0[t] > 0.0) {
-      const double s = rho[i] / rho0[t];
-      const double s2 = s * s;
-      press[i] = pturgor[t] + bulk[t] * (s2 * s2 * s2 * s - 1.0);
-    } else {
-      press[i] = 0.0;
-    }
+    press[i] = (rho0[t] > 0.0) ? Cellsph::tait_pressure(rho[i], rho0[t], bulk[t], pturgor[t]) : 0.0;
   }
   // a fluid atom without mass or density would give a silent NaN
   for (int ii = 0; ii < list->inum; ii++) {
