@@ -10,6 +10,7 @@
 #include "compute_cell_geometry.h"
 
 #include "atom.h"
+#include "cellsph_gather.h"
 #include "comm.h"
 #include "domain.h"
 #include "error.h"
@@ -82,17 +83,8 @@ void ComputeCellGeometry::rebuild_ring()
     for (int m = 0; m < nb; m++) mine.push_back((double) atom->bond_atom[i][m]);
   }
 
-  const int nprocs = comm->nprocs;
-  int nme = (int) mine.size();
-  std::vector<int> cnt(nprocs), dsp(nprocs);
-  MPI_Allgather(&nme, 1, MPI_INT, cnt.data(), 1, MPI_INT, world);
-  int ntot = 0;
-  for (int p = 0; p < nprocs; p++) {
-    dsp[p] = ntot;
-    ntot += cnt[p];
-  }
-  std::vector<double> all(ntot);
-  MPI_Allgatherv(mine.data(), nme, MPI_DOUBLE, all.data(), cnt.data(), dsp.data(), MPI_DOUBLE, world);
+  const std::vector<double> all = Cellsph::allgather_concat(world, mine, MPI_DOUBLE);
+  const int ntot = (int) all.size();
 
   // tags are exact in a double up to 2^53
   std::map<tagint, std::vector<tagint>> adj;
@@ -141,16 +133,7 @@ void ComputeCellGeometry::rebuild_ring()
   for (int n = 0; n < nwall; n++) slot_of_tag[order[n]] = n;
 
   // the position gather: 3 doubles (tag, x, y) per wall atom of each rank
-  counts.resize(nprocs);
-  displs.resize(nprocs);
-  int n3 = 3 * nmine;
-  MPI_Allgather(&n3, 1, MPI_INT, counts.data(), 1, MPI_INT, world);
-  int off = 0;
-  for (int p = 0; p < nprocs; p++) {
-    displs[p] = off;
-    off += counts[p];
-  }
-  recvbuf.resize(off);
+  recvbuf.resize(Cellsph::allgather_layout(world, 3 * nmine, counts, displs));
   topo_ncalls = neighbor->ncalls;
 }
 

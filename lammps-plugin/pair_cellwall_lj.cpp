@@ -10,6 +10,7 @@
 
 #include "atom.h"
 #include "bond.h"
+#include "cellsph_gather.h"
 #include "comm.h"
 #include "domain.h"
 #include "error.h"
@@ -341,20 +342,10 @@ void PairCellwallLJ::gather_elements()
       mine.push_back(std::min(a, b));
       mine.push_back(std::max(a, b));
     }
-  int nme = (int) mine.size();
-  std::vector<int> counts(comm->nprocs), displs(comm->nprocs);
-  MPI_Allgather(&nme, 1, MPI_INT, counts.data(), 1, MPI_INT, world);
-  int ntot = 0;
-  for (int p = 0; p < comm->nprocs; p++) {
-    displs[p] = ntot;
-    ntot += counts[p];
-  }
-  std::vector<tagint> all(ntot);
-  MPI_Allgatherv(mine.data(), nme, MPI_LMP_TAGINT, all.data(), counts.data(), displs.data(),
-                 MPI_LMP_TAGINT, world);
+  const std::vector<tagint> all = Cellsph::allgather_concat(world, mine, MPI_LMP_TAGINT);
 
   std::vector<std::pair<tagint, tagint>> el;
-  for (int k = 0; k < ntot; k += 2) el.emplace_back(all[k], all[k + 1]);
+  for (size_t k = 0; k < all.size(); k += 2) el.emplace_back(all[k], all[k + 1]);
   std::sort(el.begin(), el.end());
   el.erase(std::unique(el.begin(), el.end()), el.end());    // newton_bond off lists bonds twice
 
