@@ -20,10 +20,6 @@
 
 using namespace LAMMPS_NS;
 
-namespace {
-constexpr double PI = 3.14159265358979323846;
-}
-
 AngleCellwallBending::AngleCellwallBending(LAMMPS *_lmp) :
     Angle(_lmp), kb(nullptr), theta_ref(nullptr), theta_deg(nullptr), cref(nullptr), sref(nullptr)
 {
@@ -165,7 +161,7 @@ void AngleCellwallBending::coeff(int narg, char **arg)
   int count = 0;
   for (int i = ilo; i <= ihi; i++) {
     kb[i] = kb_one;
-    theta_ref[i] = th_one * PI / 180.0;
+    theta_ref[i] = th_one * M_PI / 180.0;
     theta_deg[i] = th_one;
     cref[i] = std::cos(theta_ref[i]);
     sref[i] = std::sin(theta_ref[i]);
@@ -184,7 +180,7 @@ void AngleCellwallBending::init_style()
 // LAMMPS' convention: the interior angle at the middle atom, radians
 double AngleCellwallBending::equilibrium_angle(int i)
 {
-  return PI - std::fabs(theta_ref[i]);
+  return M_PI - std::fabs(theta_ref[i]);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -206,7 +202,7 @@ void AngleCellwallBending::read_restart(FILE *fp)
   MPI_Bcast(&kb[1], n, MPI_DOUBLE, 0, world);
   MPI_Bcast(&theta_ref[1], n, MPI_DOUBLE, 0, world);
   for (int i = 1; i <= n; i++) {
-    theta_deg[i] = theta_ref[i] * 180.0 / PI;
+    theta_deg[i] = theta_ref[i] * 180.0 / M_PI;
     cref[i] = std::cos(theta_ref[i]);
     sref[i] = std::sin(theta_ref[i]);
     setflag[i] = 1;

@@ -13,6 +13,8 @@ AngleStyle(cellwall/bending,AngleCellwallBending);
 
 #include "angle.h"
 
+#include <cmath>
+
 namespace LAMMPS_NS {
 
 // Wall bending stiffness of Karunasena et al. (2014), Eq. 7, read as the
@@ -33,8 +35,9 @@ class AngleCellwallBending : public Angle {
   double single(int, int, int, int) override;
   void *extract(const char *, int &) override;
 
-  // |dtheta| beyond which the torque is held at its value there (energy linear)
-  static constexpr double DTHETA_CAP = 0.9 * 3.14159265358979323846;
+  // |dtheta| beyond which the torque is held at its value there (energy linear).
+  // M_PI as in every style: the PyPI wheel's headers have no math_const.h (MathConst::MY_PI).
+  static constexpr double DTHETA_CAP = 0.9 * M_PI;
 
  protected:
   double *kb, *theta_ref;    // N m / rad, radians (coefficient given in degrees)
