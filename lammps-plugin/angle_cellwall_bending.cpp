@@ -14,6 +14,7 @@
 #include "force.h"
 #include "memory.h"
 #include "neighbor.h"
+#include "utils.h"
 
 #include <cmath>
 #include <cstring>
@@ -213,7 +214,7 @@ void AngleCellwallBending::write_data(FILE *fp)
 {
   // the degrees as given (not converted back from radians), %.17g: a round trip is exact
   for (int i = 1; i <= atom->nangletypes; i++)
-    fprintf(fp, "%d %.17g %.17g\n", i, kb[i], theta_deg[i]);
+    utils::print(fp, "{} {:.17g} {:.17g}\n", i, kb[i], theta_deg[i]);
 }
 
 /* ---------------------------------------------------------------------- */

@@ -13,6 +13,7 @@
 #include "force.h"
 #include "memory.h"
 #include "neighbor.h"
+#include "utils.h"
 
 #include <cfloat>
 #include <cmath>
@@ -303,8 +304,8 @@ void BondCellwallNeohookean::write_data(FILE *fp)
 {
   // %.17g: a data file round trip reproduces every coefficient bit for bit
   for (int i = 1; i <= atom->nbondtypes; i++)
-    fprintf(fp, "%d %.17g %.17g %.17g %.17g %.17g %.17g\n", i, G[i], Z0[i], T0[i], L0[i], beta[i],
-            gamma[i]);
+    utils::print(fp, "{} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", i, G[i], Z0[i], T0[i],
+                 L0[i], beta[i], gamma[i]);
 }
 
 /* ----------------------------------------------------------------------

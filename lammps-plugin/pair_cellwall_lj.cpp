@@ -18,6 +18,7 @@
 #include "memory.h"
 #include "neigh_list.h"
 #include "neighbor.h"
+#include "utils.h"
 
 #include <algorithm>
 #include <cmath>
@@ -445,16 +446,16 @@ void PairCellwallLJ::read_restart_settings(FILE *fp)
 void PairCellwallLJ::write_data(FILE *fp)
 {
   for (int i = 1; i <= atom->ntypes; i++)
-    fprintf(fp, "%d %.17g %.17g %.17g %.17g %.17g\n", i, f0rep[i][i], f0att[i][i], r0[i][i],
-            cut_att[i][i], r0v[i][i]);
+    utils::print(fp, "{} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", i, f0rep[i][i], f0att[i][i],
+                 r0[i][i], cut_att[i][i], r0v[i][i]);
 }
 
 void PairCellwallLJ::write_data_all(FILE *fp)
 {
   for (int i = 1; i <= atom->ntypes; i++)
     for (int j = i; j <= atom->ntypes; j++)
-      fprintf(fp, "%d %d %.17g %.17g %.17g %.17g %.17g\n", i, j, f0rep[i][j], f0att[i][j],
-              r0[i][j], cut_att[i][j], r0v[i][j]);
+      utils::print(fp, "{} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", i, j, f0rep[i][j],
+                   f0att[i][j], r0[i][j], cut_att[i][j], r0v[i][j]);
 }
 
 /* ----------------------------------------------------------------------
