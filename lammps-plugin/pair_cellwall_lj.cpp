@@ -96,11 +96,9 @@ void PairCellwallLJ::compute(int eflag, int vflag)
   double **x = atom->x;
   double **f = atom->f;
   const int *type = atom->type;
-  const tagint *tag = atom->tag;
   const int nlocal = atom->nlocal;
   const int newton_pair = force->newton_pair;
   const double *special_lj = force->special_lj;
-  const bigint ntagv = (bigint) vstart.size() - 1;
 
   const int inum = list->inum;
   const int *ilist = list->ilist;
@@ -145,73 +143,93 @@ void PairCellwallLJ::compute(int eflag, int vflag)
         }
       }
 
-      // virtual particles: the midpoint of element (w, p) with tag[w] < tag[p] and
-      // type[p] = type[w] repels atom o of another type.  Each (o, element) is met
-      // exactly once: through the one listing of the pair (o, w) with w the lower ID end.
-      if (!virtual_flag || itype == jtype || f0rep[itype][jtype] <= 0.0) continue;
-      const double a = r0v[itype][jtype];
-      // a midpoint within r0v of o needs |o - w| < r0v + lmax/2
-      if (r >= a + 0.5 * lmax) continue;
-      for (int side = 0; side < 2; side++) {
-        const int w = side ? j : i;
-        const int o = side ? i : j;
-        const tagint tw = tag[w];
-        if (tw > ntagv - 1 || tw < 0) continue;
-        for (bigint m = vstart[tw]; m < vstart[tw + 1]; m++) {
-          int p = atom->map(vpartner[m]);
-          if (p < 0) continue;    // not within the ghost cut-off: its midpoint is out of range
-          p = domain->closest_image(w, p);
-          if (type[p] != type[w]) continue;
-          const double ex = x[p][0] - x[w][0], ey = x[p][1] - x[w][1], ez = x[p][2] - x[w][2];
-          const double mx = x[w][0] + 0.5 * ex, my = x[w][1] + 0.5 * ey, mz = x[w][2] + 0.5 * ez;
-          const double dx = x[o][0] - mx, dy = x[o][1] - my, dz = x[o][2] - mz;
-          const double dsq = dx * dx + dy * dy + dz * dz;
-          if (dsq >= a * a || dsq == 0.0) continue;
-          // the pair (o, w) is listed only while |o - w| < r0v + lmax/2 (+ skin)
-          if (ex * ex + ey * ey + ez * ez > lmax * lmax)
-            error->one(FLERR, "Pair cellwall/lj virtual: element {}-{} is longer than {} = "
-                       "1.5 x the bond equilibrium length", tw, vpartner[m], lmax);
-          const double d = std::sqrt(dsq);
-          const double q2 = (a * a) / dsq;
-          const double q4 = q2 * q2;
-          const double fv = f0rep[itype][jtype] * (q4 * q4 - q4) / dsq;    // F/d
-          const double fx = dx * fv, fy = dy * fv, fz = dz * fv;
-          f[o][0] += fx;
-          f[o][1] += fy;
-          f[o][2] += fz;
-          f[w][0] -= 0.5 * fx;
-          f[w][1] -= 0.5 * fy;
-          f[w][2] -= 0.5 * fz;
-          f[p][0] -= 0.5 * fx;
-          f[p][1] -= 0.5 * fy;
-          f[p][2] -= 0.5 * fz;
-          if (evflag) {
-            const double e = eflag ? f0rep[itype][jtype] * (0.125 - phi(a, d)) : 0.0;
-            // like a pair (o, midpoint); the midpoint's share split between w and p
-            if (eflag_global) eng_vdwl += e;
-            if (eflag_atom) {
-              eatom[o] += 0.5 * e;
-              eatom[w] += 0.25 * e;
-              eatom[p] += 0.25 * e;
-            }
-            if (vflag_either) {
-              const double v[6] = {dx * fx, dy * fy, dz * fz, dx * fy, dx * fz, dy * fz};
-              if (vflag_global)
-                for (int k = 0; k < 6; k++) virial[k] += v[k];
-              if (vflag_atom)
-                for (int k = 0; k < 6; k++) {
-                  vatom[o][k] += 0.5 * v[k];
-                  vatom[w][k] += 0.25 * v[k];
-                  vatom[p][k] += 0.25 * v[k];
-                }
-            }
-          }
-        }
-      }
+      // virtual particles at the element midpoints (Section 2.4) repel atoms of other types
+      if (virtual_flag && itype != jtype && f0rep[itype][jtype] > 0.0)
+        virtual_contacts(i, j, itype, jtype, r, eflag);
     }
   }
 
   if (vflag_fdotr) virial_fdotr_compute();
+}
+
+/* ----------------------------------------------------------------------
+   virtual particles of the listed pair (i, j) of types itype != jtype at
+   distance r: the midpoint of element (w, p) with tag[w] < tag[p] and
+   type[p] = type[w] repels atom o of the other type.  Each (o, element) is
+   met exactly once: through the one listing of the pair (o, w) with w the
+   lower-ID end.  The midpoint's force, energy and virial are shared equally
+   by w and p.
+------------------------------------------------------------------------- */
+
+void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double r, int eflag)
+{
+  const double a = r0v[itype][jtype];
+  // a midpoint within r0v of o needs |o - w| < r0v + lmax/2
+  if (r >= a + 0.5 * lmax) return;
+
+  double **x = atom->x;
+  double **f = atom->f;
+  const int *type = atom->type;
+  const tagint *tag = atom->tag;
+  const bigint ntagv = (bigint) vstart.size() - 1;
+  const double f0 = f0rep[itype][jtype];
+
+  for (int side = 0; side < 2; side++) {
+    const int w = side ? j : i;
+    const int o = side ? i : j;
+    const tagint tw = tag[w];
+    if (tw > ntagv - 1 || tw < 0) continue;
+    for (bigint m = vstart[tw]; m < vstart[tw + 1]; m++) {
+      int p = atom->map(vpartner[m]);
+      if (p < 0) continue;    // not within the ghost cut-off: its midpoint is out of range
+      p = domain->closest_image(w, p);
+      if (type[p] != type[w]) continue;
+      const double ex = x[p][0] - x[w][0], ey = x[p][1] - x[w][1], ez = x[p][2] - x[w][2];
+      const double mx = x[w][0] + 0.5 * ex, my = x[w][1] + 0.5 * ey, mz = x[w][2] + 0.5 * ez;
+      const double dx = x[o][0] - mx, dy = x[o][1] - my, dz = x[o][2] - mz;
+      const double dsq = dx * dx + dy * dy + dz * dz;
+      if (dsq >= a * a || dsq == 0.0) continue;
+      // the pair (o, w) is listed only while |o - w| < r0v + lmax/2 (+ skin)
+      if (ex * ex + ey * ey + ez * ez > lmax * lmax)
+        error->one(FLERR, "Pair cellwall/lj virtual: element {}-{} is longer than {} = "
+                   "1.5 x the bond equilibrium length", tw, vpartner[m], lmax);
+      const double d = std::sqrt(dsq);
+      const double q2 = (a * a) / dsq;
+      const double q4 = q2 * q2;
+      const double fv = f0 * (q4 * q4 - q4) / dsq;    // F/d
+      const double fx = dx * fv, fy = dy * fv, fz = dz * fv;
+      f[o][0] += fx;
+      f[o][1] += fy;
+      f[o][2] += fz;
+      f[w][0] -= 0.5 * fx;
+      f[w][1] -= 0.5 * fy;
+      f[w][2] -= 0.5 * fz;
+      f[p][0] -= 0.5 * fx;
+      f[p][1] -= 0.5 * fy;
+      f[p][2] -= 0.5 * fz;
+      if (evflag) {
+        const double e = eflag ? f0 * (0.125 - phi(a, d)) : 0.0;
+        // like a pair (o, midpoint); the midpoint's share split between w and p
+        if (eflag_global) eng_vdwl += e;
+        if (eflag_atom) {
+          eatom[o] += 0.5 * e;
+          eatom[w] += 0.25 * e;
+          eatom[p] += 0.25 * e;
+        }
+        if (vflag_either) {
+          const double v[6] = {dx * fx, dy * fy, dz * fz, dx * fy, dx * fz, dy * fz};
+          if (vflag_global)
+            for (int k = 0; k < 6; k++) virial[k] += v[k];
+          if (vflag_atom)
+            for (int k = 0; k < 6; k++) {
+              vatom[o][k] += 0.5 * v[k];
+              vatom[w][k] += 0.25 * v[k];
+              vatom[p][k] += 0.25 * v[k];
+            }
+        }
+      }
+    }
+  }
 }
 
 /* ---------------------------------------------------------------------- */

@@ -55,6 +55,10 @@ class PairCellwallLJ : public Pair {
   void allocate();
   void gather_elements();
   double pair_force(int, int, double, double &) const;
+
+ private:
+  // forces of the virtual midpoints met through the listed pair (i, j)
+  void virtual_contacts(int, int, int, int, double, int);
 };
 
 }    // namespace LAMMPS_NS
