@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -179,3 +180,27 @@ def test_bad_cutoff_setting(tmp_path) -> None:
                     "region b block -1e-4 1e-4 -1e-4 1e-4 -1e-6 1e-6 units box\n"
                     "create_box 2 b bond/types 1 angle/types 1\npair_style cellwall/lj 0\n")
     assert "cutoff = 0" in lmp_error(run_lmp(deck, check=False))
+
+
+def test_write_data_pair_ii_round_trip(lmp_factory, tmp_path) -> None:
+    """write_data ... pair ii writes each type's own coefficients (all five, %.17g); with the
+    unmixed 1-2 pair given again after read_data, the forces come back to the bit."""
+    lmp, _, _ = two(lmp_factory, tmp_path, 1.2 * X0)
+    _, f_ref = energy_forces(lmp)
+    assert np.abs(f_ref).max() > 0
+    lmp.command(f"write_data {tmp_path / 'w.data'} pair ii")
+    text = (tmp_path / "w.data").read_text()
+    block = text.split("Pair Coeffs # cellwall/lj\n\n")[1].split("\n\n")[0].splitlines()
+    assert block == [f"1 0 0 {X0:.17g} {CUT:.17g} {X0:.17g}", f"2 {F0RW:.17g} 0 {X0:.17g} {CUT:.17g} {X0:.17g}"]
+    # per-type masses are unused (rmass from fix property/atom) and written as 0: drop them
+    (tmp_path / "w.data").write_text(re.sub(r"\nMasses\n\n(?:\d+ 0\n)+", "\n", text))
+    lmp2 = lmp_factory()
+    for c in ["units si", "dimension 2", "boundary f f p", "atom_style angle", "atom_modify map array",
+              "newton on", f"neighbor {0.3 * X0!r} bin", "fix cellprops all property/atom rmass d_rho ghost yes",
+              "special_bonds lj 0 1 1", f"pair_style cellwall/lj {CUT!r}",
+              "bond_style zero", "angle_style zero",
+              f"read_data {tmp_path / 'w.data'} fix cellprops NULL cellprops",
+              f"pair_coeff 1 2 {F0RF} {F0A} {X0!r} {CUT!r} {X0!r}", "thermo_style custom step pe"]:
+        lmp2.command(c)
+    _, f_back = energy_forces(lmp2)
+    np.testing.assert_array_equal(f_back, f_ref)

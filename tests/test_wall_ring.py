@@ -13,8 +13,8 @@ from scipy.optimize import brentq
 
 from cellsph.builder import CellSpec, build_cell
 from conftest import INPUTS, cell_setup_commands, run_lmp
-from wall_helpers import (KB, R0, X0, Z0, by_id, data_file, energy_forces, open_system, ring_only,
-                          segments_cross, tension, turning_angles, wall_styles)
+from wall_helpers import (KB, R0, X0, Z0, by_id, cell_setup_newton, data_file, energy_forces, open_system,
+                          ring_only, segments_cross, tension, turning_angles, wall_styles)
 
 N = 100
 
@@ -272,6 +272,40 @@ def test_one_and_two_ranks_identical(tmp_path) -> None:
     t2 = [l for l in out[2][1].splitlines() if re.match(r"\s+40\s", l)]
     v1, v2 = np.array(t1[0].split(), float), np.array(t2[0].split(), float)
     np.testing.assert_allclose(v2, v1, rtol=1e-12)
+
+
+@pytest.mark.parametrize("newton,virtual", [("on off", "yes"), ("off", "no")])
+def test_newton_off_on_one_and_two_ranks(tmp_path, newton: str, virtual: str) -> None:
+    """newton_bond off (and newton_pair off, which the virtual midpoints refuse) gives the forces
+    and the reduced wall statistics of newton on, on 1 and 2 ranks: each bond counts once."""
+    data = _cell_data(tmp_path)
+    stats = "c_wt[1] c_wt[2] c_wt[3] c_wt[4] c_wt[5] c_wt[6] c_wt[7]"
+    text = DECK.format(inputs=INPUTS).replace("virtual yes", f"virtual {virtual}").replace(
+        "c_wt[1] c_wt[3]", stats)
+    ref_deck = tmp_path / "on.lmp"
+    ref_deck.write_text(text)
+    off_deck = tmp_path / "off.lmp"
+    off_deck.write_text(text.replace(f"include {INPUTS}/cell_setup.lmp",
+                                     f"include {cell_setup_newton(tmp_path / 'setup.lmp', newton)}"))
+
+    def run(deck: Path, nprocs: int, tag: str) -> tuple[list[np.ndarray], np.ndarray]:
+        dump = tmp_path / f"{tag}.dump"
+        proc = run_lmp(deck, {"datafile": data, "out": dump}, nprocs=nprocs)
+        line = [l for l in proc.stdout.splitlines() if re.match(r"\s+40\s", l)][0]
+        return _dump_forces(dump), np.array(line.split(), float)
+
+    f_ref, t_ref = run(ref_deck, 1, "on")
+    assert t_ref[-1] == N                        # c_wt[7]: every bond of the ring once
+    assert abs(t_ref[9]) > 0                     # c_wt[4]: a mean tension to compare
+    for nprocs in (1, 2):
+        f_off, t_off = run(off_deck, nprocs, f"off{nprocs}")
+        assert len(f_off) == len(f_ref) == 3
+        for a, b in zip(f_ref, f_off):
+            scale = np.abs(a[:, 1:]).max()
+            np.testing.assert_array_equal(a[:, 0], b[:, 0])
+            np.testing.assert_allclose(b[:, 1:], a[:, 1:], rtol=0, atol=1e-12 * scale)
+        assert t_off[-1] == N
+        np.testing.assert_allclose(t_off, t_ref, rtol=1e-12)
 
 
 def _full_system(lmp_factory, data: Path, extra: list[str] | None = None):

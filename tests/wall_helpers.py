@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
 from cellsph.builder import WALL_TYPE, Cell, CellSpec, build_cell, write_data
-from conftest import cell_setup_commands
+from conftest import INPUTS, cell_setup_commands
 
 # Table 1 (SI), as in inputs/params.lmp
 G, Z0, T0, BETA, GAMMA = 18e6, 100e-6, 6e-6, 0.5, 5e-6
@@ -57,6 +58,17 @@ def data_file(cell: Cell, path: Path) -> Path:
     if len(cell.angles) == 0:
         text = text.replace("\nAngles\n\n\n", "\n")
     path.write_text(text)
+    return path
+
+
+def cell_setup_newton(path: Path, newton: str) -> Path:
+    """A copy of inputs/cell_setup.lmp at `path` whose newton line reads `newton` ("on off", "off").
+
+    LAMMPS fixes newton_bond once the box exists, so the setting must change in the set-up itself."""
+    text = (INPUTS / "cell_setup.lmp").read_text()
+    new, n = re.subn(r"^newton\s+on$", f"newton          {newton}", text, flags=re.M)
+    assert n == 1, "inputs/cell_setup.lmp: expected one 'newton on' line"
+    path.write_text(new)
     return path
 
 
