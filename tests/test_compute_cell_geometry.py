@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -127,3 +128,49 @@ def test_open_wall_is_an_error(tmp_path) -> None:
                                           "out": tmp_path / "x.txt"}, check=False)
     assert proc.returncode != 0
     assert "one closed ring" in lmp_error(proc)
+
+
+def test_newton_bond_off_on_two_ranks(tmp_path) -> None:
+    """With newton_bond off every bond is stored on both its atoms: the ring is still found once."""
+    from wall_helpers import cell_setup_newton
+    n = 60
+    path = _ellipse_cell(tmp_path, n, 80e-6, 55e-6, shuffle=True, shift=(-4e-6, 1e-6))
+    ref = geometry_lmp(tmp_path, path, n, 1)
+    setup = cell_setup_newton(tmp_path / "setup.lmp", "on off")
+    deck = tmp_path / "smoke_off.lmp"
+    # newton_bond off stores an angle on all three atoms: each owner needs both others as ghosts
+    deck.write_text((INPUTS / "smoke.lmp").read_text().replace(
+        "inputs/cell_setup.lmp", f"{setup}\ncomm_modify cutoff $(6.0*v_x0)"))
+    out = tmp_path / "off.txt"
+    run_lmp(deck, {"datafile": path, "nw": n, "out": out}, nprocs=2)
+    off = dict(zip(NAMES, map(float, out.read_text().split())))
+    assert off["nwall"] == n
+    for k in NAMES:
+        assert off[k] == pytest.approx(ref[k], rel=1e-13, abs=1e-30), k
+
+
+def test_same_after_data_file_and_restart(tmp_path, lmp_factory) -> None:
+    """The ring rebuilt from a written data file or restart file (shuffled IDs) gives the same geometry."""
+    n = 40
+    path = _ellipse_cell(tmp_path, n, 70e-6, 50e-6, shuffle=True)
+    lmp = lmp_factory()
+    for c in cell_setup_commands(path, n) + ["pair_style zero ${h0}", "pair_coeff * *", "run 0",
+                                             f"write_data {tmp_path / 'w.data'} nocoeff",
+                                             f"write_restart {tmp_path / 'w.restart'}"]:
+        lmp.command(c)
+    ref = [lmp.extract_compute("geo", 0, 1)[k] for k in range(len(NAMES))]
+    assert ref[NAMES.index("EL")] == pytest.approx(70 / 50, rel=2e-2)
+    # write_data puts the per-atom properties in the fix's own section and writes zero per-type masses
+    text = (tmp_path / "w.data").read_text()
+    (tmp_path / "w.data").write_text(re.sub(r"\nMasses\n\n(?:\d+ 0\n)+", "\n", text))
+    back = lmp_factory()
+    for c in ["variable propsection string cellprops"] + cell_setup_commands(tmp_path / "w.data", n) + [
+            "pair_style zero ${h0}", "pair_coeff * *", "run 0"]:
+        back.command(c)
+    assert [back.extract_compute("geo", 0, 1)[k] for k in range(len(NAMES))] == ref
+    rs = lmp_factory()
+    for c in [f"read_restart {tmp_path / 'w.restart'}", "fix cellprops all property/atom rmass d_rho ghost yes",
+              "group fluid type 1", "group wall type 2", "compute geo wall cell/geometry fluid",
+              "pair_style zero 1e-5", "pair_coeff * *", "run 0"]:
+        rs.command(c)
+    assert [rs.extract_compute("geo", 0, 1)[k] for k in range(len(NAMES))] == ref
