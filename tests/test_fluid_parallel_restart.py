@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from cellsph.builder import CellSpec, build_cell, write_data
-from conftest import run_lmp
+from conftest import INPUTS, run_lmp
 from fluid_decks import frozen_cell, write_deck
 
 # a moving fluid (free surface at P_T, no wall forces) with every part of the fix switched on:
@@ -51,6 +51,33 @@ def test_one_and_two_ranks_agree(tmp_path, cell) -> None:
         np.testing.assert_allclose(b[:, col], a[:, col], rtol=0, atol=1e-10 * scale, err_msg=f"column {col}")
     # the run did something: mass moved, the fluid moved, the pressures differ
     assert np.ptp(a[:, 8]) > 0 and np.max(np.abs(a[:, 3])) > 0 and np.ptp(a[:, 9]) > 0
+
+
+def test_newton_off_on_two_ranks_agrees(tmp_path, cell) -> None:
+    """newton off (no reverse communication of forces and density rates) on 2 ranks gives the
+    state of newton on, 1 rank: positions, velocities, forces, densities, masses and pressures."""
+    from wall_helpers import cell_setup_newton
+    setup = str(cell_setup_newton(tmp_path / "setup.lmp", "off"))
+    out = {}
+    for newton, n in (("on", 1), ("off", 2)):
+        cmds = frozen_cell(cell, 60)
+        if newton == "off":
+            cmds = [c.replace(str(INPUTS / "cell_setup.lmp"), setup) for c in cmds]
+            assert any(setup in c for c in cmds)
+        deck = write_deck(tmp_path / f"{newton}.lmp", cmds + _dynamics() + [
+            "run 60", DUMP.format(out=tmp_path / f"{newton}.dump")])
+        proc = run_lmp(deck, nprocs=n)
+        out[newton] = (_read_dump(tmp_path / f"{newton}.dump"),
+                       [l for l in proc.stdout.splitlines() if l.strip().startswith("60 ")][-1])
+    a, b = out["on"][0], out["off"][0]
+    np.testing.assert_array_equal(a[:, 0], b[:, 0])
+    for col in range(1, a.shape[1]):
+        scale = np.max(np.abs(a[:, col]))
+        assert scale > 0
+        np.testing.assert_allclose(b[:, col], a[:, col], rtol=0, atol=1e-10 * scale, err_msg=f"column {col}")
+    # the fix's global values (mass, X/X0, Z, h, dM/dt, mean P, A_c) at the last step
+    np.testing.assert_allclose(np.array(out["off"][1].split(), float), np.array(out["on"][1].split(), float),
+                               rtol=1e-10)
 
 
 def _restart_decks(tmp_path: Path, cell: Path) -> tuple[Path, Path]:

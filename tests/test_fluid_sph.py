@@ -236,3 +236,52 @@ def test_write_data_round_trip(lmp_factory, tmp_path) -> None:
         lmp2.command(c)
     np.testing.assert_allclose(_by_id(lmp2, "f"), f_ref, rtol=0, atol=1e-12 * np.max(np.abs(f_ref)))
     assert np.max(np.abs(f_ref)) > 0
+
+
+def _moving_lattice(lmp_factory, fl: Fluid):
+    """An 8 x 8 lattice, displaced, with random velocities (so that mu matters), after 'run 0'."""
+    lmp = lmp_factory()
+    for c in lattice(fl, 8, rho=1000.3) + ["mass 1 1.0",
+                                           f"displace_atoms all random {0.05 * fl.dx!r} {0.05 * fl.dx!r} 0 5 units box"]:
+        lmp.command(c)
+    nl = lmp.extract_global("nlocal")
+    v = lmp.numpy.extract_atom("v")
+    v[:nl, :2] = 1e-2 * np.random.default_rng(3).standard_normal((nl, 2))
+    lmp.command("run 0")
+    return lmp
+
+
+def test_write_data_pair_ij_round_trip(lmp_factory, tmp_path) -> None:
+    """write_data ... pair ij lists the like pairs only (no mixing) and reads back to the same forces."""
+    fl = Fluid(PT=123e3, mu=0.07)
+    lmp = _moving_lattice(lmp_factory, fl)
+    lmp.command(f"write_data {tmp_path / 'f.data'} pair ij")
+    f_ref = _by_id(lmp, "f")
+    text = (tmp_path / "f.data").read_text()
+    assert "PairIJ Coeffs # sph/cellfluid" in text
+    assert "1 1 1000 20000000 123000 0.070000000000000007" in text
+    lmp2 = lmp_factory()
+    for c in ["units si", "dimension 2", "boundary p p p", "atom_style atomic", "atom_modify map array",
+              "newton on", "comm_modify vel yes", "fix cp all property/atom rmass d_rho ghost yes",
+              f"pair_style sph/cellfluid {fl.h!r} {fl.Z!r} hmax {fl.h!r}",
+              f"read_data {tmp_path / 'f.data'} fix cp NULL cp", f"neighbor {0.3 * fl.dx!r} bin", "run 0"]:
+        lmp2.command(c)
+    np.testing.assert_array_equal(_by_id(lmp2, "f"), f_ref)
+    assert np.max(np.abs(f_ref)) > 0
+
+
+def test_restart_round_trip(lmp_factory, tmp_path) -> None:
+    """A restart file keeps h, Z, hmax and the per-type coefficients: the same forces to the bit."""
+    fl = Fluid(PT=-40e3, mu=0.13, hmax_ratio=1.2)
+    lmp = _moving_lattice(lmp_factory, fl)
+    f_ref = _by_id(lmp, "f")
+    lmp.command(f"write_restart {tmp_path / 'f.restart'}")
+    lmp2 = lmp_factory()
+    for c in [f"read_restart {tmp_path / 'f.restart'}", "fix cp all property/atom rmass d_rho ghost yes",
+              f"neighbor {0.3 * fl.dx!r} bin", "comm_modify vel yes", "run 0"]:
+        lmp2.command(c)
+    np.testing.assert_array_equal(_by_id(lmp2, "f"), f_ref)
+    assert np.max(np.abs(f_ref)) > 0
+    # the restarted pair writes the coefficients it was given
+    lmp2.command(f"write_data {tmp_path / 'r.data'} pair ii")
+    assert "\n1 1000 20000000 -40000 0.13\n" in (tmp_path / "r.data").read_text()
