@@ -216,18 +216,21 @@ def test_newton_off_matches_newton_on(lmp_factory) -> None:
     assert np.ptp(out["on"][:, -1]) > 0          # the densities did change
 
 
-def test_write_data_round_trip(lmp_factory, tmp_path) -> None:
-    """write_data keeps the per-type coefficients; reading them back gives the same forces."""
+@pytest.mark.parametrize("pairs,header,line", [
+    ("ii", "Pair Coeffs # sph/cellfluid", "\n1 1000 20000000 123000 0.070000000000000007\n"),
+    ("ij", "PairIJ Coeffs # sph/cellfluid", "\n1 1 1000 20000000 123000 0.070000000000000007\n")])
+def test_write_data_round_trip(lmp_factory, tmp_path, pairs: str, header: str, line: str) -> None:
+    """write_data keeps the per-type coefficients (pair ij: the like pairs only, no mixing);
+    reading them back gives the same forces."""
     fl = Fluid(PT=123e3, mu=0.07)
     lmp = lmp_factory()
     # a per-type mass (unused: rmass wins) so that write_data's Masses section can be read back
     for c in lattice(fl, 8, rho=1000.3) + ["mass 1 1.0", f"displace_atoms all random {0.05 * fl.dx!r} {0.05 * fl.dx!r} 0 5 units box",
-                                        "run 0", f"write_data {tmp_path / 'f.data'} pair ii"]:
+                                        "run 0", f"write_data {tmp_path / 'f.data'} pair {pairs}"]:
         lmp.command(c)
     f_ref = _by_id(lmp, "f")
     text = (tmp_path / "f.data").read_text()
-    assert "Pair Coeffs # sph/cellfluid" in text
-    assert "1 1000 20000000 123000 0.070000000000000007" in text
+    assert header in text and line in text
     lmp2 = lmp_factory()
     for c in ["units si", "dimension 2", "boundary p p p", "atom_style atomic", "atom_modify map array",
               "newton on", "comm_modify vel yes", "fix cp all property/atom rmass d_rho ghost yes",
@@ -249,25 +252,6 @@ def _moving_lattice(lmp_factory, fl: Fluid):
     v[:nl, :2] = 1e-2 * np.random.default_rng(3).standard_normal((nl, 2))
     lmp.command("run 0")
     return lmp
-
-
-def test_write_data_pair_ij_round_trip(lmp_factory, tmp_path) -> None:
-    """write_data ... pair ij lists the like pairs only (no mixing) and reads back to the same forces."""
-    fl = Fluid(PT=123e3, mu=0.07)
-    lmp = _moving_lattice(lmp_factory, fl)
-    lmp.command(f"write_data {tmp_path / 'f.data'} pair ij")
-    f_ref = _by_id(lmp, "f")
-    text = (tmp_path / "f.data").read_text()
-    assert "PairIJ Coeffs # sph/cellfluid" in text
-    assert "1 1 1000 20000000 123000 0.070000000000000007" in text
-    lmp2 = lmp_factory()
-    for c in ["units si", "dimension 2", "boundary p p p", "atom_style atomic", "atom_modify map array",
-              "newton on", "comm_modify vel yes", "fix cp all property/atom rmass d_rho ghost yes",
-              f"pair_style sph/cellfluid {fl.h!r} {fl.Z!r} hmax {fl.h!r}",
-              f"read_data {tmp_path / 'f.data'} fix cp NULL cp", f"neighbor {0.3 * fl.dx!r} bin", "run 0"]:
-        lmp2.command(c)
-    np.testing.assert_array_equal(_by_id(lmp2, "f"), f_ref)
-    assert np.max(np.abs(f_ref)) > 0
 
 
 def test_restart_round_trip(lmp_factory, tmp_path) -> None:
