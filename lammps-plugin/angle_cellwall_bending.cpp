@@ -14,15 +14,12 @@
 #include "force.h"
 #include "memory.h"
 #include "neighbor.h"
+#include "utils.h"
 
 #include <cmath>
 #include <cstring>
 
 using namespace LAMMPS_NS;
-
-namespace {
-constexpr double PI = 3.14159265358979323846;
-}
 
 AngleCellwallBending::AngleCellwallBending(LAMMPS *_lmp) :
     Angle(_lmp), kb(nullptr), theta_ref(nullptr), theta_deg(nullptr), cref(nullptr), sref(nullptr)
@@ -165,7 +162,7 @@ void AngleCellwallBending::coeff(int narg, char **arg)
   int count = 0;
   for (int i = ilo; i <= ihi; i++) {
     kb[i] = kb_one;
-    theta_ref[i] = th_one * PI / 180.0;
+    theta_ref[i] = th_one * M_PI / 180.0;
     theta_deg[i] = th_one;
     cref[i] = std::cos(theta_ref[i]);
     sref[i] = std::sin(theta_ref[i]);
@@ -184,7 +181,7 @@ void AngleCellwallBending::init_style()
 // LAMMPS' convention: the interior angle at the middle atom, radians
 double AngleCellwallBending::equilibrium_angle(int i)
 {
-  return PI - std::fabs(theta_ref[i]);
+  return M_PI - std::fabs(theta_ref[i]);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -206,7 +203,7 @@ void AngleCellwallBending::read_restart(FILE *fp)
   MPI_Bcast(&kb[1], n, MPI_DOUBLE, 0, world);
   MPI_Bcast(&theta_ref[1], n, MPI_DOUBLE, 0, world);
   for (int i = 1; i <= n; i++) {
-    theta_deg[i] = theta_ref[i] * 180.0 / PI;
+    theta_deg[i] = theta_ref[i] * 180.0 / M_PI;
     cref[i] = std::cos(theta_ref[i]);
     sref[i] = std::sin(theta_ref[i]);
     setflag[i] = 1;
@@ -217,7 +214,7 @@ void AngleCellwallBending::write_data(FILE *fp)
 {
   // the degrees as given (not converted back from radians), %.17g: a round trip is exact
   for (int i = 1; i <= atom->nangletypes; i++)
-    fprintf(fp, "%d %.17g %.17g\n", i, kb[i], theta_deg[i]);
+    utils::print(fp, "{} {:.17g} {:.17g}\n", i, kb[i], theta_deg[i]);
 }
 
 /* ---------------------------------------------------------------------- */

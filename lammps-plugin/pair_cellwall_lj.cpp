@@ -10,6 +10,7 @@
 
 #include "atom.h"
 #include "bond.h"
+#include "cellsph_gather.h"
 #include "comm.h"
 #include "domain.h"
 #include "error.h"
@@ -17,6 +18,7 @@
 #include "memory.h"
 #include "neigh_list.h"
 #include "neighbor.h"
+#include "utils.h"
 
 #include <algorithm>
 #include <cmath>
@@ -94,11 +96,9 @@ void PairCellwallLJ::compute(int eflag, int vflag)
   double **x = atom->x;
   double **f = atom->f;
   const int *type = atom->type;
-  const tagint *tag = atom->tag;
   const int nlocal = atom->nlocal;
   const int newton_pair = force->newton_pair;
   const double *special_lj = force->special_lj;
-  const bigint ntagv = (bigint) vstart.size() - 1;
 
   const int inum = list->inum;
   const int *ilist = list->ilist;
@@ -143,73 +143,93 @@ void PairCellwallLJ::compute(int eflag, int vflag)
         }
       }
 
-      // virtual particles: the midpoint of element (w, p) with tag[w] < tag[p] and
-      // type[p] = type[w] repels atom o of another type.  Each (o, element) is met
-      // exactly once: through the one listing of the pair (o, w) with w the lower ID end.
-      if (!virtual_flag || itype == jtype || f0rep[itype][jtype] <= 0.0) continue;
-      const double a = r0v[itype][jtype];
-      // a midpoint within r0v of o needs |o - w| < r0v + lmax/2
-      if (r >= a + 0.5 * lmax) continue;
-      for (int side = 0; side < 2; side++) {
-        const int w = side ? j : i;
-        const int o = side ? i : j;
-        const tagint tw = tag[w];
-        if (tw > ntagv - 1 || tw < 0) continue;
-        for (bigint m = vstart[tw]; m < vstart[tw + 1]; m++) {
-          int p = atom->map(vpartner[m]);
-          if (p < 0) continue;    // not within the ghost cut-off: its midpoint is out of range
-          p = domain->closest_image(w, p);
-          if (type[p] != type[w]) continue;
-          const double ex = x[p][0] - x[w][0], ey = x[p][1] - x[w][1], ez = x[p][2] - x[w][2];
-          const double mx = x[w][0] + 0.5 * ex, my = x[w][1] + 0.5 * ey, mz = x[w][2] + 0.5 * ez;
-          const double dx = x[o][0] - mx, dy = x[o][1] - my, dz = x[o][2] - mz;
-          const double dsq = dx * dx + dy * dy + dz * dz;
-          if (dsq >= a * a || dsq == 0.0) continue;
-          // the pair (o, w) is listed only while |o - w| < r0v + lmax/2 (+ skin)
-          if (ex * ex + ey * ey + ez * ez > lmax * lmax)
-            error->one(FLERR, "Pair cellwall/lj virtual: element {}-{} is longer than {} = "
-                       "1.5 x the bond equilibrium length", tw, vpartner[m], lmax);
-          const double d = std::sqrt(dsq);
-          const double q2 = (a * a) / dsq;
-          const double q4 = q2 * q2;
-          const double fv = f0rep[itype][jtype] * (q4 * q4 - q4) / dsq;    // F/d
-          const double fx = dx * fv, fy = dy * fv, fz = dz * fv;
-          f[o][0] += fx;
-          f[o][1] += fy;
-          f[o][2] += fz;
-          f[w][0] -= 0.5 * fx;
-          f[w][1] -= 0.5 * fy;
-          f[w][2] -= 0.5 * fz;
-          f[p][0] -= 0.5 * fx;
-          f[p][1] -= 0.5 * fy;
-          f[p][2] -= 0.5 * fz;
-          if (evflag) {
-            const double e = eflag ? f0rep[itype][jtype] * (0.125 - phi(a, d)) : 0.0;
-            // like a pair (o, midpoint); the midpoint's share split between w and p
-            if (eflag_global) eng_vdwl += e;
-            if (eflag_atom) {
-              eatom[o] += 0.5 * e;
-              eatom[w] += 0.25 * e;
-              eatom[p] += 0.25 * e;
-            }
-            if (vflag_either) {
-              const double v[6] = {dx * fx, dy * fy, dz * fz, dx * fy, dx * fz, dy * fz};
-              if (vflag_global)
-                for (int k = 0; k < 6; k++) virial[k] += v[k];
-              if (vflag_atom)
-                for (int k = 0; k < 6; k++) {
-                  vatom[o][k] += 0.5 * v[k];
-                  vatom[w][k] += 0.25 * v[k];
-                  vatom[p][k] += 0.25 * v[k];
-                }
-            }
-          }
-        }
-      }
+      // virtual particles at the element midpoints (Section 2.4) repel atoms of other types
+      if (virtual_flag && itype != jtype && f0rep[itype][jtype] > 0.0)
+        virtual_contacts(i, j, itype, jtype, r, eflag);
     }
   }
 
   if (vflag_fdotr) virial_fdotr_compute();
+}
+
+/* ----------------------------------------------------------------------
+   virtual particles of the listed pair (i, j) of types itype != jtype at
+   distance r: the midpoint of element (w, p) with tag[w] < tag[p] and
+   type[p] = type[w] repels atom o of the other type.  Each (o, element) is
+   met exactly once: through the one listing of the pair (o, w) with w the
+   lower-ID end.  The midpoint's force, energy and virial are shared equally
+   by w and p.
+------------------------------------------------------------------------- */
+
+void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double r, int eflag)
+{
+  const double a = r0v[itype][jtype];
+  // a midpoint within r0v of o needs |o - w| < r0v + lmax/2
+  if (r >= a + 0.5 * lmax) return;
+
+  double **x = atom->x;
+  double **f = atom->f;
+  const int *type = atom->type;
+  const tagint *tag = atom->tag;
+  const bigint ntagv = (bigint) vstart.size() - 1;
+  const double f0 = f0rep[itype][jtype];
+
+  for (int side = 0; side < 2; side++) {
+    const int w = side ? j : i;
+    const int o = side ? i : j;
+    const tagint tw = tag[w];
+    if (tw > ntagv - 1 || tw < 0) continue;
+    for (bigint m = vstart[tw]; m < vstart[tw + 1]; m++) {
+      int p = atom->map(vpartner[m]);
+      if (p < 0) continue;    // not within the ghost cut-off: its midpoint is out of range
+      p = domain->closest_image(w, p);
+      if (type[p] != type[w]) continue;
+      const double ex = x[p][0] - x[w][0], ey = x[p][1] - x[w][1], ez = x[p][2] - x[w][2];
+      const double mx = x[w][0] + 0.5 * ex, my = x[w][1] + 0.5 * ey, mz = x[w][2] + 0.5 * ez;
+      const double dx = x[o][0] - mx, dy = x[o][1] - my, dz = x[o][2] - mz;
+      const double dsq = dx * dx + dy * dy + dz * dz;
+      if (dsq >= a * a || dsq == 0.0) continue;
+      // the pair (o, w) is listed only while |o - w| < r0v + lmax/2 (+ skin)
+      if (ex * ex + ey * ey + ez * ez > lmax * lmax)
+        error->one(FLERR, "Pair cellwall/lj virtual: element {}-{} is longer than {} = "
+                   "1.5 x the bond equilibrium length", tw, vpartner[m], lmax);
+      const double d = std::sqrt(dsq);
+      const double q2 = (a * a) / dsq;
+      const double q4 = q2 * q2;
+      const double fv = f0 * (q4 * q4 - q4) / dsq;    // F/d
+      const double fx = dx * fv, fy = dy * fv, fz = dz * fv;
+      f[o][0] += fx;
+      f[o][1] += fy;
+      f[o][2] += fz;
+      f[w][0] -= 0.5 * fx;
+      f[w][1] -= 0.5 * fy;
+      f[w][2] -= 0.5 * fz;
+      f[p][0] -= 0.5 * fx;
+      f[p][1] -= 0.5 * fy;
+      f[p][2] -= 0.5 * fz;
+      if (evflag) {
+        const double e = eflag ? f0 * (0.125 - phi(a, d)) : 0.0;
+        // like a pair (o, midpoint); the midpoint's share split between w and p
+        if (eflag_global) eng_vdwl += e;
+        if (eflag_atom) {
+          eatom[o] += 0.5 * e;
+          eatom[w] += 0.25 * e;
+          eatom[p] += 0.25 * e;
+        }
+        if (vflag_either) {
+          const double v[6] = {dx * fx, dy * fy, dz * fz, dx * fy, dx * fz, dy * fz};
+          if (vflag_global)
+            for (int k = 0; k < 6; k++) virial[k] += v[k];
+          if (vflag_atom)
+            for (int k = 0; k < 6; k++) {
+              vatom[o][k] += 0.5 * v[k];
+              vatom[w][k] += 0.25 * v[k];
+              vatom[p][k] += 0.25 * v[k];
+            }
+        }
+      }
+    }
+  }
 }
 
 /* ---------------------------------------------------------------------- */
@@ -341,20 +361,10 @@ void PairCellwallLJ::gather_elements()
       mine.push_back(std::min(a, b));
       mine.push_back(std::max(a, b));
     }
-  int nme = (int) mine.size();
-  std::vector<int> counts(comm->nprocs), displs(comm->nprocs);
-  MPI_Allgather(&nme, 1, MPI_INT, counts.data(), 1, MPI_INT, world);
-  int ntot = 0;
-  for (int p = 0; p < comm->nprocs; p++) {
-    displs[p] = ntot;
-    ntot += counts[p];
-  }
-  std::vector<tagint> all(ntot);
-  MPI_Allgatherv(mine.data(), nme, MPI_LMP_TAGINT, all.data(), counts.data(), displs.data(),
-                 MPI_LMP_TAGINT, world);
+  const std::vector<tagint> all = Cellsph::allgather_concat(world, mine, MPI_LMP_TAGINT);
 
   std::vector<std::pair<tagint, tagint>> el;
-  for (int k = 0; k < ntot; k += 2) el.emplace_back(all[k], all[k + 1]);
+  for (size_t k = 0; k < all.size(); k += 2) el.emplace_back(all[k], all[k + 1]);
   std::sort(el.begin(), el.end());
   el.erase(std::unique(el.begin(), el.end()), el.end());    // newton_bond off lists bonds twice
 
@@ -454,16 +464,16 @@ void PairCellwallLJ::read_restart_settings(FILE *fp)
 void PairCellwallLJ::write_data(FILE *fp)
 {
   for (int i = 1; i <= atom->ntypes; i++)
-    fprintf(fp, "%d %.17g %.17g %.17g %.17g %.17g\n", i, f0rep[i][i], f0att[i][i], r0[i][i],
-            cut_att[i][i], r0v[i][i]);
+    utils::print(fp, "{} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", i, f0rep[i][i], f0att[i][i],
+                 r0[i][i], cut_att[i][i], r0v[i][i]);
 }
 
 void PairCellwallLJ::write_data_all(FILE *fp)
 {
   for (int i = 1; i <= atom->ntypes; i++)
     for (int j = i; j <= atom->ntypes; j++)
-      fprintf(fp, "%d %d %.17g %.17g %.17g %.17g %.17g\n", i, j, f0rep[i][j], f0att[i][j],
-              r0[i][j], cut_att[i][j], r0v[i][j]);
+      utils::print(fp, "{} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", i, j, f0rep[i][j],
+                   f0att[i][j], r0[i][j], cut_att[i][j], r0v[i][j]);
 }
 
 /* ----------------------------------------------------------------------
