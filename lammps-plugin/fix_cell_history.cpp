@@ -55,6 +55,7 @@ FixCellHistory::FixCellHistory(LAMMPS *lmp, int narg, char **arg) :
       name = name.substr(0, open);
     }
     v.id = name;
+    v.ivar = -1;
     values.push_back(v);
   }
 
@@ -85,7 +86,7 @@ int FixCellHistory::setmask()
 void FixCellHistory::init()
 {
   // checked here, not in the constructor: a value may be defined after this fix
-  for (const auto &v : values) {
+  for (auto &v : values) {
     if (v.which == COMPUTE) {
       const Compute *c = modify->get_compute_by_id(v.id);
       if (!c) error->all(FLERR, "Fix cell/history: compute {} does not exist", v.id);
@@ -103,9 +104,9 @@ void FixCellHistory::init()
       if (nevery % f->global_freq)
         error->all(FLERR, "Fix cell/history: fix {} is not computed every {} steps", v.id, nevery);
     } else {
-      const int ivar = input->variable->find(v.id.c_str());
-      if (ivar < 0) error->all(FLERR, "Fix cell/history: variable {} does not exist", v.id);
-      if (!input->variable->equalstyle(ivar))
+      v.ivar = input->variable->find(v.id.c_str());
+      if (v.ivar < 0) error->all(FLERR, "Fix cell/history: variable {} does not exist", v.id);
+      if (!input->variable->equalstyle(v.ivar))
         error->all(FLERR, "Fix cell/history: variable {} is not equal-style", v.id);
     }
   }
@@ -143,7 +144,7 @@ double FixCellHistory::sample(const Value &v) const
     Fix *f = modify->get_fix_by_id(v.id);
     return (v.index == 0) ? f->compute_scalar() : f->compute_vector(v.index - 1);
   }
-  return input->variable->compute_equal(v.id);
+  return input->variable->compute_equal(v.ivar);    // by index: the string overload parses a formula
 }
 
 void FixCellHistory::end_of_step()

@@ -40,6 +40,7 @@ class FixCellHistory : public Fix {
     int which;
     int index;    // 0: scalar, k > 0: element k of a global vector
     std::string id;
+    int ivar;     // variable index (set in init)
   };
   std::vector<Value> values;
   int window;                     // samples kept

@@ -74,6 +74,27 @@ def test_resume_from_restart_continues_the_run(tmp_path) -> None:
     assert (part["outdir"] / "restart.a").is_file()
     resumed = run_state(tmp_path / "p", "fresh", maxsteps=4000, restartevery=2000, restart="a")
     assert resumed["step"] == 4000
-    # a new run re-evaluates forces at its first step: equal to round-off growth, not bit for bit
-    for k in ("A", "D", "mass", "Z", "stretch"):
-        assert resumed[k] == pytest.approx(whole[k], rel=1e-6), k
+    # the deck runs in segments ending on restart steps: a resumed run repeats the whole one exactly
+    assert (resumed["outdir"] / "final.txt").read_text() == (whole["outdir"] / "final.txt").read_text()
+    assert (resumed["outdir"] / "final.data").read_bytes() == (whole["outdir"] / "final.data").read_bytes()
+
+
+def test_missing_data_file_names_the_command_that_makes_it(tmp_path) -> None:
+    proc = run_lmp(INPUTS / "fresh.lmp", {"nw": 60, "outdir": tmp_path / "o"}, check=False)
+    assert proc.returncode != 0
+    line = next(l for l in proc.stdout.splitlines() if l.startswith("ERROR"))
+    assert "inputs/data/cell_nw60.data does not exist" in line
+    assert "cellsph-build-cell -o inputs/data/cell_nw60.data --nw 60" in line
+
+
+@pytest.mark.parametrize("dt, warned", [(1e-9, False), (2e-9, True), (1e-6, True)])
+def test_time_step_past_the_stability_limit_is_warned_at_setup(tmp_path, dt, warned) -> None:
+    proc = run_lmp(INPUTS / "fresh.lmp", {"nw": 100, "dt": dt, "maxsteps": 0, "outdir": tmp_path / "o"})
+    lines = [l for l in proc.stdout.splitlines() if "stability limit" in l]
+    assert bool(lines) == warned
+    if warned:
+        # the limit: 0.1 h/c with h = 1.3 x0 at n_w = 100 and c = sqrt(7 K / rho0)
+        x0 = 2 * 75e-6 * math.sin(math.pi / 100)
+        limit = 0.1 * 1.3 * x0 / math.sqrt(7 * 20e6 / 1000.0)
+        assert f"stability limit {limit:.3g} s" in lines[0]
+        assert len(lines) == 1                              # once, not once per run segment

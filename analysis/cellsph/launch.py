@@ -81,14 +81,16 @@ def restart_step(path: Path) -> int | None:
 def trim_to_step(outdir: Path, step: int) -> None:
     """Cut ``dump.lammpstrj`` and ``steady.txt`` of a run directory back to the restart ``step``.
 
-    A resumed run starts at ``step`` and writes those records again; what the interrupted run
-    wrote from ``step`` on is dropped, so the files read as one uninterrupted run."""
+    A resumed run starts at ``step`` and writes the records after it again: what the interrupted
+    run wrote after ``step`` is dropped, so the files read as one uninterrupted run.  (The deck
+    writes no dump frame at a resumed run's first step: the frame there is the interrupted run's,
+    taken at the end of that step as the uninterrupted run takes it.)"""
     dump = outdir / "dump.lammpstrj"
     if dump.is_file():
         lines = dump.read_text().splitlines(keepends=True)
         cut = len(lines)
         for k, line in enumerate(lines[:-1]):
-            if line.startswith("ITEM: TIMESTEP") and int(lines[k + 1]) >= step:
+            if line.startswith("ITEM: TIMESTEP") and int(lines[k + 1]) > step:
                 cut = k
                 break
         if cut < len(lines):
