@@ -24,7 +24,6 @@ import platform
 import re
 import shutil
 import subprocess
-import sys
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -34,6 +33,7 @@ from typing import Callable, Iterable
 
 from . import REPO_ROOT
 from .builder import CellSpec
+from .launch import newest_restart, run_deck
 
 #: the Table-1 cell the decks build (D0, Z0, rho0; its fresh fluid mass M0 = TABLE1.m0)
 TABLE1 = CellSpec()
@@ -157,12 +157,19 @@ def n_fluid(datafile: Path) -> int:
 class Cache:
     """The directory of cached runs."""
 
-    def __init__(self, root: Path, model: str | None = None):
+    def __init__(self, root: Path, model: str | None = None, progress: bool = False):
         self.root = Path(root)
         self.root.mkdir(parents=True, exist_ok=True)
         self.model = model or model_hash()
         self.commit = git_commit()
+        self.progress = progress          #: live progress of each run (cellsph.launch.SteadyProgress)
         self._lock = threading.Lock()
+        self._rows: dict[int, int] = {}
+
+    def _slot(self) -> int:
+        """A terminal row per worker thread for the progress bars of runs side by side."""
+        with self._lock:
+            return self._rows.setdefault(threading.get_ident(), len(self._rows))
 
     def dir(self, run: Run) -> Path:
         return self.root / run.key
@@ -207,38 +214,26 @@ class Cache:
         for p in (d / "final.txt", d / "error.txt"):
             p.unlink(missing_ok=True)
         inherited = {}
-        if not any((d / f).is_file() for f in ("restart.a", "restart.b")):
+        if newest_restart(d) is None:
             inherited = self._extend(run)
             if inherited.get("copied"):
                 return
-        bindir = Path(sys.executable).parent
         datafile = data_file(run, self.root)
-        var = {"nw": str(run.nw), "datafile": str(datafile), "outdir": str(d)}
+        var = {"nw": str(run.nw), "datafile": str(datafile)}
         var.update(dict(run.io))
         var.update(run.vars)
-        restarts = [p for p in (d / "restart.a", d / "restart.b") if p.is_file()]
-        if restarts:
-            var["restart"] = max(restarts, key=lambda p: p.stat().st_mtime).suffix.lstrip(".")
-        cmd = [str(bindir / "lmp"), "-in", str(REPO_ROOT / "inputs" / f"{run.deck}.lmp"), "-log", "none",
-               "-screen", "none", "-nocite"]
-        for k, v in var.items():
-            cmd += ["-var", k, v]
-        if run.nprocs > 1:
-            cmd = [str(bindir / "mpiexec"), "-n", str(run.nprocs)] + cmd
+        resuming = newest_restart(d) is not None
         # one-rank runs hold the cache's machine lock shared; timings and multi-rank runs (which
         # need every core) hold it alone, so they never share the machine with another run of
         # this or another report command
         with open(self.root / ".machine", "w") as mlock:
             fcntl.flock(mlock, fcntl.LOCK_EX if run.alone or run.nprocs > 1 else fcntl.LOCK_SH)
-            t0 = time.perf_counter()
-            proc = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True)
-        wall = time.perf_counter() - t0
-        old = self.meta(run) if restarts and not inherited else inherited
-        if proc.returncode != 0 or not (d / "final.txt").is_file():
-            log = d / "log.lammps"
-            lines = log.read_text().splitlines() if log.is_file() else []
-            err = [l for l in lines if "ERROR" in l] or proc.stderr.strip().splitlines()[-1:]
-            (d / "error.txt").write_text((err[-1] if err else f"exit {proc.returncode}") + "\n")
+            res = run_deck(run.deck, d, var, run.nprocs, progress=self.progress and run.key,
+                           position=self._slot())
+        wall = res.wall_s
+        old = self.meta(run) if resuming and not inherited else inherited
+        if res.error is not None:
+            (d / "error.txt").write_text(res.error + "\n")
         meta = {"run": {"deck": run.deck, "nw": run.nw, "nprocs": run.nprocs, "var": run.vars, "eps0": run.eps0},
                 **({"extended_from": old["extended_from"]} if "extended_from" in old else {}),
                 "model": self.model, "commit": self.commit, "machine": machine(),
@@ -279,8 +274,7 @@ class Cache:
         from .runner import read_final
 
         f = read_final(src / "final.txt")
-        last = max((p for p in (src / "restart.a", src / "restart.b") if p.is_file()),
-                   key=lambda p: p.stat().st_mtime, default=None)
+        last = newest_restart(src)
         meta = dict(self.meta(pre))
         if f.get("steady") == 1:
             names = [p.name for p in src.iterdir() if p.name not in ("meta.json", ".lock")]

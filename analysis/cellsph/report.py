@@ -73,6 +73,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--no-run", action="store_true", help="report the cached runs only; list the missing ones")
     ap.add_argument("--run-only", action="store_true", help="make the runs, write no report")
     ap.add_argument("--tiny", action="store_true", help="a miniature of every study (CI)")
+    ap.add_argument("--quiet", action="store_true", help="no live progress inside a run (on a terminal a bar per run; "
+                    "otherwise a line per minute with the step, the steady-state distance and the time left)")
     ns = ap.parse_args(argv)
     try:
         parts = sorted({int(p) for p in ns.parts.split(",")})
@@ -86,7 +88,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"cellsph-report: error: --jobs {ns.jobs} must be >= 1", file=sys.stderr)
         return 2
     out = Path(ns.out) if Path(ns.out).is_absolute() else REPO_ROOT / ns.out
-    cache = Cache(out)
+    cache = Cache(out, progress=not ns.quiet)
     p = plan(parts, ns.tiny)
     t0 = time.perf_counter()
     todo = [r for r in dict.fromkeys(p["runs"]) if not cache.done(r)]
