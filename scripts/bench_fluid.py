@@ -30,7 +30,7 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "analysis"))
-from cellsph.builder import CellSpec, build_cell, fluid_grid, write_data  # noqa: E402
+from cellsph.model.builder import CellSpec, build_cell, fluid_grid, write_data  # noqa: E402
 
 BIN = Path(sys.executable).parent
 RHO0, K, MU, Z0 = 1000.0, 20e6, 0.1, 100e-6

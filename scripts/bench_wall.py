@@ -19,7 +19,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "analysis"))
 
-from cellsph.builder import FLUID_TYPE, CellSpec, build_cell, write_data  # noqa: E402
+from cellsph.model.builder import FLUID_TYPE, CellSpec, build_cell, write_data  # noqa: E402
 
 DECK = """
 include {repo}/inputs/params.lmp

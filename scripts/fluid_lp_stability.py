@@ -25,7 +25,7 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "analysis"))
-from cellsph.builder import CellSpec, build_cell, write_data  # noqa: E402
+from cellsph.model.builder import CellSpec, build_cell, write_data  # noqa: E402
 from cellsph.plugin import open_lammps  # noqa: E402
 
 K, RHO0, PT = 20e6, 1000.0, 200e3

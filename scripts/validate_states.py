@@ -21,9 +21,9 @@ import sys
 from pathlib import Path
 
 
-from cellsph.io import Dump
-from cellsph.measure import detached_fraction
-from cellsph.table import measure_dump
+from cellsph.measure.io import Dump
+from cellsph.measure.cell import detached_fraction
+from cellsph.measure.table import measure_dump
 
 REPO = Path(__file__).resolve().parents[1]
 G, Z0, T0, BETA, R0 = 18e6, 100e-6, 6e-6, 0.5, 75e-6

@@ -8,7 +8,7 @@ from typing import Sequence
 
 import numpy as np
 
-from cellsph.builder import CellSpec, build_cell, write_data
+from cellsph.model.builder import CellSpec, build_cell, write_data
 
 
 def ellipse_cell(path: Path, n: int = 60, a: float = 80e-6, b: float = 50e-6, shuffle: bool = False,

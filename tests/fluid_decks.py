@@ -1,7 +1,7 @@
 """Deck builders for the cell-fluid tests (pair sph/cellfluid + fix cellfluid/drying).
 
 Two kinds of systems: a periodic square lattice of fluid only, and the cell of
-``cellsph.builder`` with its wall atoms frozen and no wall-fluid forces.
+``cellsph.model.builder`` with its wall atoms frozen and no wall-fluid forces.
 All SI; the Table 1 fluid values are the defaults.
 """
 

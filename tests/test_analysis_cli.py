@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from analysis_synth import write_dump
-from cellsph.builder import CellSpec, build_cell, write_data
+from cellsph.model.builder import CellSpec, build_cell, write_data
 from conftest import MPIEXEC, REPO
 
 PY = Path(sys.executable)
@@ -22,7 +22,7 @@ STATES = [("fresh", "1.0", 1.00, 1.00, 1.0), ("100kPa", "-", 0.99, 0.99, 0.95), 
 
 
 def cli(*args: str, nprocs: int = 1, check: bool = True) -> subprocess.CompletedProcess:
-    cmd = [str(PY), "-m", "cellsph.cli", *map(str, args)]
+    cmd = [str(PY), "-m", "cellsph.measure.cli", *map(str, args)]
     if nprocs > 1:
         cmd = [str(MPIEXEC), "-n", str(nprocs)] + cmd
     proc = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=120)

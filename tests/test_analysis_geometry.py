@@ -1,4 +1,4 @@
-"""Python cell geometry (cellsph.geometry, cellsph.measure) against analytic shapes and planted defects."""
+"""Python cell geometry (cellsph.measure.geometry, cellsph.measure.cell) against analytic shapes and planted defects."""
 
 from __future__ import annotations
 
@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from analysis_synth import ellipse_cell, write_dump
-from cellsph.builder import CellSpec, build_cell, write_data
-from cellsph.geometry import (GeometryError, curvature, points_inside, polygon_shape, ring_order,
+from cellsph.model.builder import CellSpec, build_cell, write_data
+from cellsph.measure.geometry import (GeometryError, curvature, points_inside, polygon_shape, ring_order,
                               self_intersections, unwrap_ring)
-from cellsph.io import Dump, read_data
-from cellsph.measure import CellTopology, measure_frame
+from cellsph.measure.io import Dump, read_data
+from cellsph.measure.cell import CellTopology, measure_frame
 
 
 def regular(n: int, r: float, centre=(0.0, 0.0), phase: float = 0.3) -> np.ndarray:
@@ -174,8 +174,8 @@ def test_measure_frame_counts_escaped_fluid(tmp_path) -> None:
 
 def test_two_cells_by_molecule(tmp_path) -> None:
     """A data file holding two cells (molecule IDs 1, 2): each measured alone with cell=MOL."""
-    from cellsph.io import AnalysisError
-    from cellsph.table import measure_dump
+    from cellsph.measure.io import AnalysisError
+    from cellsph.measure.table import measure_dump
 
     a, b = build_cell(CellSpec(n_w=40)), build_cell(CellSpec(n_w=60, d0=100e-6))
     na, nb = len(a.types), len(b.types)

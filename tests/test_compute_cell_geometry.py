@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cellsph.builder import CellSpec, build_cell, write_data
+from cellsph.model.builder import CellSpec, build_cell, write_data
 from conftest import INPUTS, cell_setup_commands, lmp_error, run_lmp
 
 NAMES = ["A", "P", "D", "R", "EL", "C", "xc", "yc", "nwall", "nfluid", "mfluid", "major", "minor"]

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cellsph.builder import CellSpec, build_cell, write_data
+from cellsph.model.builder import CellSpec, build_cell, write_data
 from conftest import INPUTS, run_lmp
 from fluid_decks import frozen_cell, write_deck
 

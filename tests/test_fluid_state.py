@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cellsph.builder import CellSpec, build_cell, write_data
+from cellsph.model.builder import CellSpec, build_cell, write_data
 from conftest import lmp_error, run_lmp
 from fluid_decks import Fluid, frozen_cell, lattice, write_deck
 

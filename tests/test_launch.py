@@ -1,4 +1,4 @@
-"""cellsph.launch: live progress from steady.txt, and the cut-back of a resumed run's files."""
+"""cellsph.runs.launch: live progress from steady.txt, and the cut-back of a resumed run's files."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from cellsph.launch import SteadyProgress, trim_to_step
+from cellsph.runs.launch import SteadyProgress, trim_to_step
 
 
 def _line(step: int, dm: float, da: float, v: float) -> str:

@@ -15,11 +15,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cellsph import studies as S
-from cellsph.campaign import Cache, Run, make_run, model_hash, run_all
-from cellsph.io import Frame
-from cellsph.measure import detached_fraction
-from cellsph.report_write import _trend, grid_neighbours, timing_breakdown
+from cellsph.studies import cases as S
+from cellsph.runs.cache import Cache, Run, make_run, model_hash, run_all
+from cellsph.measure.io import Frame
+from cellsph.measure.cell import detached_fraction
+from cellsph.studies.write import _trend, grid_neighbours, timing_breakdown
 
 BIN = Path(sys.executable).parent
 

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from cellsph.launch import newest_restart, restart_step
+from cellsph.runs.launch import newest_restart, restart_step
 from conftest import INPUTS, run_lmp
 
 BIN = Path(sys.executable).parent

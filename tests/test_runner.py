@@ -6,7 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from cellsph.runner import read_final
+from cellsph.runs.states import read_final
 
 BIN = Path(sys.executable).parent
 

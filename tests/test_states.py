@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cellsph.runner import read_final
-from cellsph.table import measure_dump
+from cellsph.runs.states import read_final
+from cellsph.measure.table import measure_dump
 from conftest import INPUTS, REPO, run_lmp
 
 M0 = 1000.0 * math.pi * (75e-6) ** 2 * 100e-6

@@ -1,4 +1,4 @@
-"""cellsph.universe: MDAnalysis Universes of the project's data files, checked with MDAnalysis' API."""
+"""cellsph.measure.universe: MDAnalysis Universes of the project's data files, checked with MDAnalysis' API."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cellsph.io import AnalysisError, Dump, TruncatedDumpWarning
-from cellsph.universe import universe
+from cellsph.measure.io import AnalysisError, Dump, TruncatedDumpWarning
+from cellsph.measure.universe import universe
 from conftest import INPUTS, REPO, run_lmp
 
 DATA40 = REPO / "inputs" / "data" / "cell_nw40.data"

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from cellsph.builder import CellSpec, build_cell
+from cellsph.model.builder import CellSpec, build_cell
 from conftest import INPUTS, cell_setup_commands, run_lmp
 from wall_helpers import (KB, R0, X0, Z0, by_id, cell_setup_newton, data_file, energy_forces, open_system,
                           ring_only, segments_cross, tension, turning_angles, wall_styles)

@@ -9,7 +9,7 @@ from typing import Sequence
 
 import numpy as np
 
-from cellsph.builder import WALL_TYPE, Cell, CellSpec, build_cell, write_data
+from cellsph.model.builder import WALL_TYPE, Cell, CellSpec, build_cell, write_data
 from conftest import INPUTS, cell_setup_commands
 
 # Table 1 (SI), as in inputs/params.lmp

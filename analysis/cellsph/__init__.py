@@ -1,7 +1,7 @@
 """cellsph: SPH-DEM plant cell drying model for LAMMPS.
 
 The package holds the locator of the LAMMPS plugin (``cellsph.plugin``), the cell
-builder (``cellsph.builder``, command ``cellsph-build-cell``) and the runner and
+builder (``cellsph.model.builder``, command ``cellsph-build-cell``) and the runner and
 analysis tools.  See the README for the layout.
 """
 

@@ -1,4 +1,4 @@
-"""Writes ``docs/results.md`` and its figures from the cached runs (see :mod:`cellsph.report`).
+"""Writes ``docs/results.md`` and its figures from the cached runs (see :mod:`cellsph.studies.report`).
 
 Every number in the report is read from a run's ``final.txt``, ``final.lammpstrj``,
 ``log.lammps`` or ``meta.json``; every sentence that compares with the paper is made from
@@ -19,9 +19,9 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from . import studies as S
-from .builder import CellSpec
-from .campaign import M0, TABLE1, Cache, Result, Run, machine
+from . import cases as S
+from ..model.builder import CellSpec
+from ..runs.cache import M0, TABLE1, Cache, Result, Run, machine
 
 PAPER_ERROR_PCT = 0.07       #: the paper's consistency error at n_w = 100 (Section 5.1)
 DESCRIPTORS = ("A", "D", "P", "R", "EL", "C")
@@ -309,7 +309,7 @@ def throughput(cache: Cache, p: dict, axes: dict) -> list[str]:
 
 # ---------------------------------------------------------------- part 2
 def part2(cache: Cache, p: dict) -> tuple[list[str], dict]:
-    from .table import measure_dump
+    from ..measure.table import measure_dump
 
     lines = ["## 2. Stability on hard cases", "",
              f"Each case: one deck with overrides, 1 rank, guard {p['hard_guard']} steps, checked for a clean LAMMPS "
@@ -373,9 +373,9 @@ class StateFig:
 
 
 def measure_state(sf: StateFig, reach: float) -> None:
-    from .io import Dump
-    from .measure import detached_fraction
-    from .table import measure_dump
+    from ..measure.io import Dump
+    from ..measure.cell import detached_fraction
+    from ..measure.table import measure_dump
 
     if not sf.ok:
         return
@@ -542,13 +542,13 @@ CLAIMS: dict[str, Callable] = {"attraction_bending": claims_attraction_bending, 
 
 
 def part3(cache: Cache, p: dict, figdir: Path, stem: str) -> tuple[list[str], dict]:
-    from .cli import _snapshots
-    from .plots import states_figure, snapshot_figure
-    from .table import RunSpec
+    from ..measure.cli import _snapshots
+    from ..measure.plots import states_figure, snapshot_figure
+    from ..measure.table import RunSpec
 
     s1, s2 = p.get("protocol") or (S.SENS_STAGE1, S.SENS_STAGE2)
     lines = ["## 3. The paper's sensitivity studies (Fig. 8-17)", "",
-             "Sensitivity protocol (`cellsph.studies`): for each variant the states "
+             "Sensitivity protocol (`cellsph.studies.cases`): for each variant the states "
              + ", ".join(d for d, _ in p["states"]) + ", each from the built cell on 1 rank (two side by side), "
              f"steady-state tolerance {s1['tol']} (the decks: 1e-5), stage 1 guard {int(s1['maxsteps']):.1e} steps, "
              f"stage 2 mass ramp over {int(s2['rampsteps']):.1e} steps and guard {int(s2['maxsteps']):.1e} steps. "
@@ -621,7 +621,7 @@ def claim_lines(lines: list[str], st: S.Study, tab: dict) -> tuple[int, int, int
 
 def protocol_check(base: dict | None) -> list[str]:
     """The sensitivity protocol's Table-1 states against the full protocol's (docs/results_states.csv)."""
-    from . import REPO_ROOT
+    from .. import REPO_ROOT
 
     path = REPO_ROOT / "docs" / "results_states.csv"
     if not base or not path.is_file():

@@ -7,7 +7,7 @@ hands MDAnalysis the sections it knows (header, Masses, Atoms, Velocities, Bonds
 sets the per-atom masses (``atoms.masses``, kg) and densities (``atoms.densities``, kg/m^3)
 from the property section::
 
-    from cellsph.universe import universe
+    from cellsph.measure.universe import universe
     u = universe("inputs/data/cell_nw100.data", "runs/fresh/dump.lammpstrj")
     wall = u.select_atoms("type 2")            # the wall ring; type 1 is the fluid
     for ts in u.trajectory:

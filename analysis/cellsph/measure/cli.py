@@ -8,7 +8,7 @@ Subcommands (each has --help):
 * ``snapshots``  cells of several runs side by side (Fig. 5 layout);
 * ``timeseries`` one run against time: thermo columns of its log and/or the dump's geometry.
 
-In parallel: ``mpiexec -n 2 python -m cellsph.cli table ...``; the files written are the same
+In parallel: ``mpiexec -n 2 python -m cellsph.measure.cli table ...``; the files written are the same
 as on one rank (rank 0 writes).  Errors in the inputs stop every rank with one line naming
 the problem and exit status 2.
 """
@@ -23,7 +23,7 @@ import numpy as np
 
 from .geometry import GeometryError, minimum_image
 from .io import AnalysisError, Dump, read_data, thermo_series
-from .measure import CellTopology, atom_rows, wall_polygon
+from .cell import CellTopology, atom_rows, wall_polygon
 from .parallel import rank_size
 from .table import (RunSpec, TABLE_COLUMNS, _parse_x, frame_table_columns, measure_dump, normalise_frames,
                     read_manifest, states_table, write_csv)
@@ -44,7 +44,7 @@ def _common(p: argparse.ArgumentParser) -> None:
 def _runs_args(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("runs (a manifest, or --run once per state)")
     g.add_argument("--manifest", metavar="CSV|DIR",
-                   help="manifest CSV, or a results directory holding manifest.csv (see cellsph.table)")
+                   help="manifest CSV, or a results directory holding manifest.csv (see cellsph.measure.table)")
     g.add_argument("--run", nargs=4, action="append", metavar=("LABEL", "X", "DUMP", "DATA"), default=[],
                    help="one state: label, X/X0 ('-' = fluid mass / reference's), dump file, data file")
     g.add_argument("--variant", default="model", help="variant name of the --run states (default %(default)s)")
@@ -54,7 +54,7 @@ def _runs_args(p: argparse.ArgumentParser) -> None:
 def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
-                                 epilog="Run from a shell or under mpiexec: mpiexec -n 2 python -m cellsph.cli ...")
+                                 epilog="Run from a shell or under mpiexec: mpiexec -n 2 python -m cellsph.measure.cli ...")
     sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("frames", help="per-frame geometry of one dump -> CSV",
@@ -239,7 +239,7 @@ COMMANDS = {"frames": cmd_frames, "table": cmd_table, "snapshots": cmd_snapshots
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of ``cellsph-analyse`` and ``python -m cellsph.cli``."""
+    """Entry point of ``cellsph-analyse`` and ``python -m cellsph.measure.cli``."""
     ns = parser().parse_args(argv)
     try:
         return COMMANDS[ns.command](ns)

@@ -224,7 +224,7 @@ def write_data(cell: Cell, path: str | Path) -> Path:
 def cell_data_file(n_w: int, workdir: str | Path, jitter: float = 0.01) -> Path:
     """The shipped ``inputs/data/cell_nw<n_w>.data`` if there is one, else a cell built like it
     (default spec, ``jitter``) in ``workdir``, reused when it already exists."""
-    from . import REPO_ROOT
+    from .. import REPO_ROOT
 
     shipped = REPO_ROOT / "inputs" / "data" / f"cell_nw{n_w}.data"
     if shipped.is_file():

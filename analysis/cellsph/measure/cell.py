@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .builder import FLUID_TYPE, WALL_TYPE
+from ..model.builder import FLUID_TYPE, WALL_TYPE
 from .geometry import (GeometryError, curvature, minimum_image, points_inside, polygon_shape, ring_order,
                        self_intersections, unwrap_ring)
 from .io import AnalysisError, Frame, Topology

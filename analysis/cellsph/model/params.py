@@ -4,7 +4,7 @@ Every parameter of the decks is a LAMMPS ``index`` variable of ``inputs/params.l
 in the comment.  Python code that needs a model number (Table 1 of the paper, a run-control
 default) takes it from here instead of restating it::
 
-    >>> from cellsph.params import param
+    >>> from cellsph.model.params import param
     >>> param("h0ratio")
     1.3
 """
@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
-from . import REPO_ROOT
+from .. import REPO_ROOT
 
 #: the shared parameter file of every deck
 PARAMS_FILE = REPO_ROOT / "inputs" / "params.lmp"

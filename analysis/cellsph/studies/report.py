@@ -4,8 +4,8 @@
                    [--no-run] [--tiny]
 
 Part 1 (speed against error), part 2 (hard cases) and part 3 (the paper's sensitivity
-studies) are defined in :mod:`cellsph.studies`; their runs are made by
-:mod:`cellsph.campaign` (cached in ``--out``, resumable, one-rank runs ``--jobs`` side by
+studies) are defined in :mod:`cellsph.studies.cases`; their runs are made by
+:mod:`cellsph.runs.cache` (cached in ``--out``, resumable, one-rank runs ``--jobs`` side by
 side).  The report and its figures are written next to ``-o``.  ``--tiny`` runs a miniature
 of every study (n_w = 40, a few thousand steps) for the CI test: the numbers then mean
 nothing, the commands are exercised.
@@ -19,9 +19,9 @@ import time
 from pathlib import Path
 from typing import Sequence
 
-from . import REPO_ROOT
-from . import studies as S
-from .campaign import Cache, Run, run_all
+from .. import REPO_ROOT
+from . import cases as S
+from ..runs.cache import Cache, Run, run_all
 
 
 def plan(parts: Sequence[int], tiny: bool = False) -> dict[str, object]:
@@ -99,7 +99,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if ns.run_only:
         print(f"cellsph-report: runs done in {t_run:.0f} s")
         return 0
-    from .report_write import write_report
+    from .write import write_report
 
     missing = write_report(cache, p, parts, Path(ns.output), t_run)
     print(f"cellsph-report: wrote {ns.output} ({t_run:.0f} s of runs this call"

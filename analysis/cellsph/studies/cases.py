@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from .campaign import Run, make_run
+from ..runs.cache import Run, make_run
 
 #: output cadence of every study run (not part of a run's key)
 IO = {"dumpevery": "100000", "restartevery": "50000", "thermoevery": "10000"}

@@ -26,9 +26,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
 
-from . import REPO_ROOT
+from .. import REPO_ROOT
 from .launch import run_deck
-from .params import param
+from ..model.params import param
 
 
 @dataclass(frozen=True)

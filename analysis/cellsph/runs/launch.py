@@ -1,7 +1,7 @@
 """Launching decks: the one place that starts ``lmp``, resumes from restart files and reports errors.
 
 Both the dryness-state runner (``cellsph-run-states``) and the report's run cache
-(``cellsph.campaign``) start their LAMMPS runs through :func:`run_deck`:
+(``cellsph.runs.cache``) start their LAMMPS runs through :func:`run_deck`:
 
 * the venv's ``lmp`` (under its ``mpiexec`` for more than one rank), run from the repository root;
 * resume: a run directory holding ``restart.a``/``restart.b`` continues from the newer one; the
@@ -24,8 +24,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping, TextIO
 
-from . import REPO_ROOT
-from .params import param
+from .. import REPO_ROOT
+from ..model.params import param
 
 RESTART_FILES = ("restart.a", "restart.b")
 

@@ -29,7 +29,7 @@ from typing import Sequence
 import numpy as np
 
 from .io import AnalysisError, Dump, read_data
-from .measure import FRAME_NAMES, SHAPE, CellTopology, fmt, measure_frame
+from .cell import FRAME_NAMES, SHAPE, CellTopology, fmt, measure_frame
 from .parallel import parallel_map
 
 

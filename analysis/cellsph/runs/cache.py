@@ -31,8 +31,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Iterable
 
-from . import REPO_ROOT
-from .builder import CellSpec
+from .. import REPO_ROOT
+from ..model.builder import CellSpec
 from .launch import newest_restart, run_deck
 
 #: the Table-1 cell the decks build (D0, Z0, rho0; its fresh fluid mass M0 = TABLE1.m0)
@@ -42,7 +42,7 @@ M0 = TABLE1.m0
 EPS0_DEFAULT = 0.2
 #: files whose content decides a run's result
 MODEL_GLOBS = ("inputs/*.lmp", "inputs/data/*.data", "lammps-plugin/*.cpp", "lammps-plugin/*.h",
-               "analysis/cellsph/builder.py")
+               "analysis/cellsph/model/builder.py")
 #: -var names that only change what is written, not the result (kept out of the key)
 IO_VARS = ("dumpevery", "restartevery", "thermoevery")
 
@@ -62,7 +62,7 @@ def git_commit(root: Path = REPO_ROOT) -> str:
         c = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True,
                            text=True, check=True).stdout.strip()
         dirty = subprocess.run(["git", "status", "--porcelain", "--", "inputs", "lammps-plugin",
-                                "analysis/cellsph/builder.py"], cwd=root, capture_output=True, text=True).stdout
+                                "analysis/cellsph/model/builder.py"], cwd=root, capture_output=True, text=True).stdout
         return c + ("+dirty" if dirty.strip() else "")
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
@@ -138,7 +138,7 @@ def make_run(deck: str, nw: int = 100, nprocs: int = 1, eps0: float = EPS0_DEFAU
 
 def data_file(run: Run, cache: Path) -> Path:
     """The cell of a run: the shipped one when it exists for the default gap, else built in ``cache``."""
-    from .builder import CellSpec, build_cell, cell_data_file, write_data
+    from ..model.builder import CellSpec, build_cell, cell_data_file, write_data
 
     if run.eps0 == EPS0_DEFAULT:
         return cell_data_file(run.nw, cache)
@@ -271,7 +271,7 @@ class Cache:
         if pre is None:
             return {}
         src, d = self.dir(pre), self.dir(run)
-        from .runner import read_final
+        from .states import read_final
 
         f = read_final(src / "final.txt")
         last = newest_restart(src)
@@ -321,7 +321,7 @@ class Result:
 
     @property
     def final(self) -> dict[str, float | str]:
-        from .runner import read_final
+        from .states import read_final
 
         return read_final(self.dir / "final.txt")
 
