@@ -1,46 +1,10 @@
-"""Shared helpers of the cellsph test-suite.
-
-C++ styles are exercised through LAMMPS' Python module (in-process, one rank) and
-through the venv's ``lmp`` launcher and ``mpiexec`` (subprocess, 1 or 2 ranks).
-"""
+"""pytest fixtures of the cellsph test-suite (helper functions are in helpers.py)."""
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
-from pathlib import Path
 from typing import Sequence
 
 import pytest
-
-REPO = Path(__file__).resolve().parents[1]
-INPUTS = REPO / "inputs"
-BIN = Path(sys.executable).parent
-LMP = BIN / "lmp"
-MPIEXEC = BIN / "mpiexec"
-
-
-def run_lmp(deck: str | Path, variables: dict[str, object] | None = None, nprocs: int = 1,
-            cwd: Path | None = None, check: bool = True, timeout: float = 300) -> subprocess.CompletedProcess:
-    """Run a deck with the venv's ``lmp`` (on ``nprocs`` ranks through ``mpiexec``)."""
-    cmd: list[str] = [str(LMP), "-in", str(deck), "-log", "none", "-nocite"]
-    for k, v in (variables or {}).items():
-        cmd += ["-var", k, str(v)]
-    if nprocs > 1:
-        cmd = [str(MPIEXEC), "-n", str(nprocs)] + cmd
-    proc = subprocess.run(cmd, cwd=cwd or REPO, capture_output=True, text=True, timeout=timeout)
-    if check and proc.returncode != 0:
-        raise AssertionError(f"{' '.join(cmd)} failed ({proc.returncode}):\n{proc.stdout[-4000:]}\n{proc.stderr[-2000:]}")
-    return proc
-
-
-def lmp_error(proc: subprocess.CompletedProcess) -> str:
-    """The first LAMMPS 'ERROR' line of a run (empty if none)."""
-    for line in (proc.stdout + proc.stderr).splitlines():
-        if line.startswith("ERROR"):
-            return line
-    return ""
 
 
 @pytest.fixture
@@ -58,9 +22,3 @@ def lmp_factory():
     yield make
     for lmp in opened:
         lmp.close()
-
-
-def cell_setup_commands(datafile: Path | str, nw: int = 100) -> list[str]:
-    """The commands of params.lmp + cell_setup.lmp for an in-process instance."""
-    return [f"variable nw index {nw}", f"variable datafile string {datafile}",
-            f"include {INPUTS / 'params.lmp'}", f"include {INPUTS / 'cell_setup.lmp'}"]

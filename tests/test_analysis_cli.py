@@ -13,7 +13,7 @@ import pytest
 
 from analysis_synth import write_dump
 from cellsph.model.builder import CellSpec, build_cell, write_data
-from conftest import MPIEXEC, REPO
+from helpers import MPIEXEC, REPO
 
 PY = Path(sys.executable)
 # (label, X/X0 in the manifest, semi-axes scale of the wall a, b relative to R0, fluid mass fraction)

@@ -13,7 +13,7 @@ from analysis_synth import ellipse_cell
 from cellsph.model.builder import CellSpec, build_cell, write_data
 from cellsph.measure.io import Dump, read_data, read_log, thermo_series
 from cellsph.measure.cell import CellTopology, measure_frame
-from conftest import INPUTS, LMP, REPO, run_lmp
+from helpers import INPUTS, LMP, REPO, run_lmp
 
 NAMES = ["A_m2", "P_m", "D_m", "R", "EL", "C", "xc_m", "yc_m", "n_wall", "n_fluid", "fluid_mass_kg",
          "major_m", "minor_m"]

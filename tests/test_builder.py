@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from cellsph.model.builder import FLUID_TYPE, WALL_TYPE, CellSpec, build_cell, write_data
-from conftest import BIN, cell_setup_commands
+from helpers import BIN, cell_setup_commands
 
 PAPER_PAIRS = [(40, 120), (60, 276), (80, 492), (100, 788), (120, 1124), (140, 1528), (160, 1992)]
 
@@ -102,6 +102,6 @@ def test_data_file_reads_into_lammps(tmp_path, lmp_factory) -> None:
 def test_shipped_cells_are_the_builders(n_w: int) -> None:
     """inputs/data/cell_nw<N>.data is exactly what cellsph-build-cell --nw N --jitter 0.01 writes."""
     from cellsph.model.builder import data_text
-    from conftest import REPO
+    from helpers import REPO
     shipped = (REPO / "inputs" / "data" / f"cell_nw{n_w}.data").read_text()
     assert shipped == data_text(build_cell(CellSpec(n_w=n_w, jitter=0.01)))

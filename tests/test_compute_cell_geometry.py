@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from cellsph.model.builder import CellSpec, build_cell, write_data
-from conftest import INPUTS, cell_setup_commands, lmp_error, run_lmp
+from helpers import INPUTS, cell_setup_commands, lmp_error, run_lmp
 
 NAMES = ["A", "P", "D", "R", "EL", "C", "xc", "yc", "nwall", "nfluid", "mfluid", "major", "minor"]
 

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import lmp_error, run_lmp
+from helpers import lmp_error, run_lmp
 
 BOX = ["units si", "dimension 2", "boundary f f p", "atom_style atomic", "region b block 0 1 0 1 -0.5 0.5",
        "create_box 1 b", "mass 1 1.0", "timestep 1.0", "fix nve all nve"]

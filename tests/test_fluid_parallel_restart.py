@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from cellsph.model.builder import CellSpec, build_cell, write_data
-from conftest import INPUTS, run_lmp
+from helpers import INPUTS, run_lmp
 from fluid_decks import frozen_cell, write_deck
 
 # a moving fluid (free surface at P_T, no wall forces) with every part of the fix switched on:

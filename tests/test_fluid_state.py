@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from cellsph.model.builder import CellSpec, build_cell, write_data
-from conftest import lmp_error, run_lmp
+from helpers import lmp_error, run_lmp
 from fluid_decks import Fluid, frozen_cell, lattice, write_deck
 
 

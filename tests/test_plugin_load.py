@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from cellsph.plugin import plugin_path, plugin_styles
-from conftest import run_lmp
+from helpers import run_lmp
 
 EXPECTED = {("compute", "cell/geometry")}
 

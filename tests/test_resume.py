@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from cellsph.runs.launch import newest_restart, restart_step
-from conftest import INPUTS, run_lmp
+from helpers import INPUTS, run_lmp
 
 BIN = Path(sys.executable).parent
 FINAL_FILES = ("final.txt", "final.data", "final.lammpstrj")

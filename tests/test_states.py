@@ -15,7 +15,7 @@ import pytest
 
 from cellsph.runs.states import read_final
 from cellsph.measure.table import measure_dump
-from conftest import INPUTS, REPO, run_lmp
+from helpers import INPUTS, REPO, run_lmp
 
 M0 = 1000.0 * math.pi * (75e-6) ** 2 * 100e-6
 DATA40 = REPO / "inputs" / "data" / "cell_nw40.data"

@@ -10,7 +10,7 @@ import pytest
 
 from cellsph.measure.io import AnalysisError, Dump, TruncatedDumpWarning
 from cellsph.measure.universe import universe
-from conftest import INPUTS, REPO, run_lmp
+from helpers import INPUTS, REPO, run_lmp
 
 DATA40 = REPO / "inputs" / "data" / "cell_nw40.data"
 M0 = 1000.0 * math.pi * (75e-6) ** 2 * 100e-6

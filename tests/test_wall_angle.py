@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import lmp_error, run_lmp
+from helpers import lmp_error, run_lmp
 from wall_helpers import X0, custom_cell, energy_forces, fd_check, open_system
 
 KB = 1e-11

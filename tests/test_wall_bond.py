@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-from conftest import INPUTS, lmp_error, run_lmp
+from helpers import INPUTS, lmp_error, run_lmp
 from wall_helpers import BETA, G, T0, X0, Z0, alpha, custom_cell, energy_forces, fd_check, open_system, tension
 
 

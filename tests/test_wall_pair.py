@@ -8,7 +8,7 @@ import re
 import numpy as np
 import pytest
 
-from conftest import lmp_error, run_lmp
+from helpers import lmp_error, run_lmp
 from wall_helpers import F0A, F0RF, F0RW, X0, custom_cell, data_file, energy_forces, fd_check, open_system
 
 CUT = 2.6 * X0     # 2 h0: the SPH support

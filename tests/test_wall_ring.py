@@ -12,7 +12,7 @@ import pytest
 from scipy.optimize import brentq
 
 from cellsph.model.builder import CellSpec, build_cell
-from conftest import INPUTS, cell_setup_commands, run_lmp
+from helpers import INPUTS, cell_setup_commands, run_lmp
 from wall_helpers import (KB, R0, X0, Z0, by_id, cell_setup_newton, data_file, energy_forces, open_system,
                           ring_only, segments_cross, tension, turning_angles, wall_styles)
 

@@ -10,7 +10,7 @@ from typing import Sequence
 import numpy as np
 
 from cellsph.model.builder import WALL_TYPE, Cell, CellSpec, build_cell, write_data
-from conftest import INPUTS, cell_setup_commands
+from helpers import INPUTS, cell_setup_commands
 
 # Table 1 (SI), as in inputs/params.lmp
 G, Z0, T0, BETA, GAMMA = 18e6, 100e-6, 6e-6, 0.5, 5e-6
