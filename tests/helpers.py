@@ -6,7 +6,6 @@ through the venv's ``lmp`` launcher and ``mpiexec`` (subprocess, 1 or 2 ranks).
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 from pathlib import Path

@@ -28,6 +28,8 @@ from typing import Sequence
 
 import numpy as np
 
+from .params import param
+
 FLUID_TYPE = 1
 WALL_TYPE = 2
 
@@ -36,13 +38,14 @@ WALL_TYPE = 2
 class CellSpec:
     """Parameters of one cell; SI units."""
 
-    n_w: int = 100                 #: wall particles
-    d0: float = 150e-6             #: initial cell diameter D0 (m)
-    eps_ratio: float = 0.2         #: eps0/x0, gap between outermost fluid and wall
-    fraction: float = 1.0          #: fluid mass as a fraction of M0 (X/X0 of stage 2)
-    z0: float = 100e-6             #: initial cell height Z0 (m)
-    rho0: float = 1000.0           #: initial fluid density (kg/m^3)
-    wall_mass_ratio: float = 0.1   #: wall mass / M0
+    # the defaults are inputs/params.lmp's (nw, D0, eps0ratio, Z0, rho0, wallmassratio)
+    n_w: int = int(param("nw"))                            #: wall particles
+    d0: float = param("D0")                                #: initial cell diameter D0 (m)
+    eps_ratio: float = param("eps0ratio")                  #: eps0/x0, gap between outermost fluid and wall
+    fraction: float = 1.0                                  #: fluid mass as a fraction of M0 (X/X0 of stage 2)
+    z0: float = param("Z0")                                #: initial cell height Z0 (m)
+    rho0: float = param("rho0")                            #: initial fluid density (kg/m^3)
+    wall_mass_ratio: float = param("wallmassratio")        #: wall mass / M0
     density: str = "mass"          #: 'mass': rho = rho0*fraction (Eq. 14, mass removed at fixed volume); 'rest': rho0
     jitter: float = 0.0            #: fluid positions displaced by up to jitter*x0 in x and y (breaks the grid's symmetry)
     seed: int = 12345              #: random seed of the jitter
