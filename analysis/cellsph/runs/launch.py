@@ -227,7 +227,7 @@ class SteadyProgress:
 
                 self._bar = tqdm(total=self.maxsteps, desc=self.label, position=self.position, leave=False,
                                  file=self.stream, unit="step", unit_scale=True, dynamic_ncols=True,
-                                 bar_format="{desc} {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} {postfix}")
+                                 bar_format="{desc} {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt}{postfix}")
             if self._samples:
                 self._bar.n = self._samples[-1][1]
                 to_steady, _ = self.estimate()

@@ -199,7 +199,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"[{k}/{len(states)}] {s.name:13s} running on {ns.nprocs} rank(s) ...", flush=True)
         try:
             wall, resumed = run_state(s, out, ns.nprocs, variables,
-                                      progress=None if ns.quiet else f"[{k}/{len(states)}] {s.name}", position=row)
+                                      progress=None if ns.quiet else f"[{k}/{len(states)}] {s.name:13s}", position=row)
         except RuntimeError as exc:
             return str(exc)
         finally:
