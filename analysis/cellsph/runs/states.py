@@ -144,7 +144,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                     "must exist (100 and 40 ship; make others with cellsph-build-cell) (default %(default)s)")
     ap.add_argument("--np", type=int, default=2, dest="nprocs", help="MPI ranks per state (default %(default)s)")
     ap.add_argument("--jobs", type=int, default=1, help="states run side by side (default %(default)s); whether --np 1 "
-                    "--jobs 2 beats --np 2 on 2 cores is measured in docs/results.md, part 1")
+                    "--jobs 2 beats --np 2 on 2 cores is measured in docs/results/report.md, part 1")
     ap.add_argument("--states", default="all",
                     help="comma-separated state names (default: all nine, fresh first)")
     ap.add_argument("--var", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),

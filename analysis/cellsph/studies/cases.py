@@ -123,7 +123,7 @@ class Case:
         return make_run(self.deck, self.nw, 1, io=IO, maxsteps=self.guard or guard, **self.var)
 
 
-# mechanisms and remedies found for the hard cases (docs/results.md, part 2)
+# mechanisms and remedies found for the hard cases (docs/results/report.md, part 2)
 _JUMP = ('Setting rho = X rho0 at once gives P = K (X^7 - 1), about -20 MPa: the wall tears (an element beyond'
     " 1.5 L0) or a density goes negative. Built-in remedy: the stage-2 decks' mass ramp (`fix "
     'cellfluid/drying ramp`), which keeps the suction at a few hundred Pa.')

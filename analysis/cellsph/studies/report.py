@@ -1,6 +1,6 @@
-"""``cellsph-report``: run the studies of issue 7 (cached) and write ``docs/results.md``.
+"""``cellsph-report``: run the studies of issue 7 (cached) and write ``docs/results/report.md``.
 
-    cellsph-report [--out runs/report] [-o docs/results.md] [--jobs 2] [--parts 1,2,3]
+    cellsph-report [--out runs/report] [-o docs/results/report.md] [--jobs 2] [--parts 1,2,3]
                    [--no-run] [--tiny]
 
 Part 1 (speed against error), part 2 (hard cases) and part 3 (the paper's sensitivity
@@ -67,7 +67,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Command-line entry point."""
     ap = argparse.ArgumentParser(prog="cellsph-report", description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="runs/report", help="cache of the runs (default %(default)s)")
-    ap.add_argument("-o", "--output", default="docs/results.md", help="the report (default %(default)s)")
+    ap.add_argument("-o", "--output", default="docs/results/report.md", help="the report (default %(default)s)")
     ap.add_argument("--jobs", type=int, default=2, help="one-rank runs side by side (default %(default)s)")
     ap.add_argument("--parts", default="1,2,3", help="comma-separated parts to run and report (default %(default)s)")
     ap.add_argument("--no-run", action="store_true", help="report the cached runs only; list the missing ones")

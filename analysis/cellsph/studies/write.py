@@ -1,4 +1,4 @@
-"""Writes ``docs/results.md`` and its figures from the cached runs (see :mod:`cellsph.studies.report`).
+"""Writes ``docs/results/report.md`` and its figures from the cached runs (see :mod:`cellsph.studies.report`).
 
 Every number in the report is read from a run's ``final.txt``, ``final.lammpstrj``,
 ``log.lammps`` or ``meta.json``; every sentence that compares with the paper is made from
@@ -620,10 +620,10 @@ def claim_lines(lines: list[str], st: S.Study, tab: dict) -> tuple[int, int, int
 
 
 def protocol_check(base: dict | None) -> list[str]:
-    """The sensitivity protocol's Table-1 states against the full protocol's (docs/results_states.csv)."""
+    """The sensitivity protocol's Table-1 states against the full protocol's (docs/results/states.csv)."""
     from .. import REPO_ROOT
 
-    path = REPO_ROOT / "docs" / "results_states.csv"
+    path = REPO_ROOT / "docs" / "results" / "states.csv"
     if not base or not path.is_file():
         return []
     with open(path) as fh:
@@ -639,7 +639,7 @@ def protocol_check(base: dict | None) -> list[str]:
     if not rows:
         return []
     out = ["Protocol check, Table 1 at n_w = 100: sensitivity protocol / the full decks on 2 ranks "
-           "(docs/results_states.md, tolerance 1e-5, guard 1e6, ramp 4e5):", ""]
+           "(docs/results/states.md, tolerance 1e-5, guard 1e6, ramp 4e5):", ""]
     out += table(["state", "A/A0", "D/D0", "P/P0", "R/R0", "EL/EL0", "C/C0"], rows) + [""]
     out += ["The stage-2 shape depends on the protocol (ramp speed, run length): the largest stage-2 difference "
             "per descriptor is taken as the protocol uncertainty, and a finding resting on a smaller difference "
