@@ -11,7 +11,7 @@
    height and mass terms are integrated exactly: rho *= Z_old/Z_new and
    rho *= m_new/m_old, so rho*Z/m changes only through the continuity term.
    The height term has the mass-conserving sign: Eq. 16 as printed has the
-   opposite sign of a derivative (physics.md section 4).
+   opposite sign of a derivative (docs/model.md, 'Density').
 ------------------------------------------------------------------------- */
 
 #include "fix_cellfluid_drying.h"

@@ -9,7 +9,7 @@ d(delta rho)/dt = -lambda delta rho with lambda = 7 K (rho/rho0)^7 A_c L_p / V (
 explicit Euler stable while lambda dt < 2, i.e. L_p < 2 V / (7 K A_c dt (rho/rho0)^7).
 
 The static fluid isolates the mass-transfer update; with the wall present, the slower wall
-compliance mode (physics.md: ~3e-6 s) does not lower this limit, the fluid mode sets it.
+compliance mode (docs/model.md, 'Mass transfer': ~3e-6 s) does not lower this limit, the fluid mode sets it.
 Usage: .venv/bin/python scripts/fluid_lp_stability.py [--steps N] [--nw 100]
 """
 

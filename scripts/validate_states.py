@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
 """Check the dryness-state results against the paper's figures and write a report.
 
-    .venv/bin/python scripts/validate_states.py [--results results] [-o docs/results_states.md]
+    .venv/bin/python scripts/validate_states.py [--results results] [-o docs/results/states.md]
 
 Reads ``<results>/states.csv`` and every state's ``final.lammpstrj`` (written by
 ``cellsph-run-states``), measures the final cells with ``cellsph.table.measure_dump``
-and checks the criteria of issue 5 / physics.md sections 6-7: the fresh cell's
+and checks what the paper's figures show (docs/model.md, 'Measured quantities'): the fresh cell's
 roundness, consistency error, density fluctuation and Young-Laplace stretch; stage 1's
 X/X0 against turgor; stage 2's mass, containment, wall crossings, monotone shrinkage,
 pressure and wrinkling.  Every check is printed as PASS or FAIL with the measured value;
@@ -47,7 +47,7 @@ def young_laplace_stretch(p: float) -> float:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--results", default="results", help="results directory of cellsph-run-states")
-    ap.add_argument("-o", "--output", default="docs/results_states.md", help="report to write")
+    ap.add_argument("-o", "--output", default="docs/results/states.md", help="report to write")
     ap.add_argument("--nw", type=int, default=100)
     ns = ap.parse_args(argv)
     res = Path(ns.results)

@@ -1,4 +1,4 @@
-"""The study campaign (cache, keys, scheduling) and the report command (issue 7).
+"""The study campaign (cache, keys, scheduling) and the report command (`cellsph-report`).
 
 The tiny report runs a miniature of every study (n_w = 40, a few thousand steps) so that the
 commands cannot rot; the report's helpers are checked on numbers that could be wrong.

@@ -122,7 +122,7 @@ def test_young_laplace(lmp_factory, tmp_path, p: float, expect: float) -> None:
     assert lam_f == pytest.approx(root_current, rel=1e-3)
     assert lam_d == pytest.approx(poly_initial, rel=1e-6)
     assert lam_d == pytest.approx(root_initial, rel=1e-3)
-    # the figures of physics.md (3 significant figures) hold for r = R0 in the Laplace law
+    # the figures of docs/model.md, 'Wall element' (3 significant figures) hold for r = R0 in the Laplace law
     assert round(lam_d, 3) == expect
     assert round(root_initial, 3) == expect
 

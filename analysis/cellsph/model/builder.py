@@ -1,4 +1,4 @@
-"""Cell builder: a LAMMPS data file for one 2-D plant cell (physics.md section 2).
+"""Cell builder: a LAMMPS data file for one 2-D plant cell (docs/model.md, 'Initial cell').
 
 Wall: ``n_w`` particles equally spaced on the circle of radius ``R0 = D0/2``, bonded
 in ring order (bond type 1) with one angle per joint (angle type 1).  The wall
