@@ -121,16 +121,6 @@ def measure_frame(cell: CellTopology, frame: Frame, dt: float = 1e-9, path: str 
     }
 
 
-def fmt(v: object) -> str:
-    """Deterministic text of a table value: integers as such, floats as the shortest round trip."""
-    if isinstance(v, (int, np.integer)):
-        return str(int(v))
-    if isinstance(v, str):
-        return v
-    f = float(v)  # type: ignore[arg-type]
-    return "nan" if math.isnan(f) else repr(f)
-
-
 def detached_fraction(frame: Frame, reach: float, fluid_type: int = FLUID_TYPE, wall_type: int = WALL_TYPE) -> float:
     """Fraction of the wall particles of ``frame`` with no fluid particle within ``reach`` (m), e.g.
     the wall-fluid attraction's range 2 h0: those the fluid no longer holds."""

@@ -25,7 +25,7 @@ from .geometry import GeometryError, minimum_image
 from .io import AnalysisError, Dump, read_data, thermo_series
 from .cell import CellTopology, atom_rows, wall_polygon
 from .parallel import rank_size
-from .table import (RunSpec, TABLE_COLUMNS, _parse_x, frame_table_columns, measure_dump, normalise_frames,
+from .table import (RunSpec, TABLE_COLUMNS, parse_x, frame_table_columns, measure_dump, normalise_frames,
                     read_manifest, states_table, write_csv)
 
 PROG = "cellsph-analyse"
@@ -111,7 +111,7 @@ def _specs(ns: argparse.Namespace) -> list[RunSpec]:
     if ns.manifest:
         specs += read_manifest(ns.manifest)
     for label, x, dump, data in ns.run:
-        specs.append(RunSpec(label, _parse_x(x, f"--run {label}"), dump, data, ns.variant,
+        specs.append(RunSpec(label, parse_x(x, f"--run {label}"), dump, data, ns.variant,
                              reference=(label == ns.reference)))
     if not specs:
         raise AnalysisError("no runs: give --manifest or --run LABEL X DUMP DATA")
@@ -120,8 +120,10 @@ def _specs(ns: argparse.Namespace) -> list[RunSpec]:
     return specs
 
 
-def _snapshots(specs: Sequence[RunSpec], frame: int, pressure: str | None,
-               xs: dict[tuple[str, str], float] | None = None, mol: int | None = None):
+def snapshots(specs: Sequence[RunSpec], frame: int, pressure: str | None,
+              xs: dict[tuple[str, str], float] | None = None, mol: int | None = None):
+    """One :class:`~cellsph.measure.plots.Snapshot` per run: its wall and fluid at ``frame``, titled by
+    label and X/X0 (``xs`` by (variant, label) overrides a spec's own X/X0)."""
     from .plots import Snapshot
 
     snaps = []
@@ -172,14 +174,14 @@ def cmd_table(ns: argparse.Namespace) -> int:
 
         xs = {(r["variant"], r["label"]): r["x_over_x0"] for r in rows}
         order = sorted(specs, key=lambda s: [(r["variant"], r["label"]) for r in rows].index((s.variant, s.label)))
-        snapshot_figure(_snapshots(order, -1, ns.pressure, xs, ns.cell), ns.snapshots, ns.ncols, dpi=ns.dpi)
+        snapshot_figure(snapshots(order, -1, ns.pressure, xs, ns.cell), ns.snapshots, ns.ncols, dpi=ns.dpi)
         print(f"{PROG}: wrote {ns.snapshots}")
     return 0
 
 
 def cmd_snapshots(ns: argparse.Namespace) -> int:
     specs = _specs(ns)
-    snaps = _snapshots(specs, ns.frame, ns.pressure, mol=ns.cell)
+    snaps = snapshots(specs, ns.frame, ns.pressure, mol=ns.cell)
     if rank_size()[0] == 0:
         from .plots import snapshot_figure
 

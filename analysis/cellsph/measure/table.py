@@ -29,7 +29,8 @@ from typing import Sequence
 import numpy as np
 
 from .io import AnalysisError, Dump, read_data
-from .cell import FRAME_NAMES, SHAPE, CellTopology, fmt, measure_frame
+from .cell import FRAME_NAMES, SHAPE, CellTopology, measure_frame
+from .format import fmt
 from .parallel import parallel_map
 
 
@@ -122,7 +123,8 @@ class RunSpec:
     reference: bool = False
 
 
-def _parse_x(text: str, where: str) -> float | None:
+def parse_x(text: str, where: str) -> float | None:
+    """X/X0 as given in a manifest or on the command line: a number > 0, or None for '', '-', 'mass'."""
     text = text.strip()
     if text in ("", "-", "mass"):
         return None
@@ -151,7 +153,7 @@ def read_manifest(path: str | Path) -> list[RunSpec]:
         for n, row in enumerate(reader, start=2):
             where = f"manifest {p} line {n}"
             base = p.parent
-            specs.append(RunSpec(label=row["label"].strip(), x_over_x0=_parse_x(row.get("x_over_x0") or "", where),
+            specs.append(RunSpec(label=row["label"].strip(), x_over_x0=parse_x(row.get("x_over_x0") or "", where),
                                  dump=str(base / row["dump"].strip()), data=str(base / row["data"].strip()),
                                  variant=(row.get("variant") or "").strip() or "model",
                                  reference=(row.get("reference") or "").strip().lower() in ("1", "yes", "true")))

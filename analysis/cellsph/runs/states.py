@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Sequence
 
 from .. import REPO_ROOT
+from ..measure.format import fmt
 from .launch import run_deck
 from ..model.params import param
 
@@ -108,23 +109,19 @@ def table_rows(out: Path, states: Sequence[State]) -> list[dict[str, object]]:
     return rows
 
 
-def _fmt(v: object) -> str:
-    return f"{v:.10g}" if isinstance(v, float) else str(v)
-
-
 def write_outputs(out: Path, rows: list[dict[str, object]], nw: int, figures: bool) -> None:
     """states.csv, manifest.csv and (through cellsph-analyse) the pictures."""
     with open(out / "states.csv", "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(COLUMNS)
         for r in rows:
-            w.writerow([_fmt(r[c]) for c in COLUMNS])
+            w.writerow([fmt(r[c], ".10g") for c in COLUMNS])
     data = REPO_ROOT / "inputs" / "data" / f"cell_nw{nw}.data"
     with open(out / "manifest.csv", "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["label", "x_over_x0", "dump", "data", "variant", "reference"])
         for r in rows:
-            w.writerow([r["state"], _fmt(r["X/X0"]), f"{r['state']}/final.lammpstrj", str(data), "model",
+            w.writerow([r["state"], fmt(r["X/X0"], ".10g"), f"{r['state']}/final.lammpstrj", str(data), "model",
                         1 if r["state"] == "fresh" else 0])
     if not figures:
         return
