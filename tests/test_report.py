@@ -1,4 +1,4 @@
-"""The study campaign (cache, keys, scheduling) and the report command (issue 7).
+"""The study campaign (cache, keys, scheduling) and the report command.
 
 The tiny report runs a miniature of every study (n_w = 40, a few thousand steps) so that the
 commands cannot rot; the report's helpers are checked on numbers that could be wrong.
@@ -19,7 +19,8 @@ from cellsph.studies import cases as S
 from cellsph.runs.cache import Cache, Run, make_run, model_hash, run_all
 from cellsph.measure.io import Frame
 from cellsph.measure.cell import detached_fraction
-from cellsph.studies.write import _trend, grid_neighbours, timing_breakdown
+from cellsph.studies.part1 import grid_neighbours, timing_breakdown
+from cellsph.studies.part3 import trend
 
 BIN = Path(sys.executable).parent
 
@@ -81,9 +82,9 @@ def test_trend_sign() -> None:
     st = S.STUDIES[2]   # k_b: values 0.01 .. 100
     up = {v.label: {"moisture_020": {"A": v.value}} for v in st.variants}
     down = {v.label: {"moisture_020": {"A": -v.value}} for v in st.variants}
-    assert _trend(up, st, "moisture_020", "A") == pytest.approx(1.0)
-    assert _trend(down, st, "moisture_020", "A") == pytest.approx(-1.0)
-    assert math.isnan(_trend({}, st, "moisture_020", "A"))
+    assert trend(up, st, "moisture_020", "A") == pytest.approx(1.0)
+    assert trend(down, st, "moisture_020", "A") == pytest.approx(-1.0)
+    assert math.isnan(trend({}, st, "moisture_020", "A"))
 
 
 def test_detached_fraction() -> None:

@@ -39,7 +39,7 @@ from .launch import newest_restart, run_deck
 TABLE1 = CellSpec()
 M0 = TABLE1.m0
 #: the builder's default fluid-wall gap eps0/x0 (the shipped cells)
-EPS0_DEFAULT = 0.2
+EPS0_DEFAULT = TABLE1.eps_ratio
 #: files whose content decides a run's result
 MODEL_GLOBS = ("inputs/*.lmp", "inputs/data/*.data", "lammps-plugin/*.cpp", "lammps-plugin/*.h",
                "analysis/cellsph/model/builder.py")

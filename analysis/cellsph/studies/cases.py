@@ -1,4 +1,4 @@
-"""The studies of the report (issue 7): which runs each one needs.
+"""The studies of the report: which runs each one needs, and the plan of a report call.
 
 * Part 1, speed against error (fresh state, the decks' own steady-state criterion):
   resolution n_w = 40..160 on 1 and 2 ranks, h0/x0 (15-26 neighbours), eps0/x0 = 1 .. 0.1,
@@ -19,7 +19,18 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from ..runs.cache import Run, make_run
+from ..model.params import param
+from ..runs.cache import EPS0_DEFAULT, Run, make_run
+
+#: Table 1's resolution n_w
+NW = int(param("nw"))
+
+
+def times(name: str, factor: float) -> str:
+    """Deck text of ``factor`` x the parameter ``name`` of inputs/params.lmp, as a short
+    exponent (``times("Lp", 100)`` = '2.5e-4')."""
+    mantissa, exp = f"{factor * param(name):.6e}".split("e")
+    return f"{mantissa.rstrip('0').rstrip('.')}e{int(exp)}"
 
 #: output cadence of every study run (not part of a run's key)
 IO = {"dumpevery": "100000", "restartevery": "50000", "thermoevery": "10000"}
@@ -27,16 +38,17 @@ IO = {"dumpevery": "100000", "restartevery": "50000", "thermoevery": "10000"}
 GUARD = 800000
 
 
-def fresh(nw: int = 100, nprocs: int = 1, eps0: float = 0.2, **var: object) -> Run:
+def fresh(nw: int = NW, nprocs: int = 1, eps0: float = EPS0_DEFAULT, **var: object) -> Run:
     """The fresh state with the decks' steady-state criterion and part 1's guard."""
     var.setdefault("maxsteps", GUARD)
     return make_run("fresh", nw, nprocs, eps0, IO, **var)
 
 
-def scaled_contact(n: int, ref: int = 100, f0: float = 1e-12) -> float:
+def scaled_contact(n: int, ref: int = NW, f0: float | None = None) -> float:
     """Fluid-wall repulsion strength f0_rf (N m) at resolution ``n`` that keeps f0/x0^2 at its
     Table-1 value for n_w = ``ref``: the load a fluid particle puts on the wall, P x0 Z, grows with
-    x0, the Eq. 6 force at a given r/r0 falls as f0/x0."""
+    x0, the Eq. 6 force at a given r/r0 falls as f0/x0.  ``f0``: Table 1's f0_rf by default."""
+    f0 = param("f0rf") if f0 is None else f0
     return f0 * (math.sin(math.pi / n) / math.sin(math.pi / ref)) ** 2
 
 
@@ -56,7 +68,7 @@ EPS0_RATIOS = (1.0, 0.5, 0.2, 0.1)
 TIME_STEPS = (0.5e-9, 1e-9, 2e-9, 4e-9, 8e-9)
 
 
-def part1_points(resolutions=RESOLUTIONS, h0=H0_RATIOS, eps0=EPS0_RATIOS, dts=TIME_STEPS, nw: int = 100,
+def part1_points(resolutions=RESOLUTIONS, h0=H0_RATIOS, eps0=EPS0_RATIOS, dts=TIME_STEPS, nw: int = NW,
                  guard: int = GUARD) -> list[Point]:
     """Every run of part 1 (the base setting appears on every axis; it is one run)."""
     pts: list[Point] = []
@@ -73,23 +85,24 @@ def part1_points(resolutions=RESOLUTIONS, h0=H0_RATIOS, eps0=EPS0_RATIOS, dts=TI
     for p in (1, 2):
         ranks = f" ({p} rank{'s' if p > 1 else ''})"
         for r in h0:
-            run = fresh(nw, p, maxsteps=guard) if r == 1.3 else fresh(nw, p, maxsteps=guard, h0ratio=r)
+            run = fresh(nw, p, maxsteps=guard) if r == param("h0ratio") else fresh(nw, p, maxsteps=guard, h0ratio=r)
             pts.append(Point("h0/x0" + ranks, r, f"h0/x0 = {r:g}", run))
         for e in eps0:
             pts.append(Point("eps0/x0" + ranks, e, f"eps0/x0 = {e:g}", fresh(nw, p, eps0=e, maxsteps=guard)))
+    dt0 = param("dt")
     for dt in dts:
-        s = 1e-9 / dt
-        if dt == 1e-9:
+        s = dt0 / dt
+        if dt == dt0:
             run = fresh(nw, maxsteps=guard)
-        elif dt > 1e-9:   # beyond the default step: the hard-case runs (their guard)
+        elif dt > dt0:   # beyond the default step: the hard-case runs (their guard)
             run = hard_case(f"dt_{dt:.0e}".replace("e-0", "e-")).run()
         else:             # steady-state window and guard in the same physical time
-            run = fresh(nw, maxsteps=int(guard * s), dt=f"{dt:.0e}", check=int(2000 * s),
-                        minsteps=int(20000 * s))
+            run = fresh(nw, maxsteps=int(guard * s), dt=f"{dt:.0e}", check=int(param("check") * s),
+                        minsteps=int(param("minsteps") * s))
         pts.append(Point("dt (1 rank)", dt, f"dt = {dt:g} s", run))
-        if dt < 1e-9:     # the stable steps also on 2 ranks (the unstable ones fail the same way)
+        if dt < dt0:     # the stable steps also on 2 ranks (the unstable ones fail the same way)
             pts.append(Point("dt (2 ranks)", dt, f"dt = {dt:g} s", run.with_(nprocs=2)))
-        elif dt == 1e-9:
+        elif dt == dt0:
             pts.append(Point("dt (2 ranks)", dt, f"dt = {dt:g} s", fresh(nw, 2, maxsteps=guard)))
     return pts
 
@@ -115,7 +128,7 @@ class Case:
     what: str
     var: dict[str, str] = field(default_factory=dict)
     xfrac: float | None = None
-    nw: int = 100
+    nw: int = NW
     remedy: str = ""          #: the failure mechanism found and what stabilises it
     guard: int | None = None  #: this case's own guard (steps), else the matrix's
 
@@ -152,41 +165,41 @@ HARD_CASES = (
          remedy=_JUMP),
     Case("ramp_x010", "moisture_020", "X/X0 = 0.1 by the decks' 0.4 ms mass ramp", {"xfrac": "0.1"}, 0.1,
          remedy=_RAMP),
-    Case("lp_x2", "fresh", "fresh cell, L_p x 2", {"Lp": "5e-6"},
+    Case("lp_x2", "fresh", "fresh cell, L_p x 2", {"Lp": times("Lp", 2)},
          remedy=_LP),
-    Case("lp_x5", "fresh", "fresh cell, L_p x 5", {"Lp": "1.25e-5"},
+    Case("lp_x5", "fresh", "fresh cell, L_p x 5", {"Lp": times("Lp", 5)},
          remedy=_LP),
-    Case("lp_x10", "fresh", "fresh cell, L_p x 10", {"Lp": "2.5e-5"},
+    Case("lp_x10", "fresh", "fresh cell, L_p x 10", {"Lp": times("Lp", 10)},
          remedy=_LP),
-    Case("lp_x20", "fresh", "fresh cell, L_p x 20", {"Lp": "5e-5"},
+    Case("lp_x20", "fresh", "fresh cell, L_p x 20", {"Lp": times("Lp", 20)},
          remedy=_LP),
-    Case("lp_x50", "fresh", "fresh cell, L_p x 50", {"Lp": "1.25e-4"},
+    Case("lp_x50", "fresh", "fresh cell, L_p x 50", {"Lp": times("Lp", 50)},
          remedy=_LP),
-    Case("lp_x100", "fresh", "fresh cell, L_p x 100 (explicit Eq. 17)", {"Lp": "2.5e-4"},
+    Case("lp_x100", "fresh", "fresh cell, L_p x 100 (explicit Eq. 17)", {"Lp": times("Lp", 100)},
          remedy=_LP_EXPLICIT),
-    Case("lp_x200", "fresh", "fresh cell, L_p x 200 (explicit Eq. 17)", {"Lp": "5e-4"},
+    Case("lp_x200", "fresh", "fresh cell, L_p x 200 (explicit Eq. 17)", {"Lp": times("Lp", 200)},
          remedy=_LP_EXPLICIT),
     Case("lp_x100_implicit", "fresh", "fresh cell, L_p x 100, implicit Eq. 17 (the remedy)",
-         {"Lp": "2.5e-4", "implicit": "yes"},
+         {"Lp": times("Lp", 100), "implicit": "yes"},
          remedy=_LP_IMPLICIT),
     Case("lp_x200_implicit", "fresh", "fresh cell, L_p x 200, implicit Eq. 17 (the remedy)",
-         {"Lp": "5e-4", "implicit": "yes"},
+         {"Lp": times("Lp", 200), "implicit": "yes"},
          remedy=_LP_IMPLICIT),
-    Case("stiff_8E", "moisture_020", "X/X0 = 0.2, wall stiffness 8 E", {"G": "144e6"}, 0.2,
+    Case("stiff_8E", "moisture_020", "X/X0 = 0.2, wall stiffness 8 E", {"G": times("G", 8)}, 0.2,
          remedy=_STAGE2_SLOW),
-    Case("kb_0.01", "moisture_040", "X/X0 = 0.4, bending 0.01 k_b", {"kb": "1e-13"}, 0.4,
+    Case("kb_0.01", "moisture_040", "X/X0 = 0.4, bending 0.01 k_b", {"kb": times("kb", 0.01)}, 0.4,
          remedy=_STAGE2_SLOW),
-    Case("kb_100", "moisture_040", "X/X0 = 0.4, bending 100 k_b", {"kb": "1e-9"}, 0.4,
+    Case("kb_100", "moisture_040", "X/X0 = 0.4, bending 100 k_b", {"kb": times("kb", 100)}, 0.4,
          remedy=_STAGE2_SLOW),
-    Case("fa_10", "moisture_040", "X/X0 = 0.4, attraction 10 f0_a", {"f0a": "2e-11"}, 0.4,
+    Case("fa_10", "moisture_040", "X/X0 = 0.4, attraction 10 f0_a", {"f0a": times("f0a", 10)}, 0.4,
          remedy=_STAGE2_SLOW),
-    Case("stiff_8E_long", "moisture_020", "stiff_8E with a 1.5e6-step guard", {"G": "144e6"}, 0.2,
+    Case("stiff_8E_long", "moisture_020", "stiff_8E with a 1.5e6-step guard", {"G": times("G", 8)}, 0.2,
          remedy=_LONGER, guard=1500000),
-    Case("kb_0.01_long", "moisture_040", "kb_0.01 with a 1.5e6-step guard", {"kb": "1e-13"}, 0.4,
+    Case("kb_0.01_long", "moisture_040", "kb_0.01 with a 1.5e6-step guard", {"kb": times("kb", 0.01)}, 0.4,
          remedy=_LONGER, guard=1500000),
-    Case("kb_100_long", "moisture_040", "kb_100 with a 1.5e6-step guard", {"kb": "1e-9"}, 0.4,
+    Case("kb_100_long", "moisture_040", "kb_100 with a 1.5e6-step guard", {"kb": times("kb", 100)}, 0.4,
          remedy=_LONGER, guard=1500000),
-    Case("fa_10_long", "moisture_040", "fa_10 with a 1.5e6-step guard", {"f0a": "2e-11"}, 0.4,
+    Case("fa_10_long", "moisture_040", "fa_10 with a 1.5e6-step guard", {"f0a": times("f0a", 10)}, 0.4,
          remedy=_LONGER, guard=1500000),
     Case("nw40", "fresh", "fresh cell, n_w = 40", {}, None, 40,
          remedy=_RESOLUTION),
@@ -214,7 +227,7 @@ class Variant:
     label: str
     value: float              #: the varied quantity (multiple of Table 1, or n_w)
     var: dict[str, str] = field(default_factory=dict)
-    nw: int = 100
+    nw: int = NW
     base: bool = False        #: Table 1 (the reference variant)
 
 
@@ -240,8 +253,9 @@ class Study:
 BASE = Variant("Table 1", 1.0, base=True)
 
 
-def _scaled(label: str, name: str, table1: float, factors) -> tuple[Variant, ...]:
-    return tuple(BASE if f == 1 else Variant(f"{f:g} {label}", f, {name: f"{table1 * f:.6g}"}) for f in factors)
+def _scaled(label: str, name: str, factors) -> tuple[Variant, ...]:
+    """Variants with the parameter ``name`` at ``factors`` x its Table-1 value (1: the base)."""
+    return tuple(BASE if f == 1 else Variant(f"{f:g} {label}", f, {name: f"{param(name) * f:.6g}"}) for f in factors)
 
 
 STUDIES = (
@@ -251,17 +265,17 @@ STUDIES = (
            Variant("no WFAF", 3.0, {"f0a": "0"}), Variant("neither", 4.0, {"kb": "0", "f0a": "0"})),
           "Without WBS the cell loses circularity and forms sharp local edges when dry; without WFAF the fluid "
           "separates from the wall at X/X0 = 0.2 and the cell does not shrink at 0.4-0.85; fresh cells hardly differ."),
-    Study("f0a", "Wall-fluid attraction strength f0_a", "10-11", _scaled("f0_a", "f0a", 2e-12, (0.01, 0.1, 1, 5, 10)),
+    Study("f0a", "Wall-fluid attraction strength f0_a", "10-11", _scaled("f0_a", "f0a", (0.01, 0.1, 1, 5, 10)),
           "Weak attraction lets the fluid lose contact with the wall; strong attraction gives more area and diameter "
           "reduction, local wall collapse and self-folding, lower roundness; the perimeter is hardly affected."),
-    Study("kb", "Wall bending stiffness k_b", "12-13", _scaled("k_b", "kb", 1e-11, (0.01, 0.1, 1, 10, 100)),
+    Study("kb", "Wall bending stiffness k_b", "12-13", _scaled("k_b", "kb", (0.01, 0.1, 1, 10, 100)),
           "Low k_b gives sharp local bends; high k_b gives wall collapse or self-folding, a faster fall of area, "
           "diameter and roundness; the perimeter is hardly affected."),
-    Study("E", "Wall stiffness E (through G = E/3)", "14-15", _scaled("E", "G", 18e6, (1, 2, 4, 6, 8)),
+    Study("E", "Wall stiffness E (through G = E/3)", "14-15", _scaled("E", "G", (1, 2, 4, 6, 8)),
           "Stiffer walls resist the fall of area and diameter at early and intermediate dryness (not at the end), "
           "clearly resist the perimeter reduction, wrinkle more when dry; elongation and compactness barely change."),
     Study("resolution", "Particle resolution n_w (n_f from the builder)", "16-17",
-          tuple(Variant("Table 1 (n_w = 100)", 100.0, base=True) if n == 100 else Variant(f"n_w = {n}", float(n), nw=n)
+          tuple(Variant("Table 1 (n_w = 100)", 100.0, base=True) if n == NW else Variant(f"n_w = {n}", float(n), nw=n)
                 for n in RESOLUTIONS),
           "Low resolutions respond less to the moisture reduction (area and diameter fall less, the cell stays round, "
           "no wrinkles); high resolutions follow the n_w = 100 model; the perimeter is the same for all."),
@@ -270,3 +284,24 @@ STUDIES = (
 
 def hard_case(name: str) -> Case:
     return next(c for c in HARD_CASES if c.name == name)
+
+
+# ---------------------------------------------------------------- the plan of a report call
+@dataclass(frozen=True)
+class Plan:
+    """What one report call runs and reports (built by :func:`cellsph.studies.report.plan`)."""
+
+    part1: tuple[Point, ...]                      #: part 1's points
+    bench: tuple[Run, ...]                        #: part 1's timings, alone on the machine
+    hard: tuple[Case, ...]                        #: part 2's cases
+    hard_guard: int                               #: part 2's guard (steps), unless a case has its own
+    studies: tuple[Study, ...]                    #: part 3's studies
+    states: tuple[tuple[str, float | None], ...]  #: part 3's (deck, X/X0) per variant
+    stage1: dict[str, str]                        #: part 3's protocol of the stage-1 states
+    stage2: dict[str, str]                        #: part 3's protocol of the stage-2 states
+    runs: tuple[Run, ...]                         #: every run of the requested parts
+    tiny: bool = False                            #: the CI miniature
+
+    def study_runs(self, st: Study, v: Variant) -> list[tuple[str, float | None, Run]]:
+        """The (deck, X/X0, run) of variant ``v`` of study ``st`` under this plan's protocol."""
+        return st.runs(v, self.states, self.stage1, self.stage2)

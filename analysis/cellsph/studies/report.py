@@ -1,4 +1,4 @@
-"""``cellsph-report``: run the studies of issue 7 (cached) and write ``docs/results.md``.
+"""``cellsph-report``: run the studies (cached) and write ``docs/results.md``.
 
     cellsph-report [--out runs/report] [-o docs/results.md] [--jobs 2] [--parts 1,2,3]
                    [--no-run] [--tiny]
@@ -24,39 +24,37 @@ from . import cases as S
 from ..runs.cache import Cache, Run, run_all
 
 
-def plan(parts: Sequence[int], tiny: bool = False) -> dict[str, object]:
+def plan(parts: Sequence[int], tiny: bool = False) -> S.Plan:
     """The runs of the requested parts (and, for tiny, the miniature settings)."""
     if tiny:
         guard = 3000
-        p1 = S.part1_points(resolutions=(40,), h0=(1.3, 1.45), eps0=(0.2, 0.5), dts=(1e-9,), nw=40, guard=guard)
-        hard = [S.Case("tiny_lp_x100", "fresh", "n_w = 40, L_p x 100 (explicit)", {"Lp": "2.5e-4"}, None, 40),
-                S.Case("tiny_jump", "moisture_020", "n_w = 40, X/X0 = 0.2 at once", {"rampsteps": "1"}, 0.2, 40)]
+        p1 = S.part1_points(resolutions=(40,), h0=(S.param("h0ratio"), 1.45), eps0=(S.EPS0_DEFAULT, 0.5),
+                            dts=(S.param("dt"),), nw=40, guard=guard)
+        hard = (S.Case("tiny_lp_x100", "fresh", "n_w = 40, L_p x 100 (explicit)", {"Lp": S.times("Lp", 100)}, None, 40),
+                S.Case("tiny_jump", "moisture_020", "n_w = 40, X/X0 = 0.2 at once", {"rampsteps": "1"}, 0.2, 40))
         hard_guard = guard
         states = (("fresh", None), ("moisture_020", 0.2))
         stage1 = {"tol": "1e-4", "maxsteps": str(guard), "minsteps": "1000", "check": "500"}
         stage2 = {"tol": "1e-4", "maxsteps": str(guard), "rampsteps": "2000", "minsteps": "1000", "check": "500"}
-        studies = [S.Study(st.name, st.title, st.figures,
-                           tuple(S.Variant(v.label, v.value, v.var, 40, v.base)
-                                 for v in [next(u for u in st.variants if u.base),
-                                           next(u for u in st.variants if not u.base)]),
-                           st.paper) for st in S.STUDIES[:-1]]
+        studies = tuple(S.Study(st.name, st.title, st.figures,
+                                tuple(S.Variant(v.label, v.value, v.var, 40, v.base)
+                                      for v in [next(u for u in st.variants if u.base),
+                                                next(u for u in st.variants if not u.base)]),
+                                st.paper) for st in S.STUDIES[:-1])
     else:
-        p1, hard, hard_guard = S.part1_points(), list(S.HARD_CASES), 700000
-        states, stage1, stage2, studies = S.SENS_STATES, None, None, list(S.STUDIES)
+        p1, hard, hard_guard = tuple(S.part1_points()), S.HARD_CASES, 700000
+        states, stage1, stage2, studies = S.SENS_STATES, S.SENS_STAGE1, S.SENS_STAGE2, S.STUDIES
     runs: list[Run] = []
-    bench = [S.bench(n, p, 2000 if tiny else S.BENCH_STEPS) for n in ((40,) if tiny else S.RESOLUTIONS) for p in (1, 2)]
+    bench = tuple(S.bench(n, p, 2000 if tiny else S.BENCH_STEPS) for n in ((40,) if tiny else S.RESOLUTIONS)
+                  for p in (1, 2))
     if 1 in parts:
-        runs += [p.run for p in p1] + bench
+        runs += [p.run for p in p1] + list(bench)
     if 2 in parts:
         runs += [c.run(hard_guard) for c in hard]
-    sens = {}
     if 3 in parts:
-        for st in studies:
-            sens[st.name] = {v.label: st.runs(v, states, stage1, stage2) for v in st.variants}
-            runs += [r for v in st.variants for _, _, r in sens[st.name][v.label]]
-    return {"part1": p1, "hard": hard, "hard_guard": hard_guard, "studies": studies, "sens": sens,
-            "runs": runs, "bench": bench, "tiny": tiny,
-            "protocol": (stage1, stage2) if tiny else None, "states": states}
+        runs += [r for st in studies for v in st.variants for _, _, r in st.runs(v, states, stage1, stage2)]
+    return S.Plan(tuple(p1), bench, tuple(hard), hard_guard, studies, states, dict(stage1), dict(stage2),
+                  tuple(runs), tiny)
 
 
 def _progress(k: int, n: int, r: Run, dt: float) -> None:
@@ -91,10 +89,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     cache = Cache(out, progress=not ns.quiet)
     p = plan(parts, ns.tiny)
     t0 = time.perf_counter()
-    todo = [r for r in dict.fromkeys(p["runs"]) if not cache.done(r)]
-    print(f"cellsph-report: {len(p['runs'])} runs, {len(todo)} to compute, cache {out}", flush=True)
+    todo = [r for r in dict.fromkeys(p.runs) if not cache.done(r)]
+    print(f"cellsph-report: {len(p.runs)} runs, {len(todo)} to compute, cache {out}", flush=True)
     if not ns.no_run:
-        run_all(cache, p["runs"], ns.jobs, _progress)
+        run_all(cache, p.runs, ns.jobs, _progress)
     t_run = time.perf_counter() - t0
     if ns.run_only:
         print(f"cellsph-report: runs done in {t_run:.0f} s")
