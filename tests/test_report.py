@@ -16,7 +16,8 @@ import numpy as np
 import pytest
 
 from cellsph.studies import cases as S
-from cellsph.runs.cache import Cache, Run, make_run, model_hash, run_all
+from cellsph.runs.cache import Cache, Run, make_run, model_hash
+from cellsph.runs.engine import run_all
 from cellsph.measure.io import Frame
 from cellsph.measure.cell import detached_fraction
 from cellsph.studies.part1 import grid_neighbours, timing_breakdown

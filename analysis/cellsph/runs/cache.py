@@ -1,8 +1,9 @@
-"""Cached, resumable runs of the state decks, side by side on the machine's cores.
+"""Cached, resumable runs of the state decks.
 
 A :class:`Run` is one deck (``inputs/<deck>.lmp``) with ``-var`` overrides, a resolution, a
-number of MPI ranks and the fluid-wall gap of its built cell.  Its results live in
-``<cache>/<run.key>/``: the deck's own output (``final.txt``, ``final.lammpstrj``,
+number of MPI ranks and the fluid-wall gap of its built cell.  The cache directory is a signac
+project (:mod:`cellsph.runs.engine`): a run's results live in its job directory
+``<cache>/workspace/<id>/`` (linked as ``<cache>/keys/<run.key>``): the deck's own output (``final.txt``, ``final.lammpstrj``,
 ``log.lammps`` ...) plus ``meta.json`` (the run, the commit and model hash it ran with, wall
 and loop time, how many runs shared the machine).  A run is *done* when it has ``final.txt``
 or ``error.txt`` (LAMMPS stopped it) and its ``meta.json`` carries the current model hash;
@@ -10,8 +11,9 @@ an interrupted run continues from its newer restart file.  The model hash covers
 a result depends on (the decks, the data files, the plugin's sources, the builder), so a
 rerun only computes what changed.
 
-:func:`run_all` runs the runs that are not done: runs on one rank ``jobs`` at a time side by
-side, runs on more ranks alone (they need the cores).
+:func:`cellsph.runs.engine.run_all` runs the runs that are not done through signac-flow: runs on
+one rank ``jobs`` at a time side by side, runs on more ranks and timings alone (they need the
+cores); :func:`cellsph.runs.engine.submit` hands them to a cluster's batch scheduler.
 """
 
 from __future__ import annotations
@@ -20,16 +22,16 @@ import fcntl
 import hashlib
 import json
 import math
+import multiprocessing
+import os
 import platform
 import re
 import shutil
 import subprocess
-import threading
 import time
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Iterable
+from typing import Iterator
 
 from .. import REPO_ROOT
 from ..model.builder import CellSpec
@@ -78,7 +80,6 @@ def machine() -> str:
                 break
     except OSError:
         pass
-    import os
     return f"{platform.node()}, {os.cpu_count()} cores, {cpu}"
 
 
@@ -154,25 +155,58 @@ def n_fluid(datafile: Path) -> int:
     return int(m.group(1)) if m else -1
 
 
-class Cache:
-    """The directory of cached runs."""
+def statepoint(run: Run) -> dict:
+    """A run's signac state point: its result-changing settings (what its key spells)."""
+    return {"deck": run.deck, "nw": run.nw, "nprocs": run.nprocs, "var": run.vars, "eps0": run.eps0,
+            "alone": run.alone}
 
-    def __init__(self, root: Path, model: str | None = None, progress: bool = False):
-        self.root = Path(root)
+
+#: files signac keeps in a job directory (never removed with a stale run's output)
+SIGNAC_FILES = ("signac_statepoint.json", "signac_job_document.json")
+
+
+class Cache:
+    """The directory of cached runs (a signac project)."""
+
+    def __init__(self, root: Path, model: str | None = None, progress: bool = False,
+                 report_done: bool = False):
+        import signac
+
+        from .engine import project_of
+
+        self.root = Path(root).resolve()
         self.root.mkdir(parents=True, exist_ok=True)
+        signac.init_project(str(self.root))
+        self.project = project_of(self)   #: the signac-flow project of the cache directory
         self.model = model or model_hash()
         self.commit = git_commit()
         self.progress = progress          #: live progress of each run (cellsph.launch.SteadyProgress)
-        self._lock = threading.Lock()
-        self._rows: dict[int, int] = {}
+        self.report_done = report_done    #: print a line when a run is done
 
-    def _slot(self) -> int:
-        """A terminal row per worker thread for the progress bars of runs side by side."""
-        with self._lock:
-            return self._rows.setdefault(threading.get_ident(), len(self._rows))
+    def job(self, run: Run):
+        return self.project.open_job(statepoint(run))
 
     def dir(self, run: Run) -> Path:
-        return self.root / run.key
+        return Path(self.job(run).path)
+
+    def register(self, run: Run):
+        """The run's job, created with its output cadence (job document) and its key link."""
+        job = self.job(run)
+        job.init()
+        if job.doc.get("io") != dict(run.io):
+            job.doc["io"] = dict(run.io)
+        job.doc.setdefault("key", run.key)
+        link = self.root / "keys" / run.key
+        if not link.is_symlink():
+            link.parent.mkdir(exist_ok=True)
+            link.symlink_to(Path("..") / "workspace" / job.id)
+        return job
+
+    def run_of(self, job) -> Run:
+        """The run of a job of this cache."""
+        sp = job.cached_statepoint
+        return Run(sp["deck"], int(sp["nw"]), int(sp["nprocs"]), tuple(sorted(dict(sp["var"]).items())),
+                   float(sp["eps0"]), tuple(sorted(dict(job.doc.get("io", {})).items())), bool(sp["alone"]))
 
     def meta(self, run: Run) -> dict:
         p = self.dir(run) / "meta.json"
@@ -189,7 +223,8 @@ class Cache:
         m = self.meta(run)
         if d.is_dir() and m and m.get("model") != self.model:
             for p in d.iterdir():
-                p.unlink()
+                if p.name not in SIGNAC_FILES:
+                    p.unlink()
 
     def execute(self, run: Run, wait: bool = True) -> bool:
         """Run (or resume) one run into its directory; records meta.json.  A run another process
@@ -197,7 +232,7 @@ class Cache:
         left alone (returns False)."""
         if self.done(run):
             return True
-        self.dir(run).mkdir(parents=True, exist_ok=True)
+        self.register(run)
         with open(self.dir(run) / ".lock", "w") as lock:
             try:
                 fcntl.flock(lock, fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
@@ -225,11 +260,14 @@ class Cache:
         resuming = newest_restart(d) is not None
         # one-rank runs hold the cache's machine lock shared; timings and multi-rank runs (which
         # need every core) hold it alone, so they never share the machine with another run of
-        # this or another report command
+        # this or another report command.  In a batch job the scheduler gives the run its cores.
+        batch = any(v in os.environ for v in ("SLURM_JOB_ID", "PBS_JOBID"))
         with open(self.root / ".machine", "w") as mlock:
-            fcntl.flock(mlock, fcntl.LOCK_EX if run.alone or run.nprocs > 1 else fcntl.LOCK_SH)
+            if not batch:
+                fcntl.flock(mlock, fcntl.LOCK_EX if run.alone or run.nprocs > 1 else fcntl.LOCK_SH)
+            worker = multiprocessing.current_process()._identity      # (k,) in a pool's k-th worker
             res = run_deck(run.deck, d, var, run.nprocs, progress=self.progress and run.key,
-                           position=self._slot())
+                           position=worker[0] - 1 if worker else 0)
         wall = res.wall_s
         old = self.meta(run) if resuming and not inherited else inherited
         if res.error is not None:
@@ -246,21 +284,16 @@ class Cache:
     def _predecessor(self, run: Run) -> Run | None:
         """The done run with the same settings but a shorter guard (the longest such), if any."""
         steps = int(run.vars.get("maxsteps", 0))
+        mine = dict(run.vars)
+        mine.pop("maxsteps", None)
         best, best_steps = None, 0
-        for meta_path in self.root.glob("*/meta.json"):
-            m = json.loads(meta_path.read_text())
-            r = m.get("run", {})
-            var = dict(r.get("var", {}))
+        twins = {k: v for k, v in statepoint(run).items() if k != "var"}
+        for job in self.project.find_jobs(twins):
+            pre = self.run_of(job)
+            var = dict(pre.vars)
             prev = int(var.pop("maxsteps", 0))
-            mine = dict(run.vars)
-            mine.pop("maxsteps", None)
-            if (m.get("model") == self.model and r.get("deck") == run.deck and r.get("nw") == run.nw
-                    and r.get("nprocs") == run.nprocs and r.get("eps0") == run.eps0 and var == mine
-                    and meta_path.parent.name.endswith("-alone") == run.alone
-                    and best_steps < prev < steps and (meta_path.parent / "final.txt").is_file()):
-                best = Run(run.deck, run.nw, run.nprocs, tuple(sorted({**var, "maxsteps": str(prev)}.items())),
-                           run.eps0, run.io, run.alone)
-                best_steps = prev
+            if var == mine and best_steps < prev < steps and self.done(pre) and self.result(pre).ok:
+                best, best_steps = pre, prev
         return best
 
     def _extend(self, run: Run) -> dict:
@@ -277,7 +310,7 @@ class Cache:
         last = newest_restart(src)
         meta = dict(self.meta(pre))
         if f.get("steady") == 1:
-            names = [p.name for p in src.iterdir() if p.name not in ("meta.json", ".lock")]
+            names = [p.name for p in src.iterdir() if p.name not in ("meta.json", ".lock") + SIGNAC_FILES]
         elif last is not None:
             names = [last.name, "log.lammps", "steady.txt", "dump.lammpstrj"]
         else:
@@ -291,8 +324,15 @@ class Cache:
             (d / "meta.json").write_text(json.dumps(meta, indent=1) + "\n")
         return meta
 
+    def records(self) -> Iterator[tuple[Run, dict]]:
+        """(run, meta.json) of every job of the cache that has run."""
+        for job in self.project:
+            p = Path(job.path) / "meta.json"
+            if p.is_file():
+                yield self.run_of(job), json.loads(p.read_text())
+
     def result(self, run: Run) -> "Result":
-        return Result(run, self.dir(run), self.meta(run))
+        return Result(run, self.dir(run), self.meta(run), self.root)
 
 
 def loop_time(log: Path) -> float:
@@ -309,6 +349,7 @@ class Result:
     run: Run
     dir: Path
     meta: dict
+    root: Path          #: the cache directory (where built cells are kept)
 
     @property
     def ok(self) -> bool:
@@ -331,7 +372,7 @@ class Result:
 
     @property
     def data(self) -> Path:
-        return data_file(self.run, self.dir.parent)
+        return data_file(self.run, self.root)
 
     @property
     def loop_s(self) -> float:
@@ -342,33 +383,3 @@ class Result:
         log = self.dir / "log.lammps"
         steps = re.findall(r"^\s*(\d+)\s+[-0-9.eE+]+\s", log.read_text(), re.M) if log.is_file() else []
         return int(steps[-1]) if steps else 0
-
-
-def run_all(cache: Cache, runs: Iterable[Run], jobs: int = 2,
-            progress: Callable[[int, int, Run, float], None] | None = None) -> None:
-    """Run every run of ``runs`` that is not done: one-rank runs ``jobs`` side by side in the given
-    order, then the multi-rank runs and the timings (``alone``) one at a time.  (Other processes
-    are not seen: run one report command at a time for clean timings.)"""
-    todo = list(dict.fromkeys(r for r in runs if not cache.done(r)))
-    serial = [r for r in todo if r.nprocs > 1 or r.alone]
-    side = [r for r in todo if r not in serial]
-    total = len(todo)
-    count = [0]
-
-    def one(r: Run, wait: bool) -> bool:
-        t0 = time.perf_counter()
-        if not cache.execute(r, wait):
-            return False
-        with cache._lock:
-            count[0] += 1
-            k = count[0]
-        if progress:
-            progress(k, total, r, time.perf_counter() - t0)
-        return True
-
-    # runs another process holds are skipped at first and waited for at the end
-    with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
-        busy = [r for r, ok in zip(side, pool.map(lambda r: one(r, False), side)) if not ok]
-        list(pool.map(lambda r: one(r, True), busy))
-    for r in serial:
-        one(r, True)

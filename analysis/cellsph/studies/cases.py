@@ -38,6 +38,21 @@ IO = {"dumpevery": "100000", "restartevery": "50000", "thermoevery": "10000"}
 GUARD = 800000
 
 
+#: a batch job's wall time: part 1's measured 1-rank cost (about 160 ns per particle-step, n_w = 40..160,
+#: docs/results/report.md) times this margin for a slower or shared cluster core, at least 15 minutes
+WALL_NS_PER_PARTICLE_STEP = 160
+WALL_MARGIN = 3.0
+
+
+def walltime_hours(run: Run) -> float:
+    """The wall time (h) to request for ``run`` as a batch job: its guard (the decks' default
+    1e6 steps without one) x its particles (n_w + about 0.08 n_w^2 fluid) x the measured cost,
+    with no speed-up assumed for more ranks."""
+    steps = int(run.vars.get("maxsteps", param("maxsteps")))
+    particles = run.nw + 0.08 * run.nw ** 2
+    return max(0.25, round(WALL_MARGIN * steps * particles * WALL_NS_PER_PARTICLE_STEP * 1e-9 / 3600, 2))
+
+
 def fresh(nw: int = NW, nprocs: int = 1, eps0: float = EPS0_DEFAULT, **var: object) -> Run:
     """The fresh state with the decks' steady-state criterion and part 1's guard."""
     var.setdefault("maxsteps", GUARD)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from typing import Sequence
@@ -59,10 +58,9 @@ Spans = dict[str, tuple[float, float]]
 def spans(cache: Cache) -> Spans:
     """(start, end) in seconds since the epoch of every run in the cache (the last call of a resumed run)."""
     out = {}
-    for meta_path in cache.root.glob("*/meta.json"):
-        m = json.loads(meta_path.read_text())
+    for run, m in cache.records():
         if "end_epoch" in m:
-            out[meta_path.parent.name] = (float(m["start_epoch"]), float(m["end_epoch"]))
+            out[run.key] = (float(m["start_epoch"]), float(m["end_epoch"]))
     return out
 
 

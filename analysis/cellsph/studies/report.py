@@ -1,12 +1,14 @@
 """``cellsph-report``: run the studies (cached) and write ``docs/results/report.md``.
 
     cellsph-report [--out runs/report] [-o docs/results/report.md] [--jobs 2] [--parts 1,2,3]
-                   [--no-run] [--tiny]
+                   [--no-run] [--tiny] [--submit slurm|pbs [--pretend] [--template FILE] [--flag F]]
 
 Part 1 (speed against error), part 2 (hard cases) and part 3 (the paper's sensitivity
-studies) are defined in :mod:`cellsph.studies.cases`; their runs are made by
-:mod:`cellsph.runs.cache` (cached in ``--out``, resumable, one-rank runs ``--jobs`` side by
-side).  The report and its figures are written next to ``-o``.  ``--tiny`` runs a miniature
+studies) are defined in :mod:`cellsph.studies.cases`; their runs are jobs of the signac-flow
+project :mod:`cellsph.runs.engine` (cached in ``--out``, resumable, one-rank runs ``--jobs``
+side by side).  ``--submit`` hands the missing runs to a cluster's batch scheduler instead,
+one job per run with its ranks and wall time (``--pretend``: print the job scripts); a later
+call without ``--submit`` finds them done and writes the report.  The report and its figures are written next to ``-o``.  ``--tiny`` runs a miniature
 of every study (n_w = 40, a few thousand steps) for the CI test: the numbers then mean
 nothing, the commands are exercised.
 """
@@ -21,7 +23,7 @@ from typing import Sequence
 
 from .. import REPO_ROOT
 from . import cases as S
-from ..runs.cache import Cache, Run, run_all
+from ..runs.cache import Cache, Run
 
 
 def plan(parts: Sequence[int], tiny: bool = False) -> S.Plan:
@@ -57,10 +59,6 @@ def plan(parts: Sequence[int], tiny: bool = False) -> S.Plan:
                   tuple(runs), tiny)
 
 
-def _progress(k: int, n: int, r: Run, dt: float) -> None:
-    print(f"[{k}/{n}] {r.key} ({dt:.0f} s)", flush=True)
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Command-line entry point."""
     ap = argparse.ArgumentParser(prog="cellsph-report", description=__doc__.splitlines()[0])
@@ -73,6 +71,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--tiny", action="store_true", help="a miniature of every study (CI)")
     ap.add_argument("--quiet", action="store_true", help="no live progress inside a run (on a terminal a bar per run; "
                     "otherwise a line per minute with the step, the steady-state distance and the time left)")
+    ap.add_argument("--submit", choices=("slurm", "pbs"), help="submit the missing runs to this batch scheduler "
+                    "(one job per run), write no report")
+    ap.add_argument("--pretend", action="store_true", help="with --submit: print the job scripts, submit nothing")
+    ap.add_argument("--template", type=Path, help="with --submit: job-script template (Jinja, extends signac-flow's "
+                    "slurm.sh or pbs.sh; example docs/cluster/slurm.sh)")
+    ap.add_argument("--flag", action="append", default=[], help="with --submit: an option for sbatch/qsub (repeatable)")
     ns = ap.parse_args(argv)
     try:
         parts = sorted({int(p) for p in ns.parts.split(",")})
@@ -86,13 +90,20 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"cellsph-report: error: --jobs {ns.jobs} must be >= 1", file=sys.stderr)
         return 2
     out = Path(ns.out) if Path(ns.out).is_absolute() else REPO_ROOT / ns.out
-    cache = Cache(out, progress=not ns.quiet)
+    from ..runs import engine
+
+    cache = Cache(out, progress=not ns.quiet, report_done=True)
     p = plan(parts, ns.tiny)
     t0 = time.perf_counter()
     todo = [r for r in dict.fromkeys(p.runs) if not cache.done(r)]
     print(f"cellsph-report: {len(p.runs)} runs, {len(todo)} to compute, cache {out}", flush=True)
+    if ns.submit:
+        n = engine.submit(cache, p.runs, ns.submit, ns.pretend, ns.template, ns.flag)
+        print(f"cellsph-report: {'would submit' if ns.pretend else 'submitted'} {n} {ns.submit} jobs; "
+              "run cellsph-report again (without --submit) when they are done", flush=True)
+        return 0
     if not ns.no_run:
-        run_all(cache, p.runs, ns.jobs, _progress)
+        engine.run_all(cache, p.runs, ns.jobs)
     t_run = time.perf_counter() - t0
     if ns.run_only:
         print(f"cellsph-report: runs done in {t_run:.0f} s")
