@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -109,3 +110,18 @@ def test_report_submit_pretend_with_the_example_template(tmp_path) -> None:
     assert proc.stdout.count("#SBATCH --account=my_account") == n and "--ntasks=2" in proc.stdout
     # nothing was run
     assert not any((tmp_path / "workspace").glob("*/meta.json"))
+
+
+def test_runs_of_a_cache_by_key_directory_are_adopted(tmp_path) -> None:
+    run = make_run("fresh", 40, 1, io=IO, maxsteps=200)
+    cache = Cache(tmp_path / "new")
+    engine.run_all(cache, [run], jobs=1)
+    # the layout before the engine: <cache>/<run.key>/ with the deck's output and meta.json
+    old = tmp_path / "old"
+    old.mkdir()
+    shutil.copytree(cache.dir(run), old / run.key, ignore=shutil.ignore_patterns("signac_*"))
+    adopted = Cache(old)
+    assert not (old / run.key).exists() and adopted.done(run)
+    assert (adopted.dir(run) / "final.txt").read_bytes() == (cache.dir(run) / "final.txt").read_bytes()
+    assert adopted.job(run).doc["key"] == run.key and engine.submit(adopted, [run], pretend=True) == 0
+

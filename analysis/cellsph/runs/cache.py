@@ -178,10 +178,30 @@ class Cache:
         self.root.mkdir(parents=True, exist_ok=True)
         signac.init_project(str(self.root))
         self.project = project_of(self)   #: the signac-flow project of the cache directory
+        self._adopt_key_directories()
         self.model = model or model_hash()
         self.commit = git_commit()
         self.progress = progress          #: live progress of each run (cellsph.launch.SteadyProgress)
         self.report_done = report_done    #: print a line when a run is done
+
+    def _adopt_key_directories(self) -> None:
+        """Move runs of a cache made before it was a signac project (``<cache>/<run.key>/``) into
+        their job directories, so that they count as done (or resume) instead of being made again."""
+        for meta_path in self.root.glob("*/meta.json"):
+            d = meta_path.parent
+            if d.is_symlink() or d.name in ("workspace", "keys"):
+                continue
+            r = json.loads(meta_path.read_text()).get("run", {})
+            try:
+                run = Run(r["deck"], int(r["nw"]), int(r["nprocs"]), tuple(sorted(r["var"].items())),
+                          float(r["eps0"]), alone=d.name.endswith("-alone"))
+            except (KeyError, TypeError, ValueError, AttributeError):
+                continue
+            job = self.job(run)
+            if run.key == d.name and not Path(job.path).exists():
+                Path(job.path).parent.mkdir(parents=True, exist_ok=True)
+                shutil.move(str(d), job.path)
+                self.register(run)
 
     def job(self, run: Run):
         return self.project.open_job(statepoint(run))

@@ -17,6 +17,7 @@ is missing or stale.  Its directives are the run's resources: ``np`` = the run's
 
 from __future__ import annotations
 
+import logging
 import os
 import sys
 import time
@@ -27,6 +28,15 @@ from flow import FlowProject
 from flow.environment import DefaultPBSEnvironment, DefaultSlurmEnvironment
 
 from .cache import Cache, Run
+
+
+def _no_template_package_warning(record: logging.LogRecord) -> bool:
+    # the dry-run environments below are defined here, and signac-flow looks for job-script
+    # templates next to every environment's module; there are none here, which is fine
+    return not record.getMessage().startswith("Unable to load template from package")
+
+
+logging.getLogger("flow.project").addFilter(_no_template_package_warning)
 
 
 
