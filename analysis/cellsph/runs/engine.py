@@ -12,7 +12,7 @@ is missing or stale.  Its directives are the run's resources: ``np`` = the run's
   process pool), then the multi-rank runs and the timings (``Run.alone``) one at a time.
 * :func:`submit`: one batch job per missing run through signac-flow's SLURM or PBS
   environment (``pretend``: print the job scripts instead of submitting them).  A job runs
-  ``python -m cellsph.runs.engine exec compute <id>`` in the cache directory.
+  ``python -m cellsph.runs.engine run -o compute -j <id>`` in the cache directory.
 """
 
 from __future__ import annotations
@@ -39,10 +39,9 @@ def _no_template_package_warning(record: logging.LogRecord) -> bool:
 logging.getLogger("flow.project").addFilter(_no_template_package_warning)
 
 
-
 class _DryRun:
-    """A scheduler environment for a dry run: the queue is not asked which runs are queued
-    (every missing run gets its script) and nothing is submitted."""
+    """A scheduler environment for a dry run (``pretend``): the queue is not asked which runs
+    are queued, so every missing run gets its script, also where there is no queue command."""
 
     @classmethod
     def is_present(cls) -> bool:          # never picked by signac-flow's environment detection
