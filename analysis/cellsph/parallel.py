@@ -17,6 +17,9 @@ R = TypeVar("R")
 
 def world():
     """MPI.COMM_WORLD (mpi4py), or None when mpi4py cannot be imported."""
+    from .mpistack import check_launcher
+
+    check_launcher()  # a clear error, not an abort in MPI_Init, if the MPI stacks are mixed
     try:
         from mpi4py import MPI
     except ImportError:  # pragma: no cover - mpi4py is a dependency

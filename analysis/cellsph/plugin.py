@@ -5,20 +5,40 @@
 ``LAMMPS_PLUGIN_PATH``, and LAMMPS autoloads every ``*plugin.so`` found there.
 The directory is the CMake output directory itself, so the fresh build is the
 only copy LAMMPS can find.
+
+Which build: ``$CELLSPH_PLUGIN_DIR`` if set; else the environment's own
+``<venv>/share/cellsph/plugin/`` if it has one (``.venv-openmpi/``, the Open MPI
+build of ``scripts/setup_openmpi.sh``, docs/openmpi.md); else the package's
+``_plugin/`` (``scripts/setup.sh``, the wheel and MPICH).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 from typing import Sequence
 
+from .mpistack import check_launcher
+
 PLUGIN_NAME = "cellsphplugin.so"
+#: environment variable naming the plugin directory explicitly
+PLUGIN_DIR_VAR = "CELLSPH_PLUGIN_DIR"
 
 
 def plugin_dir() -> str:
-    """Directory holding ``cellsphplugin.so`` (entry point of group ``lammps.plugins``)."""
+    """Directory holding ``cellsphplugin.so`` (entry point of group ``lammps.plugins``).
+
+    Called by the wheel's ``lmp`` launcher before LAMMPS starts: exits with a clear
+    message if the other MPI stack's ``mpirun`` started it (cellsph.mpistack).
+    """
+    check_launcher()
+    if os.environ.get(PLUGIN_DIR_VAR):
+        return os.environ[PLUGIN_DIR_VAR]
+    own = Path(sys.prefix) / "share" / "cellsph" / "plugin"
+    if own.is_dir():
+        return str(own)
     return str(Path(__file__).resolve().parent / "_plugin")
 
 
@@ -32,9 +52,16 @@ def open_lammps(args: Sequence[str] = ("-log", "none", "-screen", "none"), comm=
 
     ``mpi4py.MPI`` is imported first: it loads the venv's ``libmpi.so.12`` that
     ``liblammps.so`` needs (otherwise: "libmpi.so.12: cannot open shared object file").
+    The plugin directory is put first on ``LAMMPS_PLUGIN_PATH`` here too: a LAMMPS
+    Python module built from source does not read the entry point.
     """
+    check_launcher()
     from mpi4py import MPI  # noqa: F401  (must precede lammps)
     import lammps
+
+    path = os.environ.get("LAMMPS_PLUGIN_PATH", "").split(os.pathsep)
+    if path[0] != plugin_dir():
+        os.environ["LAMMPS_PLUGIN_PATH"] = os.pathsep.join([plugin_dir()] + [p for p in path if p])
 
     return lammps.lammps(cmdargs=list(args), comm=comm)
 
@@ -51,7 +78,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ns = ap.parse_args(argv)
     path = plugin_path()
     if not path.is_file():
-        print(f"cellsph: plugin not built: {path} is missing (run scripts/setup.sh)", file=sys.stderr)
+        print(f"cellsph: plugin not built: {path} is missing (run scripts/setup.sh, or "
+              f"scripts/setup_openmpi.sh for .venv-openmpi)", file=sys.stderr)
         return 1
     lmp = open_lammps()
     styles = plugin_styles(lmp)
