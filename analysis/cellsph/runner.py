@@ -26,6 +26,7 @@ from pathlib import Path
 from typing import Sequence
 
 from . import REPO_ROOT
+from . import mpistack
 
 
 @dataclass(frozen=True)
@@ -55,9 +56,12 @@ COLUMNS = ["state", "stage", "X/X0", "A/A0", "D/D0", "P/P0", "R/R0", "EL/EL0", "
            "wall_time_s", "steady", "fluid_mass_kg", "A_m2", "D_m"]
 
 
-def lmp_command(nprocs: int) -> list[str]:
-    """The venv's lmp launcher, through mpiexec when ``nprocs`` > 1."""
-    bindir = Path(sys.executable).parent
+def lmp_command(nprocs: int, mpi: str | None = None) -> list[str]:
+    """The venv's lmp launcher, through mpiexec when ``nprocs`` > 1.
+
+    ``mpi`` (``mpich``, ``openmpi``) picks the environment of that MPI stack (cellsph.mpistack);
+    default: the running one."""
+    bindir = mpistack.bindir(mpi or mpistack.venv_stack())
     cmd = [str(bindir / "lmp")]
     if nprocs > 1:
         cmd = [str(bindir / "mpiexec"), "-n", str(nprocs)] + cmd
@@ -82,11 +86,11 @@ def newest_restart(outdir: Path) -> Path | None:
     return max(files, key=lambda p: p.stat().st_mtime) if files else None
 
 
-def run_state(state: State, out: Path, nprocs: int, extra: Sequence[str]) -> tuple[float, bool]:
+def run_state(state: State, out: Path, nprocs: int, extra: Sequence[str], mpi: str | None = None) -> tuple[float, bool]:
     """Run (or resume) one state; returns (wall time of this call in s, resumed?)."""
     outdir = out / state.name
     outdir.mkdir(parents=True, exist_ok=True)
-    cmd = lmp_command(nprocs) + ["-in", str(REPO_ROOT / "inputs" / f"{state.name}.lmp"), "-log", "none",
+    cmd = lmp_command(nprocs, mpi) + ["-in", str(REPO_ROOT / "inputs" / f"{state.name}.lmp"), "-log", "none",
                                  "-screen", "none", "-nocite", "-var", "outdir", str(outdir)]
     restart = newest_restart(outdir)
     if restart is not None:
@@ -172,11 +176,19 @@ def main(argv: Sequence[str] | None = None) -> int:
                     help="comma-separated state names (default: all nine, fresh first)")
     ap.add_argument("--var", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
                     help="pass -var NAME VALUE to every deck (e.g. --var maxsteps 200000)")
+    ap.add_argument("--mpi", choices=mpistack.STACKS, default=mpistack.venv_stack(),
+                    help="MPI stack: mpich (.venv/, the wheel) or openmpi (.venv-openmpi/, the site build of "
+                    "scripts/setup_openmpi.sh) (default: this environment's, %(default)s)")
     ap.add_argument("--fresh", action="store_true", help="discard earlier results of these states")
     ap.add_argument("--no-figures", action="store_true", help="write the tables only")
     ns = ap.parse_args(argv)
     if ns.jobs < 1 or ns.nprocs < 1:
         print(f"cellsph-run-states: error: --jobs {ns.jobs} and --np {ns.nprocs} must be >= 1", file=sys.stderr)
+        return 2
+
+    problem = mpistack.run_problem(ns.mpi, ns.nprocs)
+    if problem:
+        print(f"cellsph-run-states: error: {problem}", file=sys.stderr)
         return 2
 
     names = [s.name for s in STATES]
@@ -213,7 +225,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         k, s = item
         print(f"[{k}/{len(states)}] {s.name:13s} running on {ns.nprocs} rank(s) ...", flush=True)
         try:
-            wall, resumed = run_state(s, out, ns.nprocs, extra)
+            wall, resumed = run_state(s, out, ns.nprocs, extra, ns.mpi)
         except RuntimeError as exc:
             return str(exc)
         f = read_final(out / s.name / "final.txt")
