@@ -29,7 +29,10 @@ def run_lmp(deck: str | Path, variables: dict[str, object] | None = None, nprocs
         cmd += ["-var", k, str(v)]
     if nprocs > 1:
         cmd = [str(MPIEXEC), "-n", str(nprocs)] + cmd
-    proc = subprocess.run(cmd, cwd=cwd or REPO, capture_output=True, text=True, timeout=timeout)
+    # env: Python's copy, without what an Open MPI singleton (an earlier in-process MPI_Init)
+    # put into the C environment; with those an mpirun child fails silently
+    proc = subprocess.run(cmd, cwd=cwd or REPO, capture_output=True, text=True, timeout=timeout,
+                          env=dict(os.environ))
     if check and proc.returncode != 0:
         raise AssertionError(f"{' '.join(cmd)} failed ({proc.returncode}):\n{proc.stdout[-4000:]}\n{proc.stderr[-2000:]}")
     return proc
