@@ -59,9 +59,11 @@ def open_lammps(args: Sequence[str] = ("-log", "none", "-screen", "none"), comm=
     from mpi4py import MPI  # noqa: F401  (must precede lammps)
     import lammps
 
-    path = os.environ.get("LAMMPS_PLUGIN_PATH", "").split(os.pathsep)
-    if path[0] != plugin_dir():
-        os.environ["LAMMPS_PLUGIN_PATH"] = os.pathsep.join([plugin_dir()] + [p for p in path if p])
+    mine, package = plugin_dir(), str(Path(__file__).resolve().parent / "_plugin")
+    # this build first; never the package's (MPICH) copy beside another build
+    rest = [p for p in os.environ.get("LAMMPS_PLUGIN_PATH", "").split(os.pathsep)
+            if p and p != mine and (p != package or mine == package)]
+    os.environ["LAMMPS_PLUGIN_PATH"] = os.pathsep.join([mine] + rest)
 
     return lammps.lammps(cmdargs=list(args), comm=comm)
 
