@@ -2,7 +2,7 @@
 #
 # Normally configured by scripts/setup.sh against the PyPI LAMMPS wheel in .venv/.
 # For a site LAMMPS build pass -DLAMMPS_INCLUDE_DIR=<lammps>/src and compile with that
-# build's own MPI compiler wrapper (see README, "Building against another LAMMPS").
+# build's own MPI compiler wrapper (docs/openmpi.md; scripts/setup_openmpi.sh does it for Open MPI).
 cmake_minimum_required(VERSION 3.16)
 project(cellsph LANGUAGES CXX)
 
