@@ -4,7 +4,7 @@
     .venv/bin/python scripts/validate_states.py [--results results] [-o docs/results/states.md]
 
 Reads ``<results>/states.csv`` and every state's ``final.lammpstrj`` (written by
-``cellsph-run-states``), measures the final cells with ``cellsph.table.measure_dump``
+``cellsph-run-states``), measures the final cells with ``cellsph.measure.table.measure_dump``
 and checks what the paper's figures show (docs/model.md, 'Measured quantities'): the fresh cell's
 roundness, consistency error, density fluctuation and Young-Laplace stretch; stage 1's
 X/X0 against turgor; stage 2's mass, containment, wall crossings, monotone shrinkage,

@@ -62,7 +62,7 @@ def universe(data: str | Path, dump: str | Path | None = None, **kwargs):
     """An ``MDAnalysis.Universe`` of a cell data file, with the trajectory of ``dump`` if given.
 
     ``kwargs`` go to ``MDAnalysis.Universe`` (e.g. ``dt`` in the run's time units per frame).
-    Raises :class:`cellsph.io.AnalysisError` for a missing or malformed file."""
+    Raises :class:`cellsph.measure.io.AnalysisError` for a missing or malformed file."""
     import MDAnalysis as mda
     from MDAnalysis.core.topologyattrs import AtomAttr
     from MDAnalysis.lib.util import NamedStream

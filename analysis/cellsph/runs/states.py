@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
 
-from .. import REPO_ROOT
+from .. import REPO_ROOT, mpistack
 from ..measure.format import fmt
 from .launch import run_deck
 from ..model.params import param
@@ -71,11 +71,12 @@ def read_final(path: Path) -> dict[str, float | str]:
     return out
 
 
-def run_state(state: State, out: Path, nprocs: int, variables: dict[str, str],
+def run_state(state: State, out: Path, nprocs: int, variables: dict[str, str], mpi: str | None = None,
               progress: str | None = None, position: int = 0) -> tuple[float, bool]:
-    """Run (or resume) one state; returns (wall time of this call in s, resumed?)."""
+    """Run (or resume) one state with MPI stack ``mpi`` (default: this environment's); returns
+    (wall time of this call in s, resumed?)."""
     outdir = out / state.name
-    res = run_deck(state.name, outdir, variables, nprocs, progress=progress, position=position)
+    res = run_deck(state.name, outdir, variables, nprocs, progress=progress, position=position, mpi=mpi)
     if res.error is not None:
         raise RuntimeError(f"state {state.name} failed: {res.error}")
     # a resumed state records the time of the call that finished it
@@ -146,6 +147,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                     help="comma-separated state names (default: all nine, fresh first)")
     ap.add_argument("--var", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
                     help="pass -var NAME VALUE to every deck (e.g. --var maxsteps 200000)")
+    ap.add_argument("--mpi", choices=mpistack.STACKS, default=mpistack.venv_stack(),
+                    help="MPI stack: mpich (.venv/, the wheel) or openmpi (.venv-openmpi/, the site build of "
+                    "scripts/setup_openmpi.sh) (default: this environment's, %(default)s)")
     ap.add_argument("--fresh", action="store_true", help="discard earlier results of these states")
     ap.add_argument("--no-figures", action="store_true", help="write the tables only")
     ap.add_argument("--quiet", action="store_true", help="no live progress inside a state (on a terminal a bar "
@@ -153,6 +157,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     ns = ap.parse_args(argv)
     if ns.jobs < 1 or ns.nprocs < 1:
         print(f"cellsph-run-states: error: --jobs {ns.jobs} and --np {ns.nprocs} must be >= 1", file=sys.stderr)
+        return 2
+
+    problem = mpistack.run_problem(ns.mpi, ns.nprocs)
+    if problem:
+        print(f"cellsph-run-states: error: {problem}", file=sys.stderr)
         return 2
 
     names = [s.name for s in STATES]
@@ -195,7 +204,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             row = slots.pop(0)
         print(f"[{k}/{len(states)}] {s.name:13s} running on {ns.nprocs} rank(s) ...", flush=True)
         try:
-            wall, resumed = run_state(s, out, ns.nprocs, variables,
+            wall, resumed = run_state(s, out, ns.nprocs, variables, ns.mpi,
                                       progress=None if ns.quiet else f"[{k}/{len(states)}] {s.name:13s}", position=row)
         except RuntimeError as exc:
             return str(exc)
