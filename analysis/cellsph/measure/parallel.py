@@ -17,7 +17,7 @@ R = TypeVar("R")
 
 def world():
     """MPI.COMM_WORLD (mpi4py), or None when mpi4py cannot be imported."""
-    from .mpistack import check_launcher
+    from ..mpistack import check_launcher
 
     check_launcher()  # a clear error, not an abort in MPI_Init, if the MPI stacks are mixed
     try:
