@@ -24,9 +24,10 @@ from pathlib import Path
 from cellsph.measure.io import Dump
 from cellsph.measure.cell import detached_fraction
 from cellsph.measure.table import measure_dump
+from cellsph.model.params import param
 
 REPO = Path(__file__).resolve().parents[1]
-G, Z0, T0, BETA, R0 = 18e6, 100e-6, 6e-6, 0.5, 75e-6
+G, Z0, T0, BETA, R0 = param("G"), param("Z0"), param("T0"), param("beta"), 0.5 * param("D0")
 
 
 def alpha(lam: float) -> float:
