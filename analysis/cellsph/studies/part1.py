@@ -267,7 +267,7 @@ def _noise_lines(same: list[dict[str, float]]) -> list[str]:
             "0.2 build the same n_w = 100 cell) took " + "; ".join(
                 " and ".join(f"{t:.1f} s" for t in g.values())
                 + f" ({next(iter(g)).split('-')[2].replace('np', '')} rank(s))" for g in same)
-            + ": wall times differ by this much between sessions and machine loads."]
+            + ": wall times differ by this much between machine loads."]
 
 
 def _throughput_lines(t: Throughput) -> list[str]:
