@@ -98,3 +98,15 @@ def test_time_step_past_the_stability_limit_is_warned_at_setup(tmp_path, dt, war
         limit = 0.1 * 1.3 * x0 / math.sqrt(7 * 20e6 / 1000.0)
         assert f"stability limit {limit:.3g} s" in lines[0]
         assert len(lines) == 1                              # once, not once per run segment
+
+
+def test_consistency_error_over_the_window_and_virial_pressure(tmp_path) -> None:
+    from cellsph.measure.io import thermo_series
+
+    f = run_state(tmp_path, "fresh", nprocs=1, maxsteps=20000, thermoevery=2000, restartevery=20000)  # check 2000, window 10
+    cerr = thermo_series(f["outdir"] / "log.lammps").column("v_cerr")[-10:]        # the window's samples
+    assert f["cerrmean"] == pytest.approx(cerr.mean(), rel=1e-7)
+    assert f["cerrstd"] == pytest.approx(cerr.std(), rel=1e-6)
+    assert f["cerrstd"] > 0.0
+    # the virial pressure: the order of the EOS mean, below it (boundary particles lack neighbours)
+    assert 0.5 * f["Pmean"] < f["Pvir"] < f["Pmean"]

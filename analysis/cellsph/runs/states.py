@@ -56,7 +56,8 @@ STATES: tuple[State, ...] = (
 
 COLUMNS = ["state", "stage", "X/X0", "A/A0", "D/D0", "P/P0", "R/R0", "EL/EL0", "C/C0", "turgor_Pa",
            "Pmean_Pa", "Z_m", "stretch", "consistency_error_pct", "density_fluctuation_pct", "steps",
-           "wall_time_s", "steady", "fluid_mass_kg", "A_m2", "D_m"]
+           "wall_time_s", "steady", "fluid_mass_kg", "A_m2", "D_m",
+           "consistency_error_mean_pct", "consistency_error_std_pct", "Pvirial_Pa"]
 
 
 def read_final(path: Path) -> dict[str, float | str]:
@@ -95,6 +96,7 @@ def table_rows(out: Path, states: Sequence[State]) -> list[dict[str, object]]:
         if s.name not in finals:
             continue
         f = finals[s.name]
+        turgid = s.stage == 1 and s.turgor > 0        # the consistency error needs a turgor
         x = f["mass"] / ref["mass"] if s.stage == 1 else s.xfrac
         wt = out / s.name / "wall_time.txt"
         rows.append({
@@ -102,10 +104,14 @@ def table_rows(out: Path, states: Sequence[State]) -> list[dict[str, object]]:
             "A/A0": f["A"] / ref["A"], "D/D0": f["D"] / ref["D"], "P/P0": f["P"] / ref["P"],
             "R/R0": f["R"] / ref["R"], "EL/EL0": f["EL"] / ref["EL"], "C/C0": f["C"] / ref["C"],
             "turgor_Pa": s.turgor, "Pmean_Pa": f["Pmean"], "Z_m": f["Z"], "stretch": f["stretch"],
-            "consistency_error_pct": f["cerr"] if s.stage == 1 and s.turgor > 0 else "",
+            "consistency_error_pct": f["cerr"] if turgid else "",
             "density_fluctuation_pct": f["rhofluc"], "steps": int(f["step"]),
             "wall_time_s": float(wt.read_text()) if wt.is_file() else "", "steady": int(f["steady"]),
             "fluid_mass_kg": f["mass"], "A_m2": f["A"], "D_m": f["D"],
+            # over the steady-state window (decks older than these keys leave them empty)
+            "consistency_error_mean_pct": f.get("cerrmean", "") if turgid else "",
+            "consistency_error_std_pct": f.get("cerrstd", "") if turgid else "",
+            "Pvirial_Pa": f.get("Pvir", ""),
         })
     return rows
 
