@@ -12,12 +12,15 @@
 #include "bond.h"
 #include "cellsph_gather.h"
 #include "comm.h"
+#include "compute.h"
 #include "domain.h"
 #include "error.h"
 #include "force.h"
 #include "memory.h"
+#include "modify.h"
 #include "neigh_list.h"
 #include "neighbor.h"
+#include "update.h"
 #include "utils.h"
 
 #include <algorithm>
@@ -45,10 +48,17 @@ PairCellwallLJ::PairCellwallLJ(LAMMPS *_lmp) : Pair(_lmp), cut_global(0.0), virt
   restartinfo = 1;
   f0rep = f0att = r0 = r0v = cut_att = cut = nullptr;
   lmax = 0.0;
+  load_type = 0;
+  load_geom = nullptr;
+  load_cx = load_cy = 0.0;
+  nextra = 3;    // pvector: the wall load of the direct, virtual and wall-wall contacts
+  pvector = new double[nextra];
+  for (int k = 0; k < nextra; k++) pvector[k] = 0.0;
 }
 
 PairCellwallLJ::~PairCellwallLJ()
 {
+  delete[] pvector;
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);
@@ -105,6 +115,17 @@ void PairCellwallLJ::compute(int eflag, int vflag)
   const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
 
+  for (int k = 0; k < nextra; k++) pvector[k] = 0.0;
+  if (load_type) {
+    // the centroid of this step's wall polygon (the fluid fix usually has it evaluated already)
+    if (load_geom->invoked_vector != update->ntimestep) {
+      load_geom->compute_vector();
+      load_geom->invoked_flag |= Compute::INVOKED_VECTOR;
+    }
+    load_cx = load_geom->vector[6];
+    load_cy = load_geom->vector[7];
+  }
+
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     const double xtmp = x[i][0], ytmp = x[i][1], ztmp = x[i][2];
@@ -140,6 +161,12 @@ void PairCellwallLJ::compute(int eflag, int vflag)
           }
           if (eflag) evdwl *= factor_lj;
           if (evflag) ev_tally(i, j, nlocal, newton_pair, evdwl, 0.0, fpair, delx, dely, delz);
+          if (load_type) {
+            // each listed pair once over all ranks (newton on): both of its atoms count here
+            const int kind = (itype == jtype) ? 2 : 0;
+            add_load(kind, i, delx * fpair, dely * fpair);
+            add_load(kind, j, -delx * fpair, -dely * fpair);
+          }
         }
       }
 
@@ -150,6 +177,20 @@ void PairCellwallLJ::compute(int eflag, int vflag)
   }
 
   if (vflag_fdotr) virial_fdotr_compute();
+}
+
+/* ----------------------------------------------------------------------
+   wall-load diagnostic: the outward radial component of force (fx, fy) on
+   an atom of the load type, divided by 2 pi: summed over a ring under a
+   uniform radial load it is the hoop tension that load needs (F_e = P r Z)
+------------------------------------------------------------------------- */
+
+void PairCellwallLJ::add_load(int kind, int a, double fx, double fy)
+{
+  if (atom->type[a] != load_type) return;
+  const double dx = atom->x[a][0] - load_cx, dy = atom->x[a][1] - load_cy;
+  const double d = std::sqrt(dx * dx + dy * dy);
+  if (d > 0.0) pvector[kind] += (fx * dx + fy * dy) / (d * 2.0 * M_PI);
 }
 
 /* ----------------------------------------------------------------------
@@ -207,6 +248,10 @@ void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double
       f[p][0] -= 0.5 * fx;
       f[p][1] -= 0.5 * fy;
       f[p][2] -= 0.5 * fz;
+      if (load_type) {
+        add_load(1, w, -0.5 * fx, -0.5 * fy);
+        add_load(1, p, -0.5 * fx, -0.5 * fy);
+      }
       if (evflag) {
         const double e = eflag ? f0 * (0.125 - phi(a, d)) : 0.0;
         // like a pair (o, midpoint); the midpoint's share split between w and p
@@ -263,12 +308,20 @@ void PairCellwallLJ::settings(int narg, char **arg)
   if (!(cut_global > 0.0))
     error->all(FLERR, "Pair cellwall/lj: cutoff = {} must be > 0", cut_global);
   virtual_flag = 0;
+  load_type = 0;
   int iarg = 1;
   while (iarg < narg) {
     if (strcmp(arg[iarg], "virtual") == 0) {
       if (iarg + 2 > narg) error->all(FLERR, "Pair cellwall/lj: missing value after 'virtual'");
       virtual_flag = utils::logical(FLERR, arg[iarg + 1], false, lmp);
       iarg += 2;
+    } else if (strcmp(arg[iarg], "load") == 0) {
+      if (iarg + 3 > narg) error->all(FLERR, "Pair cellwall/lj: 'load' needs a wall atom type and a compute ID");
+      load_type = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
+      if (load_type < 1 || load_type > atom->ntypes)
+        error->all(FLERR, "Pair cellwall/lj: load wall type {} is not an atom type (1-{})", load_type, atom->ntypes);
+      load_geom_id = utils::strmatch(arg[iarg + 2], "^c_") ? std::string(arg[iarg + 2] + 2) : std::string(arg[iarg + 2]);
+      iarg += 3;
     } else
       error->all(FLERR, "Pair cellwall/lj: unknown keyword {}", arg[iarg]);
   }
@@ -327,6 +380,14 @@ void PairCellwallLJ::coeff(int narg, char **arg)
 void PairCellwallLJ::init_style()
 {
   neighbor->add_request(this);
+  load_geom = nullptr;
+  if (load_type) {
+    load_geom = modify->get_compute_by_id(load_geom_id);
+    if (!load_geom) error->all(FLERR, "Pair cellwall/lj load: compute {} does not exist", load_geom_id);
+    if (strcmp(load_geom->style, "cell/geometry") != 0)
+      error->all(FLERR, "Pair cellwall/lj load: compute {} is a {}, not a cell/geometry", load_geom_id,
+                 load_geom->style);
+  }
   vstart.clear();
   vpartner.clear();
   if (virtual_flag) {

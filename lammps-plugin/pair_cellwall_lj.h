@@ -13,6 +13,8 @@ PairStyle(cellwall/lj,PairCellwallLJ);
 
 #include "pair.h"
 
+#include <string>
+
 #include <vector>
 
 namespace LAMMPS_NS {
@@ -52,9 +54,17 @@ class PairCellwallLJ : public Pair {
   std::vector<bigint> vstart;
   std::vector<tagint> vpartner;
 
+  // wall-load diagnostic (keyword 'load T geoID'): the outward radial force on the atoms of
+  // type T from each kind of contact, about the centroid of compute cell/geometry geoID
+  int load_type;             // 0: off
+  std::string load_geom_id;
+  class Compute *load_geom;
+  double load_cx, load_cy;   // centroid used in this compute() (m)
+
   void allocate();
   void gather_elements();
   double pair_force(int, int, double, double &) const;
+  void add_load(int kind, int atom, double fx, double fy);
 
  private:
   // forces of the virtual midpoints met through the listed pair (i, j)

@@ -64,7 +64,7 @@ def test_stage2_ramp_reaches_target_mass_inside_an_uncrossed_wall(tmp_path) -> N
 def test_same_cell_on_one_and_two_ranks(tmp_path) -> None:
     f1 = run_state(tmp_path, "fresh", nprocs=1, maxsteps=3000)
     f2 = run_state(tmp_path, "fresh", nprocs=2, maxsteps=3000)
-    for k in ("A", "P", "D", "R", "mass", "Pmean", "Z", "stretch"):
+    for k in ("A", "P", "D", "R", "mass", "Pmean", "Z", "stretch", "loadfw", "loadvm", "Pvir", "cerrmean"):
         assert f2[k] == pytest.approx(f1[k], rel=1e-8), k
 
 
@@ -110,3 +110,12 @@ def test_consistency_error_over_the_window_and_virial_pressure(tmp_path) -> None
     assert f["cerrstd"] > 0.0
     # the virial pressure: the order of the EOS mean, below it (boundary particles lack neighbours)
     assert 0.5 * f["Pmean"] < f["Pvir"] < f["Pmean"]
+
+
+def test_wall_load_split_carries_the_wall_tension(tmp_path) -> None:
+    f = run_state(tmp_path, "fresh", nprocs=2, maxsteps=20000)
+    # a round cell: the fluid pushes through its direct contacts and the virtual midpoints, no wall-wall
+    assert f["loadfw"] > 0 and f["loadvm"] > 0 and f["loadww"] == 0
+    # the ring's equilibrium: the outward load over 2 pi is its hoop tension (to the ring's motion)
+    assert f["loadfw"] + f["loadvm"] == pytest.approx(f["tension"], rel=0.02)
+    assert f["PrZ"] == pytest.approx(f["Pmean"] * 0.5 * f["D"] * f["Z"], rel=1e-8)

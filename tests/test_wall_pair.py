@@ -182,6 +182,22 @@ def test_bad_cutoff_setting(tmp_path) -> None:
     assert "cutoff = 0" in lmp_error(run_lmp(deck, check=False))
 
 
+@pytest.mark.parametrize("setting,extra,message", [
+    ("load 3 geo", "", "load wall type 3 is not an atom type"),
+    ("load 2", "", "'load' needs a wall atom type and a compute ID"),
+    ("load 2 geo", "", "compute geo does not exist"),
+    ("load 2 geo", "compute geo all ke\n", "compute geo is a ke, not a cell/geometry"),
+])
+def test_bad_load_setting(tmp_path, setting: str, extra: str, message: str) -> None:
+    deck = tmp_path / "bad.lmp"
+    deck.write_text("units si\ndimension 2\nboundary f f p\natom_style angle\n"
+                    "region b block -1e-4 1e-4 -1e-4 1e-4 -1e-6 1e-6 units box\n"
+                    "create_box 2 b bond/types 1 angle/types 1\nmass * 1e-12\n" + extra +
+                    f"pair_style cellwall/lj 1.2e-5 {setting}\npair_coeff * * 1e-12 0 4.7e-6\nrun 0\n")
+    err = lmp_error(run_lmp(deck, check=False))
+    assert message in err, err
+
+
 def test_write_data_pair_ii_round_trip(lmp_factory, tmp_path) -> None:
     """write_data ... pair ii writes each type's own coefficients (all five, %.17g); with the
     unmixed 1-2 pair given again after read_data, the forces come back to the bit."""

@@ -57,7 +57,8 @@ STATES: tuple[State, ...] = (
 COLUMNS = ["state", "stage", "X/X0", "A/A0", "D/D0", "P/P0", "R/R0", "EL/EL0", "C/C0", "turgor_Pa",
            "Pmean_Pa", "Z_m", "stretch", "consistency_error_pct", "density_fluctuation_pct", "steps",
            "wall_time_s", "steady", "fluid_mass_kg", "A_m2", "D_m",
-           "consistency_error_mean_pct", "consistency_error_std_pct", "Pvirial_Pa"]
+           "consistency_error_mean_pct", "consistency_error_std_pct", "Pvirial_Pa",
+           "PrZ_N", "wall_load_fluid_N", "wall_load_virtual_N", "wall_load_wall_N"]
 
 
 def read_final(path: Path) -> dict[str, float | str]:
@@ -112,6 +113,8 @@ def table_rows(out: Path, states: Sequence[State]) -> list[dict[str, object]]:
             "consistency_error_mean_pct": f.get("cerrmean", "") if turgid else "",
             "consistency_error_std_pct": f.get("cerrstd", "") if turgid else "",
             "Pvirial_Pa": f.get("Pvir", ""),
+            "PrZ_N": f.get("PrZ", ""), "wall_load_fluid_N": f.get("loadfw", ""),
+            "wall_load_virtual_N": f.get("loadvm", ""), "wall_load_wall_N": f.get("loadww", ""),
         })
     return rows
 
