@@ -48,3 +48,17 @@ def cell_setup_commands(datafile: Path | str, nw: int = 100) -> list[str]:
     """The commands of params.lmp + cell_setup.lmp for an in-process instance."""
     return [f"variable nw index {nw}", f"variable datafile string {datafile}",
             f"include {INPUTS / 'params.lmp'}", f"include {INPUTS / 'cell_setup.lmp'}"]
+
+
+def run_state(tmp_path: Path, state: str, nprocs: int = 2, **var) -> dict:
+    """Run dryness-state deck ``inputs/<state>.lmp`` on the coarse cell (n_w = 40) into
+    ``tmp_path/<state>_<nprocs>``; returns its ``final.txt`` values plus ``outdir``."""
+    from cellsph.runs.states import read_final
+
+    out = tmp_path / f"{state}_{nprocs}"
+    v = {"nw": 40, "outdir": out, "thermoevery": 5000, "dumpevery": 5000, "restartevery": 5000}
+    v.update(var)
+    run_lmp(INPUTS / f"{state}.lmp", v, nprocs=nprocs)
+    f = read_final(out / "final.txt")
+    f["outdir"] = out
+    return f

@@ -13,22 +13,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cellsph.runs.states import read_final
 from cellsph.measure.table import measure_dump
-from helpers import INPUTS, REPO, run_lmp
+from helpers import INPUTS, REPO, run_lmp, run_state
 
 M0 = 1000.0 * math.pi * (75e-6) ** 2 * 100e-6
 DATA40 = REPO / "inputs" / "data" / "cell_nw40.data"
-
-
-def run_state(tmp_path: Path, state: str, nprocs: int = 2, **var) -> dict:
-    out = tmp_path / f"{state}_{nprocs}"
-    v = {"nw": 40, "outdir": out, "thermoevery": 5000, "dumpevery": 5000, "restartevery": 5000}
-    v.update(var)
-    run_lmp(INPUTS / f"{state}.lmp", v, nprocs=nprocs)
-    f = read_final(out / "final.txt")
-    f["outdir"] = out
-    return f
 
 
 def final_frame(f: dict) -> dict:

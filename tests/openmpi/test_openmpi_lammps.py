@@ -13,9 +13,8 @@ from pathlib import Path
 
 import pytest
 
-from cellsph.runs.states import read_final
 from cellsph.measure.table import measure_dump
-from helpers import INPUTS, run_lmp
+from helpers import INPUTS, run_lmp, run_state
 from ompi_helpers import REPO, SITE_VERSION, only_openmpi
 
 pytestmark = only_openmpi
@@ -26,16 +25,6 @@ STYLES = ["pair style plugin cellwall/lj", "pair style plugin sph/cellfluid",
           "bond style plugin cellwall/neohookean", "angle style plugin cellwall/bending",
           "fix style plugin cellfluid/drying", "compute style plugin cell/geometry",
           "compute style plugin cellwall/tension"]
-
-
-def run_state(tmp_path: Path, state: str, nprocs: int = 2, **var) -> dict:
-    out = tmp_path / f"{state}_{nprocs}"
-    v = {"nw": 40, "outdir": out, "thermoevery": 5000, "dumpevery": 5000, "restartevery": 5000}
-    v.update(var)
-    run_lmp(INPUTS / f"{state}.lmp", v, nprocs=nprocs)
-    f = read_final(out / "final.txt")
-    f["outdir"] = out
-    return f
 
 
 @pytest.mark.parametrize("nprocs", [1, 2])
