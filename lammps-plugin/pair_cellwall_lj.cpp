@@ -50,7 +50,6 @@ PairCellwallLJ::PairCellwallLJ(LAMMPS *_lmp) : Pair(_lmp), cut_global(0.0), virt
   lmax = 0.0;
   load_type = 0;
   load_geom = nullptr;
-  load_cx = load_cy = 0.0;
   nextra = 3;    // pvector: the wall load of the direct, virtual and wall-wall contacts
   pvector = new double[nextra];
   for (int k = 0; k < nextra; k++) pvector[k] = 0.0;
@@ -122,8 +121,23 @@ void PairCellwallLJ::compute(int eflag, int vflag)
       load_geom->compute_vector();
       load_geom->invoked_flag |= Compute::INVOKED_VECTOR;
     }
-    load_cx = load_geom->vector[6];
-    load_cy = load_geom->vector[7];
+    // the radial direction of each wall atom once per step, not once per contact
+    const double cx = load_geom->vector[6], cy = load_geom->vector[7];
+    const int nall = nlocal + atom->nghost;
+    if ((int) load_u.size() < 2 * nall) load_u.resize(2 * nall);
+    for (int a = 0; a < nall; a++) {
+      double ux = 0.0, uy = 0.0;
+      if (type[a] == load_type) {
+        const double dx = x[a][0] - cx, dy = x[a][1] - cy;
+        const double d = std::sqrt(dx * dx + dy * dy);
+        if (d > 0.0) {
+          ux = dx / (d * 2.0 * M_PI);
+          uy = dy / (d * 2.0 * M_PI);
+        }
+      }
+      load_u[2 * a] = ux;
+      load_u[2 * a + 1] = uy;
+    }
   }
 
   for (int ii = 0; ii < inum; ii++) {
@@ -187,10 +201,8 @@ void PairCellwallLJ::compute(int eflag, int vflag)
 
 void PairCellwallLJ::add_load(int kind, int a, double fx, double fy)
 {
-  if (atom->type[a] != load_type) return;
-  const double dx = atom->x[a][0] - load_cx, dy = atom->x[a][1] - load_cy;
-  const double d = std::sqrt(dx * dx + dy * dy);
-  if (d > 0.0) pvector[kind] += (fx * dx + fy * dy) / (d * 2.0 * M_PI);
+  // load_u is zero for atoms of other types
+  pvector[kind] += fx * load_u[2 * a] + fy * load_u[2 * a + 1];
 }
 
 /* ----------------------------------------------------------------------

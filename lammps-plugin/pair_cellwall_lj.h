@@ -59,7 +59,7 @@ class PairCellwallLJ : public Pair {
   int load_type;             // 0: off
   std::string load_geom_id;
   class Compute *load_geom;
-  double load_cx, load_cy;   // centroid used in this compute() (m)
+  std::vector<double> load_u;    // per local+ghost atom of type T: outward unit vector / 2 pi (x, y)
 
   void allocate();
   void gather_elements();

@@ -62,3 +62,12 @@ def run_state(tmp_path: Path, state: str, nprocs: int = 2, **var) -> dict:
     f = read_final(out / "final.txt")
     f["outdir"] = out
     return f
+
+
+def whole_and_resumed(tmp_path: Path, nprocs: int = 2) -> tuple[dict, dict, dict]:
+    """The fresh deck run 4000 steps at once, and run to 2000 then resumed from restart.a to 4000:
+    (whole, part, resumed) as :func:`run_state` returns them."""
+    whole = run_state(tmp_path, "fresh", nprocs, maxsteps=4000, restartevery=2000)
+    part = run_state(tmp_path / "p", "fresh", nprocs, maxsteps=2000, restartevery=2000)
+    resumed = run_state(tmp_path / "p", "fresh", nprocs, maxsteps=4000, restartevery=2000, restart="a")
+    return whole, part, resumed

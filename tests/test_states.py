@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from cellsph.measure.table import measure_dump
-from helpers import INPUTS, REPO, run_lmp, run_state
+from helpers import INPUTS, REPO, run_lmp, run_state, whole_and_resumed
 
 M0 = 1000.0 * math.pi * (75e-6) ** 2 * 100e-6
 DATA40 = REPO / "inputs" / "data" / "cell_nw40.data"
@@ -58,11 +58,8 @@ def test_same_cell_on_one_and_two_ranks(tmp_path) -> None:
 
 
 def test_resume_from_restart_continues_the_run(tmp_path) -> None:
-    whole = run_state(tmp_path, "fresh", maxsteps=4000, restartevery=2000)
-    part = run_state(tmp_path / "p", "fresh", maxsteps=2000, restartevery=2000)
-    assert (part["outdir"] / "restart.a").is_file()
-    resumed = run_state(tmp_path / "p", "fresh", maxsteps=4000, restartevery=2000, restart="a")
-    assert resumed["step"] == 4000
+    whole, part, resumed = whole_and_resumed(tmp_path)
+    assert part["step"] == 2000 and resumed["step"] == 4000
     # the deck runs in segments ending on restart steps: a resumed run repeats the whole one exactly
     assert (resumed["outdir"] / "final.txt").read_text() == (whole["outdir"] / "final.txt").read_text()
     assert (resumed["outdir"] / "final.data").read_bytes() == (whole["outdir"] / "final.data").read_bytes()

@@ -50,8 +50,9 @@ def plugin_path() -> Path:
 def open_lammps(args: Sequence[str] = ("-log", "none", "-screen", "none"), comm=None):
     """Return a ``lammps.lammps`` instance with the cellsph styles available.
 
-    ``mpi4py.MPI`` is imported first: it loads the venv's ``libmpi.so.12`` that
-    ``liblammps.so`` needs (otherwise: "libmpi.so.12: cannot open shared object file").
+    ``mpi4py.MPI`` is imported first, so that ``comm`` may be an mpi4py communicator and
+    MPI is initialised the way mpi4py expects (the venv's ``libmpi.so.12`` itself is
+    preloaded on any ``import lammps`` by :mod:`cellsph._mpipreload`).
     The plugin directory is put first on ``LAMMPS_PLUGIN_PATH`` here too: a LAMMPS
     Python module built from source does not read the entry point.
     """

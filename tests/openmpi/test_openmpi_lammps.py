@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from cellsph.measure.table import measure_dump
-from helpers import INPUTS, run_lmp, run_state
+from helpers import INPUTS, run_lmp, run_state, whole_and_resumed
 from ompi_helpers import REPO, SITE_VERSION, only_openmpi
 
 pytestmark = only_openmpi
@@ -84,11 +84,8 @@ def test_same_cell_on_one_and_two_ranks(tmp_path) -> None:
 
 
 def test_resume_from_restart_on_two_ranks(tmp_path) -> None:
-    whole = run_state(tmp_path, "fresh", maxsteps=4000, restartevery=2000)
-    part = run_state(tmp_path / "p", "fresh", maxsteps=2000, restartevery=2000)
-    assert (part["outdir"] / "restart.a").is_file()
-    resumed = run_state(tmp_path / "p", "fresh", maxsteps=4000, restartevery=2000, restart="a")
-    assert resumed["step"] == 4000 and part["step"] == 2000
-    assert resumed["mass"] != part["mass"]                    # it ran on, not re-read the end
-    for k in ("A", "D", "mass", "Z", "stretch"):
-        assert resumed[k] == pytest.approx(whole[k], rel=1e-6), k
+    whole, part, resumed = whole_and_resumed(tmp_path)
+    assert part["step"] == 2000 and resumed["step"] == 4000
+    # segments ending on restart steps: the resumed run repeats the whole one bit for bit
+    assert (resumed["outdir"] / "final.txt").read_text() == (whole["outdir"] / "final.txt").read_text()
+    assert (resumed["outdir"] / "final.data").read_bytes() == (whole["outdir"] / "final.data").read_bytes()
