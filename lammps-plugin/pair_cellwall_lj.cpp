@@ -8,6 +8,8 @@
 
 #include "pair_cellwall_lj.h"
 
+#include "fix_cellwall_ref.h"
+
 #include "atom.h"
 #include "bond.h"
 #include "cellsph_gather.h"
@@ -38,6 +40,30 @@ inline double phi(double r0, double r)
   const double q4 = q2 * q2;
   return 0.25 * q4 - 0.125 * q4 * q4;
 }
+
+// The contact law with repulsion reference a and attraction reference b >= a: repulsion
+// F = f0r [(a/r)^8 - (a/r)^4] / r for r <= a, no force for a < r <= b, attraction
+// F = f0a [(b/r)^8 - (b/r)^4] / r for b < r < cut if att; fmag > 0 repulsive.
+// Returns U(r) = integral_r^cut F ds (continuous; zero beyond cut).
+inline double contact_law(double f0r, double f0a, double a, double b, double cut, bool att, double r,
+                          double &fmag)
+{
+  const double well = att ? f0a * (phi(b, cut) - 0.125) : 0.0;    // U at r = b (< 0)
+  if (r <= a) {
+    const double q2 = (a * a) / (r * r);
+    const double q4 = q2 * q2;
+    fmag = f0r * (q4 * q4 - q4) / r;
+    return f0r * (0.125 - phi(a, r)) + well;
+  }
+  if (att && r > b && r < cut) {
+    const double q2 = (b * b) / (r * r);
+    const double q4 = q2 * q2;
+    fmag = f0a * (q4 * q4 - q4) / r;
+    return f0a * (phi(b, cut) - phi(b, r));
+  }
+  fmag = 0.0;
+  return (att && r <= b) ? well : 0.0;
+}
 }    // namespace
 
 /* ---------------------------------------------------------------------- */
@@ -47,6 +73,12 @@ PairCellwallLJ::PairCellwallLJ(LAMMPS *_lmp) : Pair(_lmp), cut_global(0.0), virt
   writedata = 1;
   restartinfo = 1;
   f0rep = f0att = r0 = r0v = cut_att = cut = nullptr;
+  virtual_att = 0;
+  ref_mode = REF_NONE;
+  refcut_global = 0.0;
+  refmax = 32;
+  ref_ready = 0;
+  fix_ref = nullptr;
   lmax = 0.0;
   load_type = 0;
   load_geom = nullptr;
@@ -78,22 +110,31 @@ PairCellwallLJ::~PairCellwallLJ()
 double PairCellwallLJ::pair_force(int i, int j, double r, double &fmag) const
 {
   const double a = r0[i][j];
-  const double q2 = (a * a) / (r * r);
-  const double q4 = q2 * q2;
-  const double g = (q4 * q4 - q4) / r;
-  const bool att = f0att[i][j] > 0.0 && cut_att[i][j] > a;
-  if (r <= a) {
-    fmag = f0rep[i][j] * g;
-    double e = f0rep[i][j] * (0.125 - phi(a, r));
-    if (att) e += f0att[i][j] * (phi(a, cut_att[i][j]) - 0.125);
-    return e;
-  }
-  if (att && r < cut_att[i][j]) {
-    fmag = f0att[i][j] * g;
-    return f0att[i][j] * (phi(a, cut_att[i][j]) - phi(a, r));
-  }
-  fmag = 0.0;
-  return 0.0;
+  return contact_law(f0rep[i][j], f0att[i][j], a, a, cut_att[i][j],
+                     f0att[i][j] > 0.0 && cut_att[i][j] > a, r, fmag);
+}
+
+/* ----------------------------------------------------------------------
+   the law of a pair of unlike types under 'ref' whose reference distance is
+   rr (< 0: the pair has none; it was not within refcut when recorded):
+   repulsion below min(rr, r0) ('ref repel'; r0 otherwise), attraction only
+   for recorded pairs and only beyond max(rr, repulsion reach) ('ref
+   attract'; the global band beyond r0 otherwise)
+------------------------------------------------------------------------- */
+
+double PairCellwallLJ::pair_force_ref(int i, int j, double r, double rr, double &fmag) const
+{
+  const bool known = rr > 0.0;
+  double a = r0[i][j], b = r0[i][j];
+  if ((ref_mode & REF_REP) && known) a = std::min(rr, a);
+  bool att = f0att[i][j] > 0.0;
+  if (ref_mode & REF_ATT) {
+    att = att && known;
+    b = known ? std::max(rr, a) : a;
+  } else
+    b = std::max(b, a);
+  att = att && cut_att[i][j] > b;
+  return contact_law(f0rep[i][j], f0att[i][j], a, b, cut_att[i][j], att, r, fmag);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -115,6 +156,8 @@ void PairCellwallLJ::compute(int eflag, int vflag)
   int **firstneigh = list->firstneigh;
 
   for (int k = 0; k < nextra; k++) pvector[k] = 0.0;
+  if (ref_mode && !ref_ready) record_partners();
+  const tagint *tag = atom->tag;
   if (load_type) {
     // the centroid of this step's wall polygon (the fluid fix usually has it evaluated already)
     if (load_geom->invoked_vector != update->ntimestep) {
@@ -162,7 +205,9 @@ void PairCellwallLJ::compute(int eflag, int vflag)
       // direct contact of the pair
       if (factor_lj > 0.0 && r > 0.0) {
         double fmag;
-        double evdwl = pair_force(itype, jtype, r, fmag);
+        double evdwl = (ref_mode && itype != jtype)
+            ? pair_force_ref(itype, jtype, r, fix_ref->find(i, tag[j]), fmag)
+            : pair_force(itype, jtype, r, fmag);
         if (fmag != 0.0 || evdwl != 0.0) {
           const double fpair = factor_lj * fmag / r;
           f[i][0] += delx * fpair;
@@ -185,7 +230,7 @@ void PairCellwallLJ::compute(int eflag, int vflag)
       }
 
       // virtual particles at the element midpoints (Section 2.4) repel atoms of other types
-      if (virtual_flag && itype != jtype && f0rep[itype][jtype] > 0.0)
+      if (virtual_flag && itype != jtype && (f0rep[itype][jtype] > 0.0 || virtual_att))
         virtual_contacts(i, j, itype, jtype, r, eflag);
     }
   }
@@ -217,8 +262,12 @@ void PairCellwallLJ::add_load(int kind, int a, double fx, double fy)
 void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double r, int eflag)
 {
   const double a = r0v[itype][jtype];
-  // a midpoint within r0v of o needs |o - w| < r0v + lmax/2
-  if (r >= a + 0.5 * lmax) return;
+  // 'virtual attract': the midpoint also attracts beyond r0v, up to the pair's attraction cut-off
+  const double f0a = f0att[itype][jtype], ca = cut_att[itype][jtype];
+  const bool vatt = virtual_att && f0a > 0.0 && ca > a;
+  const double reach = vatt ? ca : a;
+  // a midpoint within reach of o needs |o - w| < reach + lmax/2
+  if (r >= reach + 0.5 * lmax) return;
 
   double **x = atom->x;
   double **f = atom->f;
@@ -241,15 +290,23 @@ void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double
       const double mx = x[w][0] + 0.5 * ex, my = x[w][1] + 0.5 * ey, mz = x[w][2] + 0.5 * ez;
       const double dx = x[o][0] - mx, dy = x[o][1] - my, dz = x[o][2] - mz;
       const double dsq = dx * dx + dy * dy + dz * dz;
-      if (dsq >= a * a || dsq == 0.0) continue;
-      // the pair (o, w) is listed only while |o - w| < r0v + lmax/2 (+ skin)
+      if (dsq >= reach * reach || dsq == 0.0) continue;
+      // the pair (o, w) is listed only while |o - w| < reach + lmax/2 (+ skin)
       if (ex * ex + ey * ey + ez * ez > lmax * lmax)
         error->one(FLERR, "Pair cellwall/lj virtual: element {}-{} is longer than {} = "
                    "1.5 x the bond equilibrium length", tw, vpartner[m], lmax);
       const double d = std::sqrt(dsq);
-      const double q2 = (a * a) / dsq;
-      const double q4 = q2 * q2;
-      const double fv = f0 * (q4 * q4 - q4) / dsq;    // F/d
+      double fv, e = 0.0;    // F/d and the energy
+      if (vatt) {
+        double fmag;
+        e = contact_law(f0, f0a, a, a, ca, true, d, fmag);
+        fv = fmag / d;
+      } else {
+        const double q2 = (a * a) / dsq;
+        const double q4 = q2 * q2;
+        fv = f0 * (q4 * q4 - q4) / dsq;
+        if (eflag) e = f0 * (0.125 - phi(a, d));
+      }
       const double fx = dx * fv, fy = dy * fv, fz = dz * fv;
       f[o][0] += fx;
       f[o][1] += fy;
@@ -265,7 +322,6 @@ void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double
         add_load(1, p, -0.5 * fx, -0.5 * fy);
       }
       if (evflag) {
-        const double e = eflag ? f0 * (0.125 - phi(a, d)) : 0.0;
         // like a pair (o, midpoint); the midpoint's share split between w and p
         if (eflag_global) eng_vdwl += e;
         if (eflag_atom) {
@@ -308,24 +364,56 @@ void PairCellwallLJ::allocate()
 }
 
 /* ----------------------------------------------------------------------
-   pair_style cellwall/lj cutoff [virtual yes|no]
+   pair_style cellwall/lj cutoff [virtual yes|no|attract] [load T geoID]
+              [ref none|attract|repel|both] [refcut D] [refmax N]
 ------------------------------------------------------------------------- */
 
 void PairCellwallLJ::settings(int narg, char **arg)
 {
   if (narg < 1)
     error->all(FLERR, "Illegal pair_style cellwall/lj command: expected 'pair_style cellwall/lj "
-               "cutoff [virtual yes|no]'");
+               "cutoff [virtual yes|no|attract] [load T geoID] [ref none|attract|repel|both] "
+               "[refcut D] [refmax N]'");
   cut_global = utils::numeric(FLERR, arg[0], false, lmp);
   if (!(cut_global > 0.0))
     error->all(FLERR, "Pair cellwall/lj: cutoff = {} must be > 0", cut_global);
   virtual_flag = 0;
+  virtual_att = 0;
   load_type = 0;
+  ref_mode = REF_NONE;
+  refcut_global = 0.0;
+  refmax = 32;
   int iarg = 1;
   while (iarg < narg) {
     if (strcmp(arg[iarg], "virtual") == 0) {
       if (iarg + 2 > narg) error->all(FLERR, "Pair cellwall/lj: missing value after 'virtual'");
-      virtual_flag = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+      if (strcmp(arg[iarg + 1], "attract") == 0) {
+        virtual_flag = virtual_att = 1;
+      } else {
+        const int v = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+        virtual_flag = v;
+      }
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "ref") == 0) {
+      if (iarg + 2 > narg) error->all(FLERR, "Pair cellwall/lj: missing value after 'ref'");
+      const std::string v = arg[iarg + 1];
+      if (v == "none") ref_mode = REF_NONE;
+      else if (v == "attract") ref_mode = REF_ATT;
+      else if (v == "repel") ref_mode = REF_REP;
+      else if (v == "both") ref_mode = REF_BOTH;
+      else
+        error->all(FLERR, "Pair cellwall/lj: ref = {} must be none, attract, repel or both", v);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "refcut") == 0) {
+      if (iarg + 2 > narg) error->all(FLERR, "Pair cellwall/lj: missing value after 'refcut'");
+      refcut_global = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(refcut_global > 0.0))
+        error->all(FLERR, "Pair cellwall/lj: refcut = {} must be > 0", refcut_global);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "refmax") == 0) {
+      if (iarg + 2 > narg) error->all(FLERR, "Pair cellwall/lj: missing value after 'refmax'");
+      refmax = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
+      if (refmax < 1) error->all(FLERR, "Pair cellwall/lj: refmax = {} must be >= 1", refmax);
       iarg += 2;
     } else if (strcmp(arg[iarg], "load") == 0) {
       if (iarg + 3 > narg) error->all(FLERR, "Pair cellwall/lj: 'load' needs a wall atom type and a compute ID");
@@ -392,6 +480,21 @@ void PairCellwallLJ::coeff(int narg, char **arg)
 void PairCellwallLJ::init_style()
 {
   neighbor->add_request(this);
+  fix_ref = nullptr;
+  ref_ready = 0;
+  if (ref_mode) {
+    if (!force->newton_pair) error->all(FLERR, "Pair cellwall/lj ref requires newton_pair on");
+    // the store is created here, before atom->init() drops the per-atom restart data, so a
+    // run after read_restart gets its partners back (matched by ID and style)
+    const char *fid = "CELLWALL_REF";
+    Fix *f = modify->get_fix_by_id(fid);
+    if (!f) f = modify->add_fix(fmt::format("{} all cellwall/ref {}", fid, refmax));
+    fix_ref = dynamic_cast<FixCellwallRef *>(f);
+    if (!fix_ref) error->all(FLERR, "Pair cellwall/lj ref: fix {} is not a fix cellwall/ref", fid);
+    if (fix_ref->maxp != refmax)
+      error->all(FLERR, "Pair cellwall/lj ref: refmax = {} differs from the {} of the partners "
+                 "recorded before (fix {}); use refmax {}", refmax, fix_ref->maxp, fid, fix_ref->maxp);
+  }
   load_geom = nullptr;
   if (load_type) {
     load_geom = modify->get_compute_by_id(load_geom_id);
@@ -452,6 +555,66 @@ void PairCellwallLJ::gather_elements()
 
 /* ---------------------------------------------------------------------- */
 
+/* ----------------------------------------------------------------------
+   distance within which pairs of the unlike types (i, j) are recorded
+------------------------------------------------------------------------- */
+
+double PairCellwallLJ::ref_radius(int i, int j) const
+{
+  if (refcut_global > 0.0) return refcut_global;
+  return (f0att[i][j] > 0.0) ? cut_att[i][j] : r0[i][j];
+}
+
+/* ----------------------------------------------------------------------
+   'ref' on a fresh start (not a restart): every pair of unlike types within
+   ref_radius is recorded with its distance in the stores of both atoms, from
+   the half list (each pair once over all ranks); a ghost's record goes to its
+   owner by reverse communication.  Both atoms then hold the same distance,
+   on any number of ranks.
+------------------------------------------------------------------------- */
+
+void PairCellwallLJ::record_partners()
+{
+  ref_ready = 1;
+  int *npart = fix_ref->npartner;
+  const int nlocal = atom->nlocal;
+  int todo = 0;
+  for (int i = 0; i < nlocal; i++)
+    if (npart[i] < 0) todo = 1;
+  int any = 0;
+  MPI_Allreduce(&todo, &any, 1, MPI_INT, MPI_MAX, world);
+  if (!any) return;    // restored from a restart file
+
+  const int nall = nlocal + atom->nghost;
+  for (int i = 0; i < nall; i++) npart[i] = 0;
+  double **x = atom->x;
+  const int *type = atom->type;
+  const tagint *tag = atom->tag;
+  const double *special_lj = force->special_lj;
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    const int itype = type[i];
+    const int *jlist = list->firstneigh[i];
+    for (int jj = 0; jj < list->numneigh[i]; jj++) {
+      int j = jlist[jj];
+      if (special_lj[sbmask(j)] == 0.0) continue;
+      j &= NEIGHMASK;
+      const int jtype = type[j];
+      if (jtype == itype) continue;
+      const double rc = ref_radius(itype, jtype);
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      if (rsq >= rc * rc || rsq == 0.0) continue;
+      const double r = std::sqrt(rsq);
+      fix_ref->add(i, tag[j], r);
+      fix_ref->add(j, tag[i], r);
+    }
+  }
+  comm->reverse_comm(fix_ref);
+}
+
+/* ---------------------------------------------------------------------- */
+
 double PairCellwallLJ::init_one(int i, int j)
 {
   if (setflag[i][j] == 0)
@@ -463,6 +626,13 @@ double PairCellwallLJ::init_one(int i, int j)
   // virtual midpoints: the pair (o, w) must be listed while the midpoint of an element of
   // length up to lmax is within r0v of o, i.e. |o - w| < r0v + lmax/2
   if (virtual_flag && i != j && f0rep[i][j] > 0.0) c = std::max(c, r0v[i][j] + 0.5 * lmax);
+  // 'virtual attract': the midpoint attracts up to the attraction cut-off
+  if (virtual_att && i != j && f0att[i][j] > 0.0 && cut_att[i][j] > r0v[i][j])
+    c = std::max(c, cut_att[i][j] + 0.5 * lmax);
+  // 'ref': the partners are recorded from the pair's neighbour list
+  if (ref_mode && i != j && ref_radius(i, j) > std::max(c, cut_att[i][j]))
+    error->all(FLERR, "Pair cellwall/lj: refcut = {} exceeds the cut-off {} of type pair {} {}",
+               ref_radius(i, j), std::max(c, cut_att[i][j]), i, j);
   cut[i][j] = c;
 
   f0rep[j][i] = f0rep[i][j];
@@ -522,6 +692,10 @@ void PairCellwallLJ::write_restart_settings(FILE *fp)
 {
   fwrite(&cut_global, sizeof(double), 1, fp);
   fwrite(&virtual_flag, sizeof(int), 1, fp);
+  fwrite(&virtual_att, sizeof(int), 1, fp);
+  fwrite(&ref_mode, sizeof(int), 1, fp);
+  fwrite(&refcut_global, sizeof(double), 1, fp);
+  fwrite(&refmax, sizeof(int), 1, fp);
 }
 
 void PairCellwallLJ::read_restart_settings(FILE *fp)
@@ -529,9 +703,17 @@ void PairCellwallLJ::read_restart_settings(FILE *fp)
   if (comm->me == 0) {
     utils::sfread(FLERR, &cut_global, sizeof(double), 1, fp, nullptr, error);
     utils::sfread(FLERR, &virtual_flag, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &virtual_att, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &ref_mode, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &refcut_global, sizeof(double), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &refmax, sizeof(int), 1, fp, nullptr, error);
   }
   MPI_Bcast(&cut_global, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&virtual_flag, 1, MPI_INT, 0, world);
+  MPI_Bcast(&virtual_att, 1, MPI_INT, 0, world);
+  MPI_Bcast(&ref_mode, 1, MPI_INT, 0, world);
+  MPI_Bcast(&refcut_global, 1, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&refmax, 1, MPI_INT, 0, world);
 }
 
 void PairCellwallLJ::write_data(FILE *fp)
@@ -553,14 +735,17 @@ void PairCellwallLJ::write_data_all(FILE *fp)
    direct contact only (the virtual particles are not a pair property)
 ------------------------------------------------------------------------- */
 
-double PairCellwallLJ::single(int /*i*/, int /*j*/, int itype, int jtype, double rsq,
+double PairCellwallLJ::single(int i, int j, int itype, int jtype, double rsq,
                               double /*factor_coul*/, double factor_lj, double &fforce)
 {
   fforce = 0.0;
   if (rsq <= 0.0) return 0.0;
   const double r = std::sqrt(rsq);
   double fmag;
-  const double e = pair_force(itype, jtype, r, fmag);
+  // under 'ref' the pair's own reference, from the store of local atom i
+  const bool useref = ref_mode && itype != jtype && fix_ref && ref_ready && i < atom->nlocal;
+  const double e = useref ? pair_force_ref(itype, jtype, r, fix_ref->find(i, atom->tag[j]), fmag)
+                          : pair_force(itype, jtype, r, fmag);
   fforce = factor_lj * fmag / r;
   return factor_lj * e;
 }

@@ -48,6 +48,17 @@ class PairCellwallLJ : public Pair {
   int virtual_flag;
   double **f0rep, **f0att, **r0, **r0v, **cut_att, **cut;
   double lmax;    // longest element the virtual-particle search covers
+  int virtual_att;    // 1: the virtual midpoints also attract (virtual attract)
+
+  // per-pair reference distances (keyword 'ref'): each pair of unlike types acts relative to its
+  // own distance when first seen (within refcut), kept per atom by fix cellwall/ref
+  enum { REF_NONE = 0, REF_ATT = 1, REF_REP = 2, REF_BOTH = 3 };
+  int ref_mode;
+  double refcut_global;    // 0: each pair's attraction cut-off (or r0 if it does not attract)
+  int refmax;              // partners per atom
+  int ref_ready;           // partners of every atom recorded in this run
+  class FixCellwallRef *fix_ref;
+  double ref_radius(int, int) const;
 
   // wall elements for the virtual particles: for every atom ID, the IDs of its
   // bond partners with a larger ID (CSR), replicated on all ranks at init
@@ -64,6 +75,8 @@ class PairCellwallLJ : public Pair {
   void allocate();
   void gather_elements();
   double pair_force(int, int, double, double &) const;
+  double pair_force_ref(int, int, double, double, double &) const;
+  void record_partners();
   void add_load(int kind, int atom, double fx, double fy);
 
  private:

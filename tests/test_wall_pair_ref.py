@@ -1,0 +1,194 @@
+"""pair_style cellwall/lj 'ref': per-pair reference distances (fix cellwall/ref).
+
+Each fluid-wall pair within refcut at the first run acts relative to its own distance then: the law,
+its energy (finite differences), the store surviving a restart and a move to the other rank, and
+1 = 2 ranks."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from helpers import INPUTS, lmp_error, run_lmp
+from wall_helpers import F0A, F0RF, F0RW, X0, custom_cell, energy_forces, fd_check, open_system
+
+CUT = 2.6 * X0     # 2 h0: the attraction's cut-off and the default refcut
+
+
+def law(r: float, f0: float, a: float) -> float:
+    """|F| of Eq. 6 with reference distance a, > 0 repulsive."""
+    return f0 * ((a / r) ** 8 - (a / r) ** 4) / r
+
+
+def phi(r: float, a: float) -> float:
+    return (a / r) ** 4 / 4 - (a / r) ** 8 / 8
+
+
+def styles(ref: str, extra: str = "") -> list[str]:
+    return ["bond_style zero", f"bond_coeff * {X0!r}", "angle_style zero", "angle_coeff *",
+            "special_bonds lj 0 1 1",
+            f"pair_style cellwall/lj {CUT!r} ref {ref}{extra}", f"pair_coeff 1 1 0 0 {X0!r}",
+            f"pair_coeff 1 2 {F0RF} {F0A} {X0!r} {CUT!r}", f"pair_coeff 2 2 {F0RW} 0 {X0!r}"]
+
+
+E = np.array([math.cos(0.4), math.sin(0.4)])
+
+
+def pair_at(r: float) -> np.ndarray:
+    return np.array([-0.5 * r * E, 0.5 * r * E])
+
+
+def recorded_pair(lmp_factory, tmp_path: Path, ref: str, d0: float):
+    """A fluid (1) and a wall (2) atom recorded at distance d0 by a first run 0."""
+    cell = custom_cell(pair_at(d0), [1, 2])
+    lmp = open_system(lmp_factory, cell, tmp_path, styles(ref))
+    lmp.command("run 0")
+    return lmp
+
+
+def expected(ref: str, d0: float, r: float) -> tuple[float, float]:
+    """(force > 0 repulsive, energy) of the pair recorded at d0 (d0 >= CUT: not recorded)."""
+    known = d0 < CUT
+    a = min(d0, X0) if (ref in ("repel", "both") and known) else X0
+    if ref in ("attract", "both"):
+        att, b = known, (max(d0, a) if known else a)
+    else:
+        att, b = True, max(X0, a)
+    att = att and CUT > b
+    well = F0A * (phi(CUT, b) - 0.125) if att else 0.0
+    if r <= a:
+        return law(r, F0RF, a), F0RF * (0.125 - phi(r, a)) + well
+    if att and b < r < CUT:
+        return law(r, F0A, b), F0A * (phi(CUT, b) - phi(r, b))
+    return 0.0, (well if att and r <= b else 0.0)
+
+
+CASES = [("both", 0.5, r) for r in (0.4, 0.5, 0.8, 1.5, 2.7)] + \
+        [("attract", 1.5, r) for r in (0.9, 1.2, 1.8)] + \
+        [("attract", 0.5, r) for r in (0.45, 0.8, 1.3)] + \
+        [("repel", 0.5, r) for r in (0.4, 0.7, 1.3)] + \
+        [("both", 2.8, r) for r in (0.8, 1.5)] + [("attract", 2.8, r) for r in (0.8, 1.5)]
+
+
+@pytest.mark.parametrize("ref,d0,rr", CASES)
+def test_law_of_a_recorded_pair(lmp_factory, tmp_path, ref: str, d0: float, rr: float) -> None:
+    lmp = recorded_pair(lmp_factory, tmp_path, ref, d0 * X0)
+    pe, f = energy_forces(lmp, pair_at(rr * X0))
+    fm, eref = expected(ref, d0 * X0, rr * X0)
+    np.testing.assert_allclose(f[1, :2], fm * E, rtol=1e-12, atol=1e-30)
+    np.testing.assert_allclose(f[0, :2], -fm * E, rtol=1e-12, atol=1e-30)     # Newton's third law
+    assert pe == pytest.approx(eref, rel=1e-12, abs=1e-40)
+
+
+def test_hand_values() -> None:
+    # recorded at 0.5 x0 ('both'): no force at the start distance, attraction just beyond
+    assert expected("both", 0.5 * X0, 0.5 * X0)[0] == 0.0
+    # at r = 2 d0: (1/2)^8 - (1/2)^4 = -15/256
+    assert expected("both", 0.5 * X0, X0)[0] == pytest.approx(F0A * (-15 / 256) / X0, rel=1e-14)
+    # 'attract' recorded at 1.5 x0: no attraction before 1.5 x0, global repulsion below x0
+    assert expected("attract", 1.5 * X0, 1.2 * X0)[0] == 0.0
+    assert expected("attract", 1.5 * X0, 0.5 * X0)[0] == pytest.approx(240 * F0RF / (0.5 * X0), rel=1e-14)
+
+
+@pytest.mark.parametrize("ref,d0,rr", [("both", 0.5, 0.45), ("both", 0.5, 0.7), ("attract", 1.5, 1.8),
+                                       ("repel", 0.6, 1.2), ("both", 1.1, 1.6)])
+def test_finite_difference(lmp_factory, tmp_path, ref: str, d0: float, rr: float) -> None:
+    lmp = recorded_pair(lmp_factory, tmp_path, ref, d0 * X0)
+    assert fd_check(lmp, pair_at(rr * X0), [0, 1], h=1e-6 * X0) < 1e-6
+
+
+def test_start_is_force_free(lmp_factory, tmp_path) -> None:
+    """'ref both' on a built cell: every recorded pair starts at its own distance, so the contacts
+    exert no force at all at t = 0 (today's global r0 kicks the nearest fluid particle)."""
+    from cellsph.model.builder import CellSpec, build_cell
+    cell = build_cell(CellSpec(n_w=100, jitter=0.01))
+    # only the pair style: no virtual midpoints, no wall-wall contact closer than x0 in the ring
+    lmp = open_system(lmp_factory, cell, tmp_path, styles("both"))
+    lmp.command("run 0")
+    _, f = energy_forces(lmp)
+    assert np.abs(f).max() == 0.0
+    (tmp_path / "g").mkdir()
+    lmp2 = open_system(lmp_factory, cell, tmp_path / "g", styles("none"))
+    _, f2 = energy_forces(lmp2)
+    assert np.abs(f2).max() > 1e-4      # the start-up kick of the global r0 (N)
+
+
+DECK = """# a n_w = 40 cell under pair cellwall/lj ref ${ref}: record, displace, then forces
+variable nw index 40
+include {inputs}/params.lmp
+variable datafile index {inputs}/data/cell_nw40.data
+variable restartfile index ${rf}
+processors * 1 1
+include {inputs}/cell_setup.lmp
+if "${restart} == none" then "jump SELF styles" else "jump SELF forces"
+label styles
+special_bonds lj 0 1 1
+bond_style zero
+bond_coeff * $(v_x0)
+angle_style zero
+angle_coeff *
+pair_style cellwall/lj $(2.0*v_h0) virtual yes ref ${ref}
+pair_coeff 1 1 0 0 $(v_x0)
+pair_coeff 1 2 ${f0rf} ${f0a} $(v_r0fwratio*v_x0) $(2.0*v_h0) $(v_r0fwratio*v_x0)
+pair_coeff 2 2 ${f0rw} 0 $(v_x0)
+run 0
+if "${dosave} == yes" then "write_restart ${save}"
+label forces
+# (after read_restart the stores come back at the first run: LAMMPS allows no displace_atoms before it)
+if "${restart} != none" then "run 0"
+displace_atoms fluid random $(0.25*v_x0) $(0.25*v_x0) 0 4711 units box
+# on 2 ranks: move the rank boundary so that a third of the atoms change rank with their stores
+if "${balance} == yes" then "balance 1.0 x 0.3"
+run 0
+write_dump all custom ${dump} id fx fy modify sort id format float %.17g
+"""
+
+
+def forces(tmp_path: Path, name: str, nprocs: int = 1, **var) -> np.ndarray:
+    deck = tmp_path / "ref.lmp"
+    deck.write_text(DECK.replace("{inputs}", str(INPUTS)))
+    v = {"ref": "both", "rf": "none", "restart": "none", "save": "none", "balance": "no",
+         "dump": tmp_path / f"{name}.txt"}
+    v.update(var)
+    v["dosave"] = "no" if v["save"] == "none" else "yes"
+    run_lmp(deck, v, nprocs=nprocs)
+    return np.loadtxt(tmp_path / f"{name}.txt", skiprows=9)[:, 1:]
+
+
+def test_one_and_two_ranks_and_migration(tmp_path) -> None:
+    f1 = forces(tmp_path, "one")
+    f2 = forces(tmp_path, "two", nprocs=2, balance="yes")
+    assert np.abs(f1).max() > 0
+    np.testing.assert_allclose(f2, f1, rtol=0, atol=1e-12 * np.abs(f1).max())
+
+
+def test_restart_keeps_the_references(tmp_path) -> None:
+    whole = forces(tmp_path, "whole", save=tmp_path / "rec.restart")
+    resumed = forces(tmp_path, "resumed", restart="a", rf=tmp_path / "rec.restart")
+    # had the partners not come back, the run after the displacement would record them there
+    assert np.array_equal(resumed, whole)
+
+
+def test_resumed_on_two_ranks(tmp_path) -> None:
+    whole = forces(tmp_path, "whole1", save=tmp_path / "rec.restart")
+    resumed = forces(tmp_path, "resumed2", nprocs=2, restart="a", rf=tmp_path / "rec.restart", balance="yes")
+    np.testing.assert_allclose(resumed, whole, rtol=0, atol=1e-12 * np.abs(whole).max())
+
+
+@pytest.mark.parametrize("setting,message", [
+    ("ref sometimes", "ref = sometimes must be none, attract, repel or both"),
+    ("ref both refcut -1", "refcut = -1 must be > 0"),
+    ("ref both refcut 1e-4", "refcut = 0.0001 exceeds the cut-off"),
+    ("ref both refmax 0", "refmax = 0 must be >= 1"),
+    ("ref both refmax 2", "has more than refmax = 2 partners"),
+])
+def test_bad_settings(tmp_path, setting: str, message: str) -> None:
+    deck = tmp_path / "bad.lmp"
+    deck.write_text(DECK.replace("{inputs}", str(INPUTS)).replace("ref ${ref}", setting))
+    proc = run_lmp(deck, {"ref": "both", "rf": "none", "restart": "none", "save": "none", "balance": "no",
+                          "dosave": "no", "dump": tmp_path / "x.txt"}, check=False)
+    err = lmp_error(proc)
+    assert proc.returncode != 0 and message in err, err
