@@ -192,3 +192,36 @@ def test_bad_settings(tmp_path, setting: str, message: str) -> None:
                           "dosave": "no", "dump": tmp_path / "x.txt"}, check=False)
     err = lmp_error(proc)
     assert proc.returncode != 0 and message in err, err
+
+
+@pytest.mark.parametrize("dd", [0.5, 1.2, 1.7, 2.4])
+def test_virtual_attract(lmp_factory, tmp_path, dd: float) -> None:
+    """'virtual attract': the midpoint of an element also attracts beyond r0v, up to the cut-off,
+    with the direct law's form; its force is shared by the element's two atoms."""
+    r0v = X0
+    xy = np.array([[-0.5 * X0, 0.0], [0.5 * X0, 0.0], [0.1 * X0, dd * X0]])
+    cell = custom_cell(xy, [2, 2, 1], bonds=[[1, 2]])
+    st = styles("none").copy()
+    st[5] = f"pair_style cellwall/lj {CUT!r} virtual attract"
+    lmp = open_system(lmp_factory, cell, tmp_path, st)
+    pe, f = energy_forces(lmp)
+    fref, eref = np.zeros((3, 2)), 0.0
+    for k in (0, 1):                         # the direct contacts (no 'ref': the global r0 = X0)
+        dv = xy[2] - xy[k]
+        fm, e = expected("none", 10 * X0, np.linalg.norm(dv))
+        fref[2] += fm * dv / np.linalg.norm(dv)
+        fref[k] -= fm * dv / np.linalg.norm(dv)
+        eref += e
+    dv = xy[2] - 0.5 * (xy[0] + xy[1])
+    d = np.linalg.norm(dv)
+    well = F0A * (phi(CUT, r0v) - 0.125)
+    if d <= r0v:
+        fm, e = law(d, F0RF, r0v), F0RF * (0.125 - phi(d, r0v)) + well
+    else:
+        fm, e = law(d, F0A, r0v), F0A * (phi(CUT, r0v) - phi(d, r0v))
+    fref[2] += fm * dv / d
+    fref[:2] -= 0.5 * fm * dv / d
+    eref += e
+    np.testing.assert_allclose(f[:, :2], fref, rtol=1e-12, atol=1e-12 * np.abs(fref).max())
+    assert pe == pytest.approx(eref, rel=1e-12)
+    assert fd_check(lmp, xy, [0, 1, 2], h=1e-6 * X0) < 1e-6
