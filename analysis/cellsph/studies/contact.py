@@ -1,0 +1,217 @@
+"""The wall-fluid contact study (``cellsph-contact``): each contact variant against today's model.
+
+For every variant (a set of deck variables: ``contactref``, ``virtual``, a data file of another layout,
+...) it runs, through :mod:`cellsph.runs.states`, the fresh state at several resolutions and the stage-2
+states at one, and writes one table (Markdown and CSV) with
+
+* the steady fresh cell's consistency error, mean and spread over the steady window, against n_w;
+* whether the fresh state is stable and steady at larger time steps;
+* per stage-2 state: the fraction of the wall beyond the attraction's reach (2 h0), the curvature sign
+  changes, A/A0, R/R0, EL/EL0, C/C0, the steady mean and the lowest particle pressure, and whether the
+  state reached steady state before the guard.
+
+Runs are kept under ``--runs`` (one directory per variant, resolution and time step) and reused: the
+runner skips finished states and resumes interrupted ones, so an interrupted study continues where it
+stopped.  ``--quick`` runs a miniature (n_w = 40, short guards) to test the pipeline.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import subprocess
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from cellsph.measure.cell import detached_fraction
+from cellsph.measure.io import Dump
+from cellsph.measure.table import measure_dump
+from cellsph.model.params import param
+
+REPO = Path(__file__).resolve().parents[3]
+
+
+@dataclass(frozen=True)
+class Variant:
+    """A contact variant: a name, the deck variables that make it, and what it changes."""
+
+    name: str
+    var: dict[str, str] = field(default_factory=dict)
+    what: str = ""
+
+
+VARIANTS: dict[str, Variant] = {v.name: v for v in [
+    Variant("today", {}, "one global r0 = 1.15 x0 for every fluid-wall pair, repelling midpoints"),
+    Variant("ref-both", {"contactref": "both"},
+            "per-pair references for repulsion and attraction (pairs within 2 h0 at the start)"),
+    Variant("ref-attract", {"contactref": "attract"}, "per-pair reference for the attraction only"),
+    Variant("ref-repel", {"contactref": "repel"}, "per-pair reference for the repulsion only"),
+    Variant("ref-both-vattract", {"contactref": "both", "virtual": "attract"},
+            "ref-both, and the virtual midpoints also attract"),
+    Variant("vattract", {"virtual": "attract"}, "today's contact, and the virtual midpoints also attract"),
+]}
+
+
+def run_dir(root: Path, variant: Variant, nw: int, dt: float | None = None) -> Path:
+    tag = f"{variant.name}_nw{nw}" + (f"_dt{dt:g}" if dt else "")
+    return root / tag
+
+
+def run_states(out: Path, variant: Variant, nw: int, states: list[str], nprocs: int,
+               extra: dict[str, str] | None = None, quiet: bool = True) -> dict[str, dict[str, str]]:
+    """Run ``states`` of one variant through ``cellsph-run-states`` into ``out``; its table rows
+    (a failed state has no row)."""
+    cmd = [sys.executable, "-m", "cellsph.runs.states", "--nw", str(nw), "--np", str(nprocs),
+           "--states", ",".join(states), "--out", str(out), "--no-figures"]
+    if quiet:
+        cmd.append("--quiet")
+    for k, v in {**variant.var, **(extra or {})}.items():
+        cmd += ["--var", k, str(v)]
+    subprocess.run(cmd, cwd=REPO, check=False)
+    table = out / "states.csv"
+    if not table.is_file():
+        return {}
+    return {r["state"]: r for r in csv.DictReader(open(table))}
+
+
+def stage2_figures(out: Path, state: str, nw: int, row: dict[str, str]) -> dict[str, float]:
+    """Shape, wall detachment and pressures of a finished stage-2 state."""
+    dump = out / state / "final.lammpstrj"
+    data = REPO / "inputs" / "data" / f"cell_nw{nw}.data"
+    geo = measure_dump(dump, data, quiet=True)[-1]
+    frame = Dump(dump).frame(-1)
+    x0 = 2.0 * 0.5 * param("D0") * math.sin(math.pi / nw)
+    fl = frame.types == 1
+    return {
+        "detached_pct": 100.0 * detached_fraction(frame, 2.0 * param("h0ratio") * x0),
+        "sign_changes": float(geo["curv_sign_changes"]),
+        "A/A0": float(row["A/A0"]), "R/R0": float(row["R/R0"]), "EL/EL0": float(row["EL/EL0"]),
+        "C/C0": float(row["C/C0"]), "Pmean_kPa": float(row["Pmean_Pa"]) / 1e3,
+        "Pmin_kPa": float(np.min(frame.pressure[fl])) / 1e3 if frame.pressure is not None else math.nan,
+        "steady": float(row["steady"]), "steps": float(row["steps"]),
+    }
+
+
+def fresh_figures(row: dict[str, str]) -> dict[str, float]:
+    return {"cerr_mean_pct": float(row["consistency_error_mean_pct"]),
+            "cerr_std_pct": float(row["consistency_error_std_pct"]),
+            "steady": float(row["steady"]), "steps": float(row["steps"]),
+            "Pvir_over_P": float(row["Pvirial_Pa"]) / float(row["Pmean_Pa"])}
+
+
+def write_report(path: Path, variants: list[Variant], fresh: dict, dts: dict, stage2: dict,
+                 nws: list[int], dtlist: list[float], states: list[str], nw2: int) -> None:
+    """The Markdown table (and a CSV beside it) of everything measured."""
+    L = ["# The wall-fluid contact: variants against today's model", "",
+         "Written by `cellsph-contact` (analysis/cellsph/studies/contact.py) from the runs it made; Table 1",
+         "values, fresh cell and stage-2 states as the state decks run them (2 MPI ranks).", "",
+         "| variant | deck variables | what it changes |", "|---|---|---|"]
+    for v in variants:
+        L.append(f"| {v.name} | {' '.join(f'{k}={x}' for k, x in v.var.items()) or '(defaults)'} | {v.what} |")
+    L += ["", "## Consistency error of the steady fresh cell (%, mean +- spread over the steady window)", "",
+          "| variant | " + " | ".join(f"n_w = {n}" for n in nws) + " |", "|---|" + "---|" * len(nws)]
+    rows_csv = []
+    for v in variants:
+        cells = []
+        for n in nws:
+            f = fresh.get((v.name, n))
+            if f is None:
+                cells.append("failed")
+                continue
+            s = f"{f['cerr_mean_pct']:+.3f} +- {f['cerr_std_pct']:.3f}" + ("" if f["steady"] else " (guard)")
+            cells.append(s)
+            rows_csv.append({"variant": v.name, "kind": "fresh", "nw": n, "dt": param("dt"), **f})
+        L.append(f"| {v.name} | " + " | ".join(cells) + " |")
+    if dtlist:
+        L += ["", f"## Larger time steps (fresh cell, n_w = {nw2}): stable and steady?", "",
+              "| variant | " + " | ".join(f"dt = {d:g} s" for d in dtlist) + " |", "|---|" + "---|" * len(dtlist)]
+        for v in variants:
+            cells = []
+            for d in dtlist:
+                f = dts.get((v.name, d))
+                if f is None:
+                    cells.append("breaks")
+                else:
+                    cells.append(("steady" if f["steady"] else "guard") + f", {f['steps']:.0f} steps, "
+                                 f"cerr {f['cerr_mean_pct']:+.3f} %")
+                    rows_csv.append({"variant": v.name, "kind": "fresh-dt", "nw": nw2, "dt": d, **f})
+            L.append(f"| {v.name} | " + " | ".join(cells) + " |")
+    cols = ["detached_pct", "sign_changes", "A/A0", "R/R0", "EL/EL0", "C/C0", "Pmean_kPa", "Pmin_kPa", "steady"]
+    L += ["", f"## Stage 2 at n_w = {nw2}", "",
+          "detached: % of the wall particles with no fluid particle within 2 h0 (the attraction's reach); "
+          "sign changes: of the wall polygon's curvature; Pmin: the lowest particle pressure.", "",
+          "| variant | state | " + " | ".join(cols) + " |", "|---|---|" + "---|" * len(cols)]
+    for v in variants:
+        for s in states:
+            f = stage2.get((v.name, s))
+            if f is None:
+                L.append(f"| {v.name} | {s} | failed |" + " |" * (len(cols) - 1))
+                continue
+            vals = [f"{f[c]:.1f}" if c in ("detached_pct", "Pmean_kPa", "Pmin_kPa") else
+                    f"{f[c]:.0f}" if c in ("sign_changes",) else
+                    ("yes" if f[c] else "no") if c == "steady" else f"{f[c]:.3f}" for c in cols]
+            L.append(f"| {v.name} | {s} | " + " | ".join(vals) + " |")
+            rows_csv.append({"variant": v.name, "kind": s, "nw": nw2, "dt": param("dt"), **f})
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(L) + "\n")
+    keys = sorted({k for r in rows_csv for k in r}, key=lambda k: (k not in ("variant", "kind", "nw", "dt"), k))
+    with open(path.with_suffix(".csv"), "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rows_csv)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="cellsph-contact", description=__doc__.splitlines()[0])
+    ap.add_argument("--variants", default="today,ref-both", help="comma-separated: " + ", ".join(VARIANTS))
+    ap.add_argument("--nw", default="40,60,80,100,120,140,160", help="resolutions of the fresh cell")
+    ap.add_argument("--dt", default="", help="larger time steps to try on the fresh cell (e.g. 2e-9,3e-9)")
+    ap.add_argument("--stage2", default="moisture_060,moisture_040,moisture_020", help="stage-2 states")
+    ap.add_argument("--nw2", type=int, default=100, help="resolution of the stage-2 and time-step runs")
+    ap.add_argument("--np", type=int, default=2, dest="nprocs", help="MPI ranks per run")
+    ap.add_argument("--runs", default="runs/contact", help="where the runs are kept (reused when present)")
+    ap.add_argument("-o", "--output", default="docs/results/contact.md", help="report (a .csv beside it)")
+    ap.add_argument("--quick", action="store_true", help="a miniature: n_w = 40, short guards")
+    ns = ap.parse_args(argv)
+    try:
+        variants = [VARIANTS[v] for v in ns.variants.split(",") if v]
+    except KeyError as exc:
+        ap.error(f"unknown variant {exc}; known: {', '.join(VARIANTS)}")
+    nws = [int(n) for n in ns.nw.split(",") if n]
+    dtlist = [float(d) for d in ns.dt.split(",") if d]
+    states = [s for s in ns.stage2.split(",") if s]
+    extra: dict[str, str] = {}
+    nw2 = ns.nw2
+    if ns.quick:
+        nws, nw2 = [40], 40
+        extra = {"maxsteps": "30000", "rampsteps": "10000", "minsteps": "2000"}
+    root = REPO / ns.runs if not Path(ns.runs).is_absolute() else Path(ns.runs)
+    fresh, dts, stage2 = {}, {}, {}
+    for v in variants:
+        for n in nws:
+            rows = run_states(run_dir(root, v, n), v, n, ["fresh"], ns.nprocs, extra)
+            if "fresh" in rows:
+                fresh[(v.name, n)] = fresh_figures(rows["fresh"])
+        for d in dtlist:
+            rows = run_states(run_dir(root, v, nw2, d), v, nw2, ["fresh"], ns.nprocs, {**extra, "dt": f"{d:g}"})
+            if "fresh" in rows:
+                dts[(v.name, d)] = fresh_figures(rows["fresh"])
+        if states:
+            out = run_dir(root, v, nw2)
+            # the table's ratios need the fresh state of the same directory (done above when nw2 is in nws)
+            rows = run_states(out, v, nw2, ["fresh"] + states, ns.nprocs, extra)
+            for s in states:
+                if s in rows:
+                    stage2[(v.name, s)] = stage2_figures(out, s, nw2, rows[s])
+    write_report(REPO / ns.output if not Path(ns.output).is_absolute() else Path(ns.output),
+                 variants, fresh, dts, stage2, nws, dtlist, states, nw2)
+    print(f"cellsph-contact: wrote {ns.output}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
