@@ -7,6 +7,11 @@ default) takes it from here instead of restating it::
     >>> from cellsph.model.params import param
     >>> param("h0ratio")
     1.3
+    >>> param("implicit")
+    'no'
+
+A value that reads as a number is returned as a ``float``, any other (a keyword such as ``no`` or
+``grid``) as its text.
 """
 
 from __future__ import annotations
@@ -49,9 +54,14 @@ def parameters(path: Path = PARAMS_FILE) -> dict[str, Parameter]:
     return out
 
 
-def param(name: str, path: Path = PARAMS_FILE) -> float:
-    """The numeric value of parameter ``name`` (``KeyError`` naming the file if it has none)."""
+def param(name: str, path: Path = PARAMS_FILE) -> float | str:
+    """The value of parameter ``name``: a ``float`` if it reads as a number, else its text (a keyword
+    such as ``no``); ``KeyError`` naming the file if it has none."""
     try:
-        return parameters(path)[name].value
+        p = parameters(path)[name]
     except KeyError:
         raise KeyError(f"{path} defines no parameter {name!r}") from None
+    try:
+        return p.value
+    except ValueError:
+        return p.text
