@@ -79,6 +79,9 @@ PairCellwallLJ::PairCellwallLJ(LAMMPS *_lmp) : Pair(_lmp), cut_global(0.0), virt
   refmax = 32;
   ref_ready = 0;
   fix_ref = nullptr;
+  hcut_h0 = 0.0;
+  cut_scale = 1.0;
+  hcut_h = hcut_hmax = nullptr;
   lmax = 0.0;
   load_type = 0;
   load_geom = nullptr;
@@ -110,8 +113,8 @@ PairCellwallLJ::~PairCellwallLJ()
 double PairCellwallLJ::pair_force(int i, int j, double r, double &fmag) const
 {
   const double a = r0[i][j];
-  return contact_law(f0rep[i][j], f0att[i][j], a, a, cut_att[i][j],
-                     f0att[i][j] > 0.0 && cut_att[i][j] > a, r, fmag);
+  const double ca = cut_att[i][j] * cut_scale;
+  return contact_law(f0rep[i][j], f0att[i][j], a, a, ca, f0att[i][j] > 0.0 && ca > a, r, fmag);
 }
 
 /* ----------------------------------------------------------------------
@@ -133,8 +136,9 @@ double PairCellwallLJ::pair_force_ref(int i, int j, double r, double rr, double 
     b = known ? std::max(rr, a) : a;
   } else
     b = std::max(b, a);
-  att = att && cut_att[i][j] > b;
-  return contact_law(f0rep[i][j], f0att[i][j], a, b, cut_att[i][j], att, r, fmag);
+  const double ca = cut_att[i][j] * cut_scale;
+  att = att && ca > b;
+  return contact_law(f0rep[i][j], f0att[i][j], a, b, ca, att, r, fmag);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -156,6 +160,7 @@ void PairCellwallLJ::compute(int eflag, int vflag)
   int **firstneigh = list->firstneigh;
 
   for (int k = 0; k < nextra; k++) pvector[k] = 0.0;
+  if (hcut_h0 > 0.0) cut_scale = *hcut_h / hcut_h0;
   if (ref_mode && !ref_ready) record_partners();
   const tagint *tag = atom->tag;
   if (load_type) {
@@ -263,7 +268,7 @@ void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double
 {
   const double a = r0v[itype][jtype];
   // 'virtual attract': the midpoint also attracts beyond r0v, up to the pair's attraction cut-off
-  const double f0a = f0att[itype][jtype], ca = cut_att[itype][jtype];
+  const double f0a = f0att[itype][jtype], ca = cut_att[itype][jtype] * cut_scale;
   const bool vatt = virtual_att && f0a > 0.0 && ca > a;
   const double reach = vatt ? ca : a;
   // a midpoint within reach of o needs |o - w| < reach + lmax/2
@@ -380,6 +385,7 @@ void PairCellwallLJ::settings(int narg, char **arg)
   virtual_flag = 0;
   virtual_att = 0;
   load_type = 0;
+  hcut_h0 = 0.0;
   ref_mode = REF_NONE;
   refcut_global = 0.0;
   refmax = 32;
@@ -409,6 +415,11 @@ void PairCellwallLJ::settings(int narg, char **arg)
       refcut_global = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       if (!(refcut_global > 0.0))
         error->all(FLERR, "Pair cellwall/lj: refcut = {} must be > 0", refcut_global);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "hcut") == 0) {
+      if (iarg + 2 > narg) error->all(FLERR, "Pair cellwall/lj: missing value after 'hcut'");
+      hcut_h0 = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(hcut_h0 > 0.0)) error->all(FLERR, "Pair cellwall/lj: hcut h0 = {} must be > 0", hcut_h0);
       iarg += 2;
     } else if (strcmp(arg[iarg], "refmax") == 0) {
       if (iarg + 2 > narg) error->all(FLERR, "Pair cellwall/lj: missing value after 'refmax'");
@@ -482,6 +493,18 @@ void PairCellwallLJ::init_style()
   neighbor->add_request(this);
   fix_ref = nullptr;
   ref_ready = 0;
+  cut_scale = 1.0;
+  hcut_h = hcut_hmax = nullptr;
+  if (hcut_h0 > 0.0) {
+    Pair *fluid = force->pair_match("sph/cellfluid", 1, 0);
+    int dim;
+    if (fluid) {
+      hcut_h = (double *) fluid->extract("h", dim);
+      hcut_hmax = (double *) fluid->extract("hmax", dim);
+    }
+    if (!hcut_h || !hcut_hmax)
+      error->all(FLERR, "Pair cellwall/lj hcut needs pair sph/cellfluid (its smoothing length)");
+  }
   if (ref_mode) {
     if (!force->newton_pair) error->all(FLERR, "Pair cellwall/lj ref requires newton_pair on");
     // the store is created here, before atom->init() drops the per-atom restart data, so a
@@ -622,13 +645,15 @@ double PairCellwallLJ::init_one(int i, int j)
                i, j);
   // a pair with every term off needs no neighbours at all
   double c = (f0rep[i][j] > 0.0) ? r0[i][j] : 0.0;
-  if (f0att[i][j] > 0.0) c = std::max(c, cut_att[i][j]);
+  // 'hcut': the attraction reaches cut * hmax / h0 at most
+  const double grow = (hcut_h0 > 0.0) ? std::max(1.0, *hcut_hmax / hcut_h0) : 1.0;
+  if (f0att[i][j] > 0.0) c = std::max(c, cut_att[i][j] * grow);
   // virtual midpoints: the pair (o, w) must be listed while the midpoint of an element of
   // length up to lmax is within r0v of o, i.e. |o - w| < r0v + lmax/2
   if (virtual_flag && i != j && f0rep[i][j] > 0.0) c = std::max(c, r0v[i][j] + 0.5 * lmax);
   // 'virtual attract': the midpoint attracts up to the attraction cut-off
   if (virtual_att && i != j && f0att[i][j] > 0.0 && cut_att[i][j] > r0v[i][j])
-    c = std::max(c, cut_att[i][j] + 0.5 * lmax);
+    c = std::max(c, cut_att[i][j] * grow + 0.5 * lmax);
   // 'ref': the partners are recorded from the pair's neighbour list
   if (ref_mode && i != j && ref_radius(i, j) > std::max(c, cut_att[i][j]))
     error->all(FLERR, "Pair cellwall/lj: refcut = {} exceeds the cut-off {} of type pair {} {}",
@@ -696,6 +721,7 @@ void PairCellwallLJ::write_restart_settings(FILE *fp)
   fwrite(&ref_mode, sizeof(int), 1, fp);
   fwrite(&refcut_global, sizeof(double), 1, fp);
   fwrite(&refmax, sizeof(int), 1, fp);
+  fwrite(&hcut_h0, sizeof(double), 1, fp);
 }
 
 void PairCellwallLJ::read_restart_settings(FILE *fp)
@@ -707,6 +733,7 @@ void PairCellwallLJ::read_restart_settings(FILE *fp)
     utils::sfread(FLERR, &ref_mode, sizeof(int), 1, fp, nullptr, error);
     utils::sfread(FLERR, &refcut_global, sizeof(double), 1, fp, nullptr, error);
     utils::sfread(FLERR, &refmax, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &hcut_h0, sizeof(double), 1, fp, nullptr, error);
   }
   MPI_Bcast(&cut_global, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&virtual_flag, 1, MPI_INT, 0, world);
@@ -714,6 +741,7 @@ void PairCellwallLJ::read_restart_settings(FILE *fp)
   MPI_Bcast(&ref_mode, 1, MPI_INT, 0, world);
   MPI_Bcast(&refcut_global, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&refmax, 1, MPI_INT, 0, world);
+  MPI_Bcast(&hcut_h0, 1, MPI_DOUBLE, 0, world);
 }
 
 void PairCellwallLJ::write_data(FILE *fp)

@@ -60,6 +60,12 @@ class PairCellwallLJ : public Pair {
   class FixCellwallRef *fix_ref;
   double ref_radius(int, int) const;
 
+  // 'hcut h0': the attraction cut-offs follow the fluid's smoothing length, cut * h / h0
+  double hcut_h0;          // 0: off
+  double cut_scale;        // h / h0 of this step (1 without hcut)
+  double *hcut_h;          // pair sph/cellfluid's current h
+  double *hcut_hmax;       // and its bound
+
   // wall elements for the virtual particles: for every atom ID, the IDs of its
   // bond partners with a larger ID (CSR), replicated on all ranks at init
   std::vector<bigint> vstart;

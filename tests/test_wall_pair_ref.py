@@ -184,6 +184,8 @@ def test_resumed_on_two_ranks(tmp_path) -> None:
     ("ref both refcut 1e-4", "refcut = 0.0001 exceeds the cut-off"),
     ("ref both refmax 0", "refmax = 0 must be >= 1"),
     ("ref both refmax 2", "has more than refmax = 2 partners"),
+    ("ref none hcut -1", "hcut h0 = -1 must be > 0"),
+    ("ref none hcut 1e-5", "hcut needs pair sph/cellfluid"),
 ])
 def test_bad_settings(tmp_path, setting: str, message: str) -> None:
     deck = tmp_path / "bad.lmp"
@@ -225,3 +227,24 @@ def test_virtual_attract(lmp_factory, tmp_path, dd: float) -> None:
     np.testing.assert_allclose(f[:, :2], fref, rtol=1e-12, atol=1e-12 * np.abs(fref).max())
     assert pe == pytest.approx(eref, rel=1e-12)
     assert fd_check(lmp, xy, [0, 1, 2], h=1e-6 * X0) < 1e-6
+
+
+@pytest.mark.parametrize("rr", [1.5, 2.2, 2.45])
+def test_hcut_follows_the_smoothing_length(lmp_factory, tmp_path, rr: float) -> None:
+    """'hcut h0': the attraction's cut-off is cut * h / h0 with h pair sph/cellfluid's smoothing
+    length (here 0.9 h0: cut-off 2.34 x0 instead of 2.6 x0)."""
+    h0 = 1.3 * X0
+    cell = custom_cell(pair_at(rr * X0), [1, 2])
+    st = ["bond_style zero", f"bond_coeff * {X0!r}", "angle_style zero", "angle_coeff *",
+          "special_bonds lj 0 1 1", "comm_modify vel yes",
+          f"pair_style hybrid/overlay sph/cellfluid {0.9 * h0!r} 100e-6 cellwall/lj {CUT!r} hcut {h0!r}",
+          "pair_coeff 1 1 sph/cellfluid 1000 20e6 200e3 0.1",
+          f"pair_coeff 1 2 cellwall/lj {F0RF} {F0A} {X0!r} {CUT!r}", f"pair_coeff 2 2 cellwall/lj {F0RW} 0 {X0!r}"]
+    lmp = open_system(lmp_factory, cell, tmp_path, st)
+    pe, f = energy_forces(lmp)
+    cut = 0.9 * CUT
+    r = rr * X0
+    fm = law(r, F0A, X0) if r < cut else 0.0
+    eref = F0A * (phi(cut, X0) - phi(r, X0)) if r < cut else 0.0
+    np.testing.assert_allclose(f[1, :2], fm * E, rtol=1e-12, atol=1e-30)
+    assert pe == pytest.approx(eref, rel=1e-12, abs=1e-40)

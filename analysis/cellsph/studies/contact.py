@@ -42,6 +42,22 @@ class Variant:
     name: str
     var: dict[str, str] = field(default_factory=dict)
     what: str = ""
+    build: dict[str, str] = field(default_factory=dict)    #: cellsph-build-cell options (--layout, ...)
+
+    def datafile(self, root: Path, nw: int) -> Path:
+        """The cell this variant starts from: the shipped one, or one the builder makes for it."""
+        if not self.build:
+            return REPO / "inputs" / "data" / f"cell_nw{nw}.data"
+        tag = "_".join(f"{k}{v}" for k, v in sorted(self.build.items()))
+        path = root / "data" / f"cell_nw{nw}_{tag}.data"
+        if not path.is_file():
+            path.parent.mkdir(parents=True, exist_ok=True)
+            cmd = [sys.executable, "-m", "cellsph.model.builder", "-o", str(path), "--nw", str(nw),
+                   "--jitter", "0.01"]
+            for k, v in self.build.items():
+                cmd += [f"--{k}", str(v)]
+            subprocess.run(cmd, cwd=REPO, check=True, stdout=subprocess.DEVNULL)
+        return path
 
 
 VARIANTS: dict[str, Variant] = {v.name: v for v in [
@@ -53,6 +69,10 @@ VARIANTS: dict[str, Variant] = {v.name: v for v in [
     Variant("ref-both-vattract", {"contactref": "both", "virtual": "attract"},
             "ref-both, and the virtual midpoints also attract"),
     Variant("vattract", {"virtual": "attract"}, "today's contact, and the virtual midpoints also attract"),
+    Variant("ref-both-cells", {"contactref": "both"}, "ref-both on the grid with particle volumes = the "
+            "areas they stand for (builder --volumes cells)", {"volumes": "cells"}),
+    Variant("ref-both-rings", {"contactref": "both"}, "ref-both on boundary-conforming rings, gap eps0 = 0.2 x0, "
+            "volumes = areas (builder --layout rings --volumes cells)", {"layout": "rings", "volumes": "cells"}),
 ]}
 
 
@@ -65,6 +85,8 @@ def run_states(out: Path, variant: Variant, nw: int, states: list[str], nprocs: 
                extra: dict[str, str] | None = None, quiet: bool = True) -> dict[str, dict[str, str]]:
     """Run ``states`` of one variant through ``cellsph-run-states`` into ``out``; its table rows
     (a failed state has no row)."""
+    if variant.build:
+        extra = {**(extra or {}), "datafile": str(variant.datafile(out.parent, nw))}
     cmd = [sys.executable, "-m", "cellsph.runs.states", "--nw", str(nw), "--np", str(nprocs),
            "--states", ",".join(states), "--out", str(out), "--no-figures"]
     if quiet:
@@ -78,10 +100,10 @@ def run_states(out: Path, variant: Variant, nw: int, states: list[str], nprocs: 
     return {r["state"]: r for r in csv.DictReader(open(table))}
 
 
-def stage2_figures(out: Path, state: str, nw: int, row: dict[str, str]) -> dict[str, float]:
+def stage2_figures(out: Path, state: str, nw: int, row: dict[str, str], variant: Variant) -> dict[str, float]:
     """Shape, wall detachment and pressures of a finished stage-2 state."""
     dump = out / state / "final.lammpstrj"
-    data = REPO / "inputs" / "data" / f"cell_nw{nw}.data"
+    data = variant.datafile(out.parent, nw)
     geo = measure_dump(dump, data, quiet=True)[-1]
     frame = Dump(dump).frame(-1)
     x0 = 2.0 * 0.5 * param("D0") * math.sin(math.pi / nw)
@@ -111,7 +133,10 @@ def write_report(path: Path, variants: list[Variant], fresh: dict, dts: dict, st
          "values, fresh cell and stage-2 states as the state decks run them (2 MPI ranks).", "",
          "| variant | deck variables | what it changes |", "|---|---|---|"]
     for v in variants:
-        L.append(f"| {v.name} | {' '.join(f'{k}={x}' for k, x in v.var.items()) or '(defaults)'} | {v.what} |")
+        deck = ' '.join(f'{k}={x}' for k, x in v.var.items()) or '(defaults)'
+        if v.build:
+            deck += "; builder " + " ".join(f"--{k} {x}" for k, x in v.build.items())
+        L.append(f"| {v.name} | {deck} | {v.what} |")
     L += ["", "## Consistency error of the steady fresh cell (%, mean +- spread over the steady window)", "",
           "| variant | " + " | ".join(f"n_w = {n}" for n in nws) + " |", "|---|" + "---|" * len(nws)]
     rows_csv = []
@@ -206,7 +231,7 @@ def main(argv: list[str] | None = None) -> int:
             rows = run_states(out, v, nw2, ["fresh"] + states, ns.nprocs, extra)
             for s in states:
                 if s in rows:
-                    stage2[(v.name, s)] = stage2_figures(out, s, nw2, rows[s])
+                    stage2[(v.name, s)] = stage2_figures(out, s, nw2, rows[s], v)
     write_report(REPO / ns.output if not Path(ns.output).is_absolute() else Path(ns.output),
                  variants, fresh, dts, stage2, nws, dtlist, states, nw2)
     print(f"cellsph-contact: wrote {ns.output}")
