@@ -22,6 +22,9 @@
 using namespace LAMMPS_NS;
 
 namespace {
+// first double of the style's restart block when it holds the settings (see write_restart_settings)
+const double RESTART_SETTINGS_TAG = -1.0;
+
 // 8-point Gauss-Legendre rule on [-1, 1]
 const double GL_X[4] = {0.1834346424956498, 0.5255324099163290, 0.7966664774136267,
                         0.9602898564975363};
@@ -43,7 +46,8 @@ inline double lateral_term(double lam, double b, double *alpha2)
 /* ---------------------------------------------------------------------- */
 
 BondCellwallNeohookean::BondCellwallNeohookean(LAMMPS *_lmp) :
-    Bond(_lmp), G(nullptr), Z0(nullptr), T0(nullptr), L0(nullptr), beta(nullptr), gamma(nullptr)
+    Bond(_lmp), G(nullptr), Z0(nullptr), T0(nullptr), L0(nullptr), beta(nullptr), gamma(nullptr),
+    damp(DAMP_AXIAL), legacy_G1(0.0)
 {
   writedata = 1;
   for (double &s : stat) s = 0.0;
@@ -139,29 +143,53 @@ void BondCellwallNeohookean::compute(int eflag, int vflag)
     double alpha;
     const double fe = tension(type, lam, &alpha);
 
-    // dashpot along the element: -gamma (v_rel . e) e; dissipates gamma (v_rel . e)^2 >= 0
-    double fd = 0.0;
-    if (gamma[type] > 0.0) {
-      const double vr = ((v[i1][0] - v[i2][0]) * delx + (v[i1][1] - v[i2][1]) * dely +
-                         (v[i1][2] - v[i2][2]) * delz) / r;
-      fd = gamma[type] * vr;
-    }
-    const double fbond = -(fe + fd) / r;
-
-    if (newton_bond || i1 < nlocal) {
-      f[i1][0] += delx * fbond;
-      f[i1][1] += dely * fbond;
-      f[i1][2] += delz * fbond;
-    }
-    if (newton_bond || i2 < nlocal) {
-      f[i2][0] -= delx * fbond;
-      f[i2][1] -= dely * fbond;
-      f[i2][2] -= delz * fbond;
-    }
-
     double ebond = 0.0;
     if (eflag) ebond = energy_of(type, lam);
-    if (evflag) ev_tally(i1, i2, nlocal, newton_bond, ebond, fbond, delx, dely, delz);
+
+    if (damp == DAMP_AXIAL) {
+      // dashpot along the element: -gamma (v_rel . e) e; dissipates gamma (v_rel . e)^2 >= 0;
+      // a central force, tallied by ev_tally
+      double fd = 0.0;
+      if (gamma[type] > 0.0) {
+        const double vr = ((v[i1][0] - v[i2][0]) * delx + (v[i1][1] - v[i2][1]) * dely +
+                           (v[i1][2] - v[i2][2]) * delz) / r;
+        fd = gamma[type] * vr;
+      }
+      const double fbond = -(fe + fd) / r;
+
+      if (newton_bond || i1 < nlocal) {
+        f[i1][0] += delx * fbond;
+        f[i1][1] += dely * fbond;
+        f[i1][2] += delz * fbond;
+      }
+      if (newton_bond || i2 < nlocal) {
+        f[i2][0] -= delx * fbond;
+        f[i2][1] -= dely * fbond;
+        f[i2][2] -= delz * fbond;
+      }
+      if (evflag) ev_tally(i1, i2, nlocal, newton_bond, ebond, fbond, delx, dely, delz);
+    } else {
+      // Eq. 4 as printed: -gamma (v_i1 - v_i2) on i1, the opposite on i2; dissipates
+      // gamma |v_rel|^2 >= 0.  Not along the element in general, so the virial is tallied
+      // from the force vector (ev_tally_xyz)
+      const double fbond = -fe / r;
+      const double g = gamma[type];
+      const double fx = delx * fbond - g * (v[i1][0] - v[i2][0]);
+      const double fy = dely * fbond - g * (v[i1][1] - v[i2][1]);
+      const double fz = delz * fbond - g * (v[i1][2] - v[i2][2]);
+
+      if (newton_bond || i1 < nlocal) {
+        f[i1][0] += fx;
+        f[i1][1] += fy;
+        f[i1][2] += fz;
+      }
+      if (newton_bond || i2 < nlocal) {
+        f[i2][0] -= fx;
+        f[i2][1] -= fy;
+        f[i2][2] -= fz;
+      }
+      if (evflag) ev_tally_xyz(i1, i2, nlocal, newton_bond, ebond, fx, fy, fz, delx, dely, delz);
+    }
 
     const double w = newton_bond ? 1.0 : 0.5 * ((i1 < nlocal) + (i2 < nlocal));
     sum[0] += w * alpha * lam;
@@ -202,6 +230,32 @@ void BondCellwallNeohookean::allocate()
   memory->create(gamma, np1, "bond:gamma");
   memory->create(setflag, np1, "bond:setflag");
   for (int i = 1; i < np1; i++) setflag[i] = 0;
+}
+
+/* ----------------------------------------------------------------------
+   bond_style cellwall/neohookean [damp axial|full]
+------------------------------------------------------------------------- */
+
+void BondCellwallNeohookean::settings(int narg, char **arg)
+{
+  damp = DAMP_AXIAL;
+  int iarg = 0;
+  while (iarg < narg) {
+    if (strcmp(arg[iarg], "damp") == 0) {
+      if (iarg + 1 >= narg)
+        error->all(FLERR, "Bond cellwall/neohookean: keyword damp needs a value (axial or full)");
+      if (strcmp(arg[iarg + 1], "axial") == 0)
+        damp = DAMP_AXIAL;
+      else if (strcmp(arg[iarg + 1], "full") == 0)
+        damp = DAMP_FULL;
+      else
+        error->all(FLERR, "Bond cellwall/neohookean: damp {} is not axial or full", arg[iarg + 1]);
+      iarg += 2;
+    } else {
+      error->all(FLERR, "Bond cellwall/neohookean: unknown keyword {} (expected 'damp axial|full')",
+                 arg[iarg]);
+    }
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -270,6 +324,7 @@ double BondCellwallNeohookean::equilibrium_distance(int i)
 
 void BondCellwallNeohookean::write_restart(FILE *fp)
 {
+  write_restart_settings(fp);
   const int n = atom->nbondtypes;
   fwrite(&G[1], sizeof(double), n, fp);
   fwrite(&Z0[1], sizeof(double), n, fp);
@@ -283,8 +338,12 @@ void BondCellwallNeohookean::read_restart(FILE *fp)
 {
   allocate();
   const int n = atom->nbondtypes;
+  read_restart_settings(fp);
+  // a file written before the settings existed starts with G[1]: read_restart_settings() has it
+  const int g1 = (legacy_G1 > 0.0) ? 1 : 0;
+  if (g1) G[1] = legacy_G1;
   if (comm->me == 0) {
-    utils::sfread(FLERR, &G[1], sizeof(double), n, fp, nullptr, error);
+    utils::sfread(FLERR, &G[1 + g1], sizeof(double), n - g1, fp, nullptr, error);
     utils::sfread(FLERR, &Z0[1], sizeof(double), n, fp, nullptr, error);
     utils::sfread(FLERR, &T0[1], sizeof(double), n, fp, nullptr, error);
     utils::sfread(FLERR, &L0[1], sizeof(double), n, fp, nullptr, error);
@@ -298,6 +357,39 @@ void BondCellwallNeohookean::read_restart(FILE *fp)
   MPI_Bcast(&beta[1], n, MPI_DOUBLE, 0, world);
   MPI_Bcast(&gamma[1], n, MPI_DOUBLE, 0, world);
   for (int i = 1; i <= n; i++) setflag[i] = 1;
+}
+
+/* ----------------------------------------------------------------------
+   the settings lead the style's restart block: a tag (a negative double, which no G > 0 can be)
+   and the damping form.  A block without the tag is from a plugin that predates the settings:
+   its first double is G[1] (kept in legacy_G1 for read_restart) and the damping is axial.
+------------------------------------------------------------------------- */
+
+void BondCellwallNeohookean::write_restart_settings(FILE *fp)
+{
+  fwrite(&RESTART_SETTINGS_TAG, sizeof(double), 1, fp);
+  fwrite(&damp, sizeof(int), 1, fp);
+}
+
+void BondCellwallNeohookean::read_restart_settings(FILE *fp)
+{
+  double first = RESTART_SETTINGS_TAG;
+  int d = DAMP_AXIAL;
+  if (comm->me == 0) {
+    utils::sfread(FLERR, &first, sizeof(double), 1, fp, nullptr, error);
+    if (first < 0.0) {
+      if (first != RESTART_SETTINGS_TAG)
+        error->one(FLERR, "Bond cellwall/neohookean: restart file has unknown settings tag {}",
+                   first);
+      utils::sfread(FLERR, &d, sizeof(int), 1, fp, nullptr, error);
+    }
+  }
+  MPI_Bcast(&first, 1, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&d, 1, MPI_INT, 0, world);
+  if (d != DAMP_AXIAL && d != DAMP_FULL)
+    error->all(FLERR, "Bond cellwall/neohookean: restart file has unknown damp setting {}", d);
+  damp = d;
+  legacy_G1 = (first < 0.0) ? 0.0 : first;
 }
 
 void BondCellwallNeohookean::write_data(FILE *fp)

@@ -17,7 +17,8 @@ namespace LAMMPS_NS {
 
 // Neo-Hookean wall element of Karunasena et al. (2014), Eq. 2-4: tension
 // F_e = G Z0 T0 (lam - 1/(alpha^2 lam^5)), alpha from Eq. 3, plus a dashpot
-// -gamma (v_rel . e) e along the element.  Every compute() also reduces the
+// (Eq. 4): -gamma (v_rel . e) e along the element ('damp axial', the default) or
+// -gamma v_rel on the whole relative velocity ('damp full').  Every compute() also reduces the
 // mean of alpha*lam, lam, F_e (and min/max lam) over all bonds of all ranks:
 // the cell height Z = Z0 <alpha lam> that the fluid needs (architecture.md).
 class BondCellwallNeohookean : public Bond {
@@ -29,16 +30,22 @@ class BondCellwallNeohookean : public Bond {
   BondCellwallNeohookean(class LAMMPS *);
   ~BondCellwallNeohookean() override;
   void compute(int, int) override;
+  void settings(int, char **) override;
   void coeff(int, char **) override;
   void init_style() override;
   double equilibrium_distance(int) override;
   void write_restart(FILE *) override;
   void read_restart(FILE *) override;
+  void write_restart_settings(FILE *) override;
+  void read_restart_settings(FILE *) override;
   void write_data(FILE *) override;
   double single(int, double, int, int, double &) override;
   void *extract(const char *, int &) override;
 
   const double *stats() const { return stat; }
+
+  // the dashpot of Eq. 4: along the element (axial) or on the whole relative velocity (full)
+  enum { DAMP_AXIAL = 0, DAMP_FULL = 1 };
 
   // tension (N) and stored energy (J) of one element of type t at stretch lam
   double tension(int t, double lam, double *alpha = nullptr) const;
@@ -47,6 +54,8 @@ class BondCellwallNeohookean : public Bond {
  protected:
   double *G, *Z0, *T0, *L0, *beta, *gamma;
   double stat[NSTATS];
+  int damp;            // DAMP_AXIAL or DAMP_FULL
+  double legacy_G1;    // G[1] of a restart file without settings (read_restart_settings), else 0
   void allocate();
 };
 
