@@ -104,6 +104,31 @@ def test_one_step_of_mass_transfer_is_eq17(lmp_factory, cell40) -> None:
     assert lmp.extract_fix("fl", 0, 1, 4) == pytest.approx(np.sum(dm[fluid]) / dt, rel=1e-9)
 
 
+def test_transfer_beside_a_ramp_only_moves_mass_between_particles(lmp_factory, cell40) -> None:
+    """transfer Lp 0 + ramp 0.5 100 (stage 2 with s2transfer yes): one step of Eq. 17 with Pi = 0, then
+    the ramp scales every mass by one factor to its target.  The total is the ramp's, to the last
+    digits; what is left of the transfer is a zero-sum exchange, (T/(M+dM)) (dm_i - m_i dM/M)."""
+    fl = Fluid()
+    lp, dt, n = 2.5e-6, 1e-9, 100
+    lmp, fluid, m0, m1, rho0, rho1, area, perim = _one_transfer_step(lmp_factory, cell40, lp, 0.0,
+                                                                      f"ramp 0.5 {n}")
+    nf = len(fluid)
+    ac = perim * fl.Z + 2 * area
+    p = fl.PT + fl.K * ((rho0 / fl.rho0) ** 7 - 1)
+    dm = (-dt * ac * lp * rho0 * p / nf)[fluid]
+    m0f, m1f = m0[fluid], m1[fluid]
+    total0, target = m0f.sum(), m0f.sum() * (1 + (0.5 - 1) / n)
+    assert m1f.sum() == pytest.approx(target, rel=1e-14)               # the ramp's schedule
+    np.testing.assert_allclose(m1f, (m0f + dm) * target / (total0 + dm.sum()), rtol=1e-12)
+    # the exchange: the step minus the ramp's uniform scaling; sums to zero, nonzero per particle
+    exchange = m1f - m0f * target / total0
+    ref = target / (total0 + dm.sum()) * (dm - m0f * dm.sum() / total0)
+    np.testing.assert_allclose(exchange, ref, rtol=1e-6, atol=1e-9 * np.abs(ref).max())
+    assert abs(exchange.sum()) < 1e-13 * total0 and np.abs(exchange).max() > 1e-3 * np.abs(dm).max()
+    np.testing.assert_allclose(rho1[fluid], (rho0 * m1 / m0)[fluid], rtol=1e-14)   # density follows
+    assert lmp.extract_fix("fl", 0, 1, 4) * dt == pytest.approx(target - total0, rel=1e-9)   # dM/dt
+
+
 def test_relaxation_converges_to_target_pressure(lmp_factory, cell40) -> None:
     """Frozen wall and fluid, fixed Z, Pi = -P_target: P relaxes to P_target (tau = V/(7 K A_c L_p) = 60 ns)."""
     fl = Fluid()

@@ -50,6 +50,42 @@ def test_stage2_ramp_reaches_target_mass_inside_an_uncrossed_wall(tmp_path) -> N
     assert abs(f["Pmean"]) < 200e3                           # no tensile blow-up
 
 
+def _fluid_of_final_dump(f: dict) -> dict[str, np.ndarray]:
+    lines = (f["outdir"] / "final.lammpstrj").read_text().split("ITEM: ATOMS")[1].splitlines()
+    cols = lines[0].split()
+    rows = np.array([l.split() for l in lines[1:]], float)
+    fluid = rows[:, cols.index("type")] == 1
+    return {c: rows[fluid, cols.index(c)] for c in ("mass", "d_rho", "d_pressure")}
+
+
+def test_stage2_transfer_beside_the_ramp(tmp_path) -> None:
+    """-var s2transfer yes: Eq. 17 with Pi = 0 on during the ramp.  The total follows the ramp as
+    without it (the transfer's net is taken off again); what remains moves mass between particles,
+    from high to low pressure, so the pressure field is far less spread and less negative."""
+    from cellsph.measure.io import thermo_series
+
+    run = dict(nprocs=1, rampsteps=6000, maxsteps=3000, thermoevery=500)   # a fast ramp: strong tension
+    off = run_state(tmp_path, "moisture_060", **run)
+    on = run_state(tmp_path / "on", "moisture_060", s2transfer="yes", **run)
+    assert "transfer 2.5e-6 0 ramp 0.6 6000" in (on["outdir"] / "log.lammps").read_text()
+    assert "transfer no ramp 0.6 6000" in (off["outdir"] / "log.lammps").read_text()
+    for f in (off, on):
+        th = thermo_series(f["outdir"] / "log.lammps")
+        step, mass = th.column("Step"), th.column("f_fl[1]")
+        assert len(step) == 7
+        np.testing.assert_allclose(mass, M0 * (1 - 0.4 * step / 6000), rtol=1e-9)   # the ramp's schedule
+    assert on["mass"] == pytest.approx(off["mass"], rel=1e-11)
+    assert on["mass"] == pytest.approx(0.8 * M0, rel=1e-9)
+    a, b = _fluid_of_final_dump(off), _fluid_of_final_dump(on)
+    assert a["mass"].std() < 1e-12 * a["mass"].mean()            # the ramp alone scales every mass alike
+    assert b["mass"].std() > 1e-3 * b["mass"].mean()             # the transfer moved mass between them
+    assert b["mass"].sum() == pytest.approx(a["mass"].sum(), rel=1e-11)
+    pa, pb = a["d_pressure"], b["d_pressure"]
+    assert pb.std() < 0.25 * pa.std()
+    assert pb.min() > 0.25 * pa.min() and pa.min() < -300e3
+    assert abs(on["Pmean"]) < 0.25 * abs(off["Pmean"])
+
+
 def test_same_cell_on_one_and_two_ranks(tmp_path) -> None:
     f1 = run_state(tmp_path, "fresh", nprocs=1, maxsteps=3000)
     f2 = run_state(tmp_path, "fresh", nprocs=2, maxsteps=3000)
