@@ -1,0 +1,118 @@
+"""The static peel test (cellsph.studies.peel, cellsph-peel): LAMMPS' traction of a wall strip lifted
+off a frozen fluid slab against the independent hand calculation (the lattice sum of the contact law),
+and the default contact's capacity."""
+
+from __future__ import annotations
+
+import csv
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import minimize_scalar
+
+from cellsph.studies import peel as P
+
+X0 = P.wall_spacing(100)       # the n_w = 100 cell's spacing
+TOL = 1e-10
+
+#: the default contact's capacity at g = 0.404 x0, offset 0.5 x0 (Pa): the hand calculation's value,
+#: kept here so that a change of both LAMMPS and the hand calculation is still seen
+DEFAULT_CAPACITY = 419.77653368748
+
+
+def lammps_case(lmp_factory, strip: P.Strip, contact: P.Contact, ds: float = 0.01) -> P.Case:
+    """run_case on an instance of the fixture (closed by it)."""
+    rig = P.LammpsPeel(strip, contact, lmp=lmp_factory())
+    curve = P.peel_curve(rig.traction, strip.x0, rig.s_max, ds)
+    return P.Case(strip, contact, curve, curve.at(lambda v: P.hand_traction(strip, contact, v)))
+
+
+def assert_matches(case: P.Case) -> None:
+    """Every point of the curve to TOL of its pair terms' size, and the capacity to TOL."""
+    assert not case.edge.any(), "a pair at the cut-off: the comparison would be ambiguous"
+    assert np.all(case.deviation <= TOL), f"worst {case.deviation.max():.3e} at s = " \
+        f"{case.lammps.s[int(np.argmax(case.deviation))] / X0:.4f} x0"
+    assert case.lammps.capacity == pytest.approx(case.hand.capacity, rel=TOL)
+    assert case.lammps.sigma0 == pytest.approx(case.hand.sigma0, rel=TOL)
+
+
+def test_default_capacity_against_hand(lmp_factory) -> None:
+    """Today's contact (ref none, virtual yes): the curve, its capacity and where it lies."""
+    strip, contact = P.Strip(X0), P.deck_contact(X0)
+    assert (contact.ref, contact.virtual, strip.gap, strip.offset) == ("none", "yes", 0.404, 0.5)
+    case = lammps_case(lmp_factory, strip, contact)
+    assert_matches(case)
+    # the maximum of the hand traction itself, found without the grid: the grid's refinement found it
+    best = minimize_scalar(lambda s: -P.hand_traction(strip, contact, s * X0), bounds=(0.6, 1.0),
+                           method="bounded", options={"xatol": 1e-10})
+    cap = case.lammps.capacity
+    print(f"\ndefault contact (none/yes, g 0.404 x0, offset 0.5 x0): capacity {cap:.12g} Pa at "
+          f"s = {case.lammps.s_peak / X0:.5f} x0 (hand maximum {-best.fun:.12g} Pa at {best.x:.5f} x0); "
+          f"sigma(0) = {case.lammps.sigma0:.6g} Pa")
+    assert cap == pytest.approx(-best.fun, rel=1e-9)
+    assert case.lammps.s_peak / X0 == pytest.approx(best.x, abs=1e-4)
+    assert not case.lammps.peak_at_jump      # a smooth peak, not a pair leaving the cut-off
+    assert cap == pytest.approx(DEFAULT_CAPACITY, rel=1e-9)
+    # the start: r0 = r0_virtual = 1.15 x0 > g pushes the wall away
+    assert case.lammps.sigma0 < -1e6
+
+
+@pytest.mark.parametrize("offset", [0.5, 0.0])
+@pytest.mark.parametrize("ref,virtual", [("none", "yes"), ("both", "yes"), ("both", "attract")])
+def test_variant_against_hand(lmp_factory, ref: str, virtual: str, offset: float) -> None:
+    case = lammps_case(lmp_factory, P.Strip(X0, offset=offset), P.deck_contact(X0, ref, virtual), ds=0.02)
+    assert_matches(case)
+    assert case.lammps.capacity > 0
+
+
+def test_ref_both_starts_direct_pairs_force_free(lmp_factory) -> None:
+    """Under 'ref both' every direct pair starts at its reference: without midpoints sigma(0) = 0, and
+    with them sigma(0) is the midpoints' part alone."""
+    strip = P.Strip(X0, offset=0.0)
+    bare = P.LammpsPeel(strip, P.deck_contact(X0, "both", "no"), lmp=lmp_factory())
+    assert bare.sigma0 == 0.0
+    contact = P.deck_contact(X0, "both", "yes")
+    rig = P.LammpsPeel(strip, contact, lmp=lmp_factory())
+    direct, virtual = P.hand_force_y(strip, contact, 0.0)
+    assert direct == 0.0
+    assert rig.sigma0 == pytest.approx(-virtual / (X0 * strip.z0), rel=TOL)
+
+
+def test_strip_size_does_not_matter(lmp_factory) -> None:
+    """The traction is per unit area of a periodic strip: 8 and 24 wall atoms give the same."""
+    contact = P.deck_contact(X0, "both", "attract")
+    s = 0.37 * X0
+    small = P.LammpsPeel(P.Strip(X0, n=8), contact, lmp=lmp_factory()).traction(s)
+    large = P.LammpsPeel(P.Strip(X0, n=24), contact, lmp=lmp_factory()).traction(s)
+    assert small == pytest.approx(large, rel=TOL)
+
+
+def test_references_follow_the_table() -> None:
+    """(a, b, attracts) of a close pair (0.5 x0), one beyond r0 (1.5 x0) and an unrecorded one."""
+    c = P.deck_contact(X0)
+    r0, d0 = c.r0, np.array([0.5, 1.5, 2.7]) * X0
+    expect = {"none": ([r0] * 3, [r0] * 3, [True, True, True]),
+              "repel": ([d0[0], r0, r0], [r0] * 3, [True, True, True]),
+              "attract": ([r0] * 3, [r0, d0[1], r0], [True, True, False]),
+              "both": ([d0[0], r0, r0], [d0[0], d0[1], r0], [True, True, False])}
+    for ref, (a, b, att) in expect.items():
+        got = P.references(P.Contact(c.f0_rep, c.f0_att, c.r0, c.cut, c.r0_virtual, ref), d0)
+        np.testing.assert_array_equal(got[0], a, err_msg=ref)
+        np.testing.assert_array_equal(got[1], b, err_msg=ref)
+        np.testing.assert_array_equal(got[2], att, err_msg=ref)
+
+
+def test_cli_writes_the_report(tmp_path) -> None:
+    out = tmp_path / "peel.md"
+    rc = P.main(["--out", str(out), "--gaps", "0.404", "--offsets", "0.5", "--variants", "none/yes,both/attract",
+                 "--ds", "0.05", "--quiet"])
+    assert rc == 0
+    text = out.read_text()
+    assert "## Capacity (Pa)" in text and "`both/attract`" in text and "wrinkles" in text
+    rows = list(csv.DictReader(open(tmp_path / "peel.csv")))
+    assert [(r["ref"], r["virtual"]) for r in rows] == [("none", "yes"), ("both", "attract")]
+    cap = float(rows[0]["capacity_Pa"])
+    assert cap == pytest.approx(DEFAULT_CAPACITY, rel=1e-5)     # coarser grid, same refinement
+    assert float(rows[0]["wrinkles"]) == pytest.approx(math.sqrt(cap / 0.56 + 1.0))
+    assert P.main(["--out", str(out), "--variants", "none"]) == 2
