@@ -76,7 +76,7 @@ PairCellwallLJ::PairCellwallLJ(LAMMPS *_lmp) : Pair(_lmp), cut_global(0.0), virt
   virtual_att = 0;
   ref_mode = REF_NONE;
   refcut_global = 0.0;
-  refmax = 32;
+  refmax = 64;
   ref_ready = 0;
   fix_ref = nullptr;
   hcut_h0 = 0.0;
@@ -236,7 +236,7 @@ void PairCellwallLJ::compute(int eflag, int vflag)
 
       // virtual particles at the element midpoints (Section 2.4) repel atoms of other types
       if (virtual_flag && itype != jtype && (f0rep[itype][jtype] > 0.0 || virtual_att))
-        virtual_contacts(i, j, itype, jtype, r, eflag);
+        virtual_contacts(i, j, itype, jtype, r, eflag, false);
     }
   }
 
@@ -264,7 +264,7 @@ void PairCellwallLJ::add_load(int kind, int a, double fx, double fy)
    by w and p.
 ------------------------------------------------------------------------- */
 
-void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double r, int eflag)
+void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double r, int eflag, bool record)
 {
   const double a = r0v[itype][jtype];
   // 'virtual attract': the midpoint also attracts beyond r0v, up to the pair's attraction cut-off
@@ -301,16 +301,35 @@ void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double
         error->one(FLERR, "Pair cellwall/lj virtual: element {}-{} is longer than {} = "
                    "1.5 x the bond equilibrium length", tw, vpartner[m], lmax);
       const double d = std::sqrt(dsq);
+      // 'ref repel|both': each (atom, element) within r0v at the start is recorded with its distance,
+      // in the store of o under the element's key and in the store of w under o's key, so that the
+      // rank computing the pair reads it from its local atom (w on side 0, o on side 1)
+      const tagint keyo = -2 * (tagint) (m + 1);
+      const tagint keyw = -(2 * (4 * tag[o] + (tagint) (m - vstart[tw])) + 1);
+      if (record) {
+        if (d < a) {
+          fix_ref->add(o, keyo, d);
+          fix_ref->add(w, keyw, d);
+        }
+        continue;
+      }
+      double av = a;    // the repulsion's reference
+      if (ref_mode & REF_REP) {
+        const double d0 = side ? fix_ref->find(o, keyo) : fix_ref->find(w, keyw);
+        if (d0 > 0.0) av = std::min(d0, a);
+      }
       double fv, e = 0.0;    // F/d and the energy
       if (vatt) {
         double fmag;
-        e = contact_law(f0, f0a, a, a, ca, true, d, fmag);
+        e = contact_law(f0, f0a, av, a, ca, true, d, fmag);
         fv = fmag / d;
+      } else if (d > av) {
+        continue;
       } else {
-        const double q2 = (a * a) / dsq;
+        const double q2 = (av * av) / dsq;
         const double q4 = q2 * q2;
         fv = f0 * (q4 * q4 - q4) / dsq;
-        if (eflag) e = f0 * (0.125 - phi(a, d));
+        if (eflag) e = f0 * (0.125 - phi(av, d));
       }
       const double fx = dx * fv, fy = dy * fv, fz = dz * fv;
       f[o][0] += fx;
@@ -388,7 +407,7 @@ void PairCellwallLJ::settings(int narg, char **arg)
   hcut_h0 = 0.0;
   ref_mode = REF_NONE;
   refcut_global = 0.0;
-  refmax = 32;
+  refmax = 64;
   int iarg = 1;
   while (iarg < narg) {
     if (strcmp(arg[iarg], "virtual") == 0) {
@@ -633,6 +652,24 @@ void PairCellwallLJ::record_partners()
       fix_ref->add(j, tag[i], r);
     }
   }
+  // the virtual midpoints' references (repulsion only)
+  if (virtual_flag && (ref_mode & REF_REP))
+    for (int ii = 0; ii < list->inum; ii++) {
+      const int i = list->ilist[ii];
+      const int itype = type[i];
+      const int *jlist = list->firstneigh[i];
+      for (int jj = 0; jj < list->numneigh[i]; jj++) {
+        int j = jlist[jj];
+        if (special_lj[sbmask(j)] == 0.0) continue;
+        j &= NEIGHMASK;
+        const int jtype = type[j];
+        if (jtype == itype || !(f0rep[itype][jtype] > 0.0 || virtual_att)) continue;
+        const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+        const double rsq = dx * dx + dy * dy + dz * dz;
+        if (rsq >= cutsq[itype][jtype]) continue;
+        virtual_contacts(i, j, itype, jtype, std::sqrt(rsq), 0, true);
+      }
+    }
   comm->reverse_comm(fix_ref);
 }
 

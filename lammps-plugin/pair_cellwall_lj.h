@@ -87,7 +87,7 @@ class PairCellwallLJ : public Pair {
 
  private:
   // forces of the virtual midpoints met through the listed pair (i, j)
-  void virtual_contacts(int, int, int, int, double, int);
+  void virtual_contacts(int, int, int, int, double, int, bool);
 };
 
 }    // namespace LAMMPS_NS

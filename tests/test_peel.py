@@ -67,16 +67,17 @@ def test_variant_against_hand(lmp_factory, ref: str, virtual: str, offset: float
 
 
 def test_ref_both_starts_direct_pairs_force_free(lmp_factory) -> None:
-    """Under 'ref both' every direct pair starts at its reference: without midpoints sigma(0) = 0, and
-    with them sigma(0) is the midpoints' part alone."""
+    """Under 'ref both' every direct pair and every (fluid, midpoint) starts at its reference:
+    sigma(0) = 0 with and without midpoints."""
     strip = P.Strip(X0, offset=0.0)
     bare = P.LammpsPeel(strip, P.deck_contact(X0, "both", "no"), lmp=lmp_factory())
     assert bare.sigma0 == 0.0
     contact = P.deck_contact(X0, "both", "yes")
     rig = P.LammpsPeel(strip, contact, lmp=lmp_factory())
     direct, virtual = P.hand_force_y(strip, contact, 0.0)
-    assert direct == 0.0
-    assert rig.sigma0 == pytest.approx(-virtual / (X0 * strip.z0), rel=TOL)
+    # the midpoints too start at their own references: no start-up push at all
+    assert direct == 0.0 and virtual == 0.0
+    assert abs(rig.sigma0) < 1e-9       # Pa: round-off of a sum of zeros
 
 
 def test_strip_size_does_not_matter(lmp_factory) -> None:

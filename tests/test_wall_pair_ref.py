@@ -105,15 +105,21 @@ def test_start_is_force_free(lmp_factory, tmp_path) -> None:
     exert no force at all at t = 0 (today's global r0 kicks the nearest fluid particle)."""
     from cellsph.model.builder import CellSpec, build_cell
     cell = build_cell(CellSpec(n_w=100, jitter=0.01))
-    # only the pair style: no virtual midpoints, no wall-wall contact closer than x0 in the ring
-    lmp = open_system(lmp_factory, cell, tmp_path, styles("both"))
+    # the pair style with the decks' virtual midpoints (r0v = 1.15 x0); no wall-wall contact closer
+    # than x0 in the ring
+    st = styles("both").copy()
+    st[5] = f"pair_style cellwall/lj {CUT!r} virtual yes ref both"
+    st[7] = f"pair_coeff 1 2 {F0RF} {F0A} {1.15 * X0!r} {CUT!r} {1.15 * X0!r}"
+    lmp = open_system(lmp_factory, cell, tmp_path, st)
     lmp.command("run 0")
     _, f = energy_forces(lmp)
-    assert np.abs(f).max() == 0.0
+    # zero up to the round-off of (d0/d)^2 with d = sqrt(d^2) (~1e-22 N, against a 0.9 N kick below)
+    assert np.abs(f).max() < 1e-18
     (tmp_path / "g").mkdir()
-    lmp2 = open_system(lmp_factory, cell, tmp_path / "g", styles("none"))
+    st[5] = f"pair_style cellwall/lj {CUT!r} virtual yes"
+    lmp2 = open_system(lmp_factory, cell, tmp_path / "g", st)
     _, f2 = energy_forces(lmp2)
-    assert np.abs(f2).max() > 1e-4      # the start-up kick of the global r0 (N)
+    assert np.abs(f2).max() > 0.5      # the start-up kick of the global r0 (N): 0.9 N from a midpoint
 
 
 DECK = """# a n_w = 40 cell under pair cellwall/lj ref ${ref}: record, displace, then forces
@@ -248,3 +254,37 @@ def test_hcut_follows_the_smoothing_length(lmp_factory, tmp_path, rr: float) -> 
     eref = F0A * (phi(cut, X0) - phi(r, X0)) if r < cut else 0.0
     np.testing.assert_allclose(f[1, :2], fm * E, rtol=1e-12, atol=1e-30)
     assert pe == pytest.approx(eref, rel=1e-12, abs=1e-40)
+
+
+@pytest.mark.parametrize("ref,d0,dd", [("both", 0.4, 0.3), ("both", 0.4, 0.6), ("repel", 0.5, 0.45),
+                                       ("attract", 0.4, 0.3)])
+def test_midpoint_reference(lmp_factory, tmp_path, ref: str, d0: float, dd: float) -> None:
+    """Under 'ref repel|both' each (fluid atom, element) closer than r0v at the start repels only below
+    its own start distance; 'ref attract' leaves the midpoints' global r0v."""
+    r0v = X0
+    def system(d: float) -> np.ndarray:
+        return np.array([[-0.5 * X0, 0.0], [0.5 * X0, 0.0], [0.0, d * X0]])
+    cell = custom_cell(system(d0), [2, 2, 1], bonds=[[1, 2]])
+    st = styles(ref).copy()
+    st[5] = f"pair_style cellwall/lj {CUT!r} virtual yes ref {ref}"
+    st[7] = f"pair_coeff 1 2 {F0RF} 0 {X0!r} {CUT!r} {r0v!r}"      # no attraction: the midpoint alone
+    lmp = open_system(lmp_factory, cell, tmp_path, st)
+    lmp.command("run 0")
+    xy = system(dd)
+    pe, f = energy_forces(lmp, xy)
+    a = min(d0 * X0, r0v) if ref in ("repel", "both") else r0v
+    d = dd * X0
+    fm = law(d, F0RF, a) if d <= a else 0.0
+    em = F0RF * (0.125 - phi(d, a)) if d <= a else 0.0
+    # the direct pairs (wall atoms 0.5 x0 aside): their own references under repel|both
+    fd, ed = np.zeros(2), 0.0
+    for k in (0, 1):
+        dv = xy[2] - xy[k]
+        r = np.linalg.norm(dv)
+        r_start = np.linalg.norm(system(d0)[2] - system(d0)[k])
+        ak = min(r_start, X0) if ref in ("repel", "both") else X0
+        if r <= ak:
+            fd += law(r, F0RF, ak) * dv / r
+            ed += F0RF * (0.125 - phi(r, ak))
+    np.testing.assert_allclose(f[2, :2], fd + np.array([0.0, fm]), rtol=1e-12, atol=1e-30)
+    assert pe == pytest.approx(ed + em, rel=1e-12, abs=1e-40)

@@ -298,9 +298,10 @@ def hand_pairs(strip: Strip, contact: Contact, s: float) -> tuple[np.ndarray, np
 
     Direct: wall atom (0, s) with every fluid site, each pair with its references from its distance
     at s = 0 (:func:`references`).  Midpoints (``virtual yes|attract``): the element midpoint
-    (x0/2, s) with every site, repulsion f0_rep about r0_virtual below it, and under ``attract``
-    also the attraction f0_att about r0_virtual up to cut (no references); its reaction goes to the
-    element's two atoms, so one midpoint's per element = per wall atom (n elements, n atoms)."""
+    (x0/2, s) with every site, repulsion f0_rep about r0_virtual below it (under ``ref repel|both``
+    about min(d0, r0_virtual) for a site closer than r0_virtual at s = 0), and under ``attract``
+    also the attraction f0_att about r0_virtual up to cut; its reaction goes to the element's two
+    atoms, so one midpoint's per element = per wall atom (n elements, n atoms)."""
     c = contact
     sites = _sites(strip, c.cut)
     wx, wy = 0.0, float(s)
@@ -318,11 +319,16 @@ def hand_pairs(strip: Strip, contact: Contact, s: float) -> tuple[np.ndarray, np
         ex, ey = sites[:, 0] - mx, sites[:, 1] - my       # from the midpoint to the fluid atom
         d = np.sqrt(ex * ex + ey * ey)
         av = np.full_like(d, c.r0_virtual)
+        bv = av
+        if c.ref in ("repel", "both"):
+            # each (site, element) closer than r0_virtual at s = 0 repels about its own distance then
+            d0v = np.sqrt(ex * ex + (sites[:, 1] - 0.0) ** 2)
+            av = np.where(d0v < c.r0_virtual, np.minimum(d0v, c.r0_virtual), av)
         if c.virtual == "yes":
-            fv = np.where(d < c.r0_virtual, _law(d, c.f0_rep, 0.0, av, av, c.cut, np.zeros_like(d, bool)), 0.0)
+            fv = np.where(d < c.r0_virtual, _law(d, c.f0_rep, 0.0, av, bv, c.cut, np.zeros_like(d, bool)), 0.0)
         else:
             vatt = np.full_like(d, c.f0_att > 0 and c.cut > c.r0_virtual, dtype=bool)
-            fv = _law(d, c.f0_rep, c.f0_att, av, av, c.cut, vatt)
+            fv = _law(d, c.f0_rep, c.f0_att, av, bv, c.cut, vatt)
         # the force on the fluid atom is fv (x_o - m)/d; the wall gets minus that
         virtual = -fv * ey / d
     return direct, virtual
@@ -461,9 +467,11 @@ class Case:
 
     @property
     def deviation(self) -> np.ndarray:
-        """|LAMMPS - hand| / :attr:`scale` at each point (0 where both are exactly 0)."""
+        """|LAMMPS - hand| / :attr:`scale` at each point; where every pair is at zero force (a start at
+        the references) the scale is floored at 1e-6 of the curve's largest, so round-off counts as such."""
         diff = np.abs(self.lammps.sigma - self.hand.sigma)
-        return np.divide(diff, self.scale, out=np.where(diff > 0, np.inf, 0.0), where=self.scale > 0)
+        scale = np.maximum(self.scale, 1e-6 * float(np.max(self.scale)))
+        return np.divide(diff, scale, out=np.where(diff > 0, np.inf, 0.0), where=scale > 0)
 
     @property
     def mismatch(self) -> float:
