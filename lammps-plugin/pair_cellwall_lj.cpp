@@ -76,6 +76,8 @@ PairCellwallLJ::PairCellwallLJ(LAMMPS *_lmp) : Pair(_lmp), cut_global(0.0), virt
   virtual_att = 0;
   ref_mode = REF_NONE;
   refcut_global = 0.0;
+  refmin = 0.0;
+  ref_virtual = 0;
   refmax = 64;
   ref_ready = 0;
   fix_ref = nullptr;
@@ -129,7 +131,7 @@ double PairCellwallLJ::pair_force_ref(int i, int j, double r, double rr, double 
 {
   const bool known = rr > 0.0;
   double a = r0[i][j], b = r0[i][j];
-  if ((ref_mode & REF_REP) && known) a = std::min(rr, a);
+  if ((ref_mode & REF_REP) && known) a = std::min(std::max(rr, refmin), a);
   bool att = f0att[i][j] > 0.0;
   if (ref_mode & REF_ATT) {
     att = att && known;
@@ -314,9 +316,9 @@ void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double
         continue;
       }
       double av = a;    // the repulsion's reference
-      if (ref_mode & REF_REP) {
+      if ((ref_mode & REF_REP) && ref_virtual) {
         const double d0 = side ? fix_ref->find(o, keyo) : fix_ref->find(w, keyw);
-        if (d0 > 0.0) av = std::min(d0, a);
+        if (d0 > 0.0) av = std::min(std::max(d0, refmin), a);
       }
       double fv, e = 0.0;    // F/d and the energy
       if (vatt) {
@@ -407,6 +409,8 @@ void PairCellwallLJ::settings(int narg, char **arg)
   hcut_h0 = 0.0;
   ref_mode = REF_NONE;
   refcut_global = 0.0;
+  refmin = 0.0;
+  ref_virtual = 0;
   refmax = 64;
   int iarg = 1;
   while (iarg < narg) {
@@ -439,6 +443,15 @@ void PairCellwallLJ::settings(int narg, char **arg)
       if (iarg + 2 > narg) error->all(FLERR, "Pair cellwall/lj: missing value after 'hcut'");
       hcut_h0 = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       if (!(hcut_h0 > 0.0)) error->all(FLERR, "Pair cellwall/lj: hcut h0 = {} must be > 0", hcut_h0);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "refvirtual") == 0) {
+      if (iarg + 2 > narg) error->all(FLERR, "Pair cellwall/lj: missing value after 'refvirtual'");
+      ref_virtual = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "refmin") == 0) {
+      if (iarg + 2 > narg) error->all(FLERR, "Pair cellwall/lj: missing value after 'refmin'");
+      refmin = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(refmin >= 0.0)) error->all(FLERR, "Pair cellwall/lj: refmin = {} must be >= 0", refmin);
       iarg += 2;
     } else if (strcmp(arg[iarg], "refmax") == 0) {
       if (iarg + 2 > narg) error->all(FLERR, "Pair cellwall/lj: missing value after 'refmax'");
@@ -653,7 +666,7 @@ void PairCellwallLJ::record_partners()
     }
   }
   // the virtual midpoints' references (repulsion only)
-  if (virtual_flag && (ref_mode & REF_REP))
+  if (virtual_flag && (ref_mode & REF_REP) && ref_virtual)
     for (int ii = 0; ii < list->inum; ii++) {
       const int i = list->ilist[ii];
       const int itype = type[i];
@@ -759,6 +772,8 @@ void PairCellwallLJ::write_restart_settings(FILE *fp)
   fwrite(&refcut_global, sizeof(double), 1, fp);
   fwrite(&refmax, sizeof(int), 1, fp);
   fwrite(&hcut_h0, sizeof(double), 1, fp);
+  fwrite(&refmin, sizeof(double), 1, fp);
+  fwrite(&ref_virtual, sizeof(int), 1, fp);
 }
 
 void PairCellwallLJ::read_restart_settings(FILE *fp)
@@ -771,6 +786,8 @@ void PairCellwallLJ::read_restart_settings(FILE *fp)
     utils::sfread(FLERR, &refcut_global, sizeof(double), 1, fp, nullptr, error);
     utils::sfread(FLERR, &refmax, sizeof(int), 1, fp, nullptr, error);
     utils::sfread(FLERR, &hcut_h0, sizeof(double), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &refmin, sizeof(double), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &ref_virtual, sizeof(int), 1, fp, nullptr, error);
   }
   MPI_Bcast(&cut_global, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&virtual_flag, 1, MPI_INT, 0, world);
@@ -779,6 +796,8 @@ void PairCellwallLJ::read_restart_settings(FILE *fp)
   MPI_Bcast(&refcut_global, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&refmax, 1, MPI_INT, 0, world);
   MPI_Bcast(&hcut_h0, 1, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&refmin, 1, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&ref_virtual, 1, MPI_INT, 0, world);
 }
 
 void PairCellwallLJ::write_data(FILE *fp)

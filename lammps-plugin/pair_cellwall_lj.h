@@ -55,6 +55,8 @@ class PairCellwallLJ : public Pair {
   enum { REF_NONE = 0, REF_ATT = 1, REF_REP = 2, REF_BOTH = 3 };
   int ref_mode;
   double refcut_global;    // 0: each pair's attraction cut-off (or r0 if it does not attract)
+  double refmin;           // the repulsion's reference is at least this (m; 0: no floor)
+  int ref_virtual;         // 1: the virtual midpoints' repulsion has per-(atom, element) references too
   int refmax;              // partners per atom
   int ref_ready;           // partners of every atom recorded in this run
   class FixCellwallRef *fix_ref;

@@ -4,6 +4,8 @@ and the default contact's capacity."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import csv
 import math
 
@@ -75,7 +77,13 @@ def test_ref_both_starts_direct_pairs_force_free(lmp_factory) -> None:
     contact = P.deck_contact(X0, "both", "yes")
     rig = P.LammpsPeel(strip, contact, lmp=lmp_factory())
     direct, virtual = P.hand_force_y(strip, contact, 0.0)
-    # the midpoints too start at their own references: no start-up push at all
+    # the midpoints keep their global r0v (the wall's seal): sigma(0) is theirs alone
+    assert direct == 0.0 and virtual != 0.0
+    assert rig.sigma0 == pytest.approx(-virtual / (X0 * strip.z0), rel=TOL)
+    # with refvirtual the midpoints too start at their own references: no start-up push at all
+    contact = dataclasses.replace(contact, refvirtual=True)
+    rig = P.LammpsPeel(strip, contact, lmp=lmp_factory())
+    direct, virtual = P.hand_force_y(strip, contact, 0.0)
     assert direct == 0.0 and virtual == 0.0
     assert abs(rig.sigma0) < 1e-9       # Pa: round-off of a sum of zeros
 

@@ -108,7 +108,7 @@ def test_start_is_force_free(lmp_factory, tmp_path) -> None:
     # the pair style with the decks' virtual midpoints (r0v = 1.15 x0); no wall-wall contact closer
     # than x0 in the ring
     st = styles("both").copy()
-    st[5] = f"pair_style cellwall/lj {CUT!r} virtual yes ref both"
+    st[5] = f"pair_style cellwall/lj {CUT!r} virtual yes ref both refvirtual yes"
     st[7] = f"pair_coeff 1 2 {F0RF} {F0A} {1.15 * X0!r} {CUT!r} {1.15 * X0!r}"
     lmp = open_system(lmp_factory, cell, tmp_path, st)
     lmp.command("run 0")
@@ -136,7 +136,7 @@ bond_style zero
 bond_coeff * $(v_x0)
 angle_style zero
 angle_coeff *
-pair_style cellwall/lj $(2.0*v_h0) virtual yes ref ${ref}
+pair_style cellwall/lj $(2.0*v_h0) virtual yes ref ${ref} refvirtual yes
 pair_coeff 1 1 0 0 $(v_x0)
 pair_coeff 1 2 ${f0rf} ${f0a} $(v_r0fwratio*v_x0) $(2.0*v_h0) $(v_r0fwratio*v_x0)
 pair_coeff 2 2 ${f0rw} 0 $(v_x0)
@@ -266,7 +266,7 @@ def test_midpoint_reference(lmp_factory, tmp_path, ref: str, d0: float, dd: floa
         return np.array([[-0.5 * X0, 0.0], [0.5 * X0, 0.0], [0.0, d * X0]])
     cell = custom_cell(system(d0), [2, 2, 1], bonds=[[1, 2]])
     st = styles(ref).copy()
-    st[5] = f"pair_style cellwall/lj {CUT!r} virtual yes ref {ref}"
+    st[5] = f"pair_style cellwall/lj {CUT!r} virtual yes ref {ref} refvirtual yes"
     st[7] = f"pair_coeff 1 2 {F0RF} 0 {X0!r} {CUT!r} {r0v!r}"      # no attraction: the midpoint alone
     lmp = open_system(lmp_factory, cell, tmp_path, st)
     lmp.command("run 0")

@@ -79,6 +79,7 @@ class Contact:
     ref: str = "none"
     virtual: str = "yes"
     refcut: float | None = None     #: None: the style's default (cut, or r0 when f0_att = 0)
+    refvirtual: bool = False        #: the style's ``refvirtual``: midpoints' own repulsion references
 
     def __post_init__(self) -> None:
         if self.ref not in REFS:
@@ -165,7 +166,7 @@ def lammps_commands(strip: Strip, contact: Contact, s_max: float) -> list[str]:
     ylo = -(strip.gap + strip.rows + 2.0) * x0
     yhi = s_max + 3.0 * x0
     c = contact
-    style = f"pair_style cellwall/lj {c.cut!r} virtual {c.virtual} ref {c.ref}"
+    style = f"pair_style cellwall/lj {c.cut!r} virtual {c.virtual} ref {c.ref} refvirtual {'yes' if c.refvirtual else 'no'}"
     if c.refcut is not None:
         style += f" refcut {c.refcut!r}"
     cmds = ["units si", "dimension 2", "boundary p f p", "atom_style angle", "atom_modify map array",
@@ -299,7 +300,7 @@ def hand_pairs(strip: Strip, contact: Contact, s: float) -> tuple[np.ndarray, np
     Direct: wall atom (0, s) with every fluid site, each pair with its references from its distance
     at s = 0 (:func:`references`).  Midpoints (``virtual yes|attract``): the element midpoint
     (x0/2, s) with every site, repulsion f0_rep about r0_virtual below it (under ``ref repel|both``
-    about min(d0, r0_virtual) for a site closer than r0_virtual at s = 0), and under ``attract``
+    with ``refvirtual`` about min(d0, r0_virtual) for a site closer than r0_virtual at s = 0), and under ``attract``
     also the attraction f0_att about r0_virtual up to cut; its reaction goes to the element's two
     atoms, so one midpoint's per element = per wall atom (n elements, n atoms)."""
     c = contact
@@ -320,7 +321,7 @@ def hand_pairs(strip: Strip, contact: Contact, s: float) -> tuple[np.ndarray, np
         d = np.sqrt(ex * ex + ey * ey)
         av = np.full_like(d, c.r0_virtual)
         bv = av
-        if c.ref in ("repel", "both"):
+        if c.ref in ("repel", "both") and c.refvirtual:
             # each (site, element) closer than r0_virtual at s = 0 repels about its own distance then
             d0v = np.sqrt(ex * ex + (sites[:, 1] - 0.0) ** 2)
             av = np.where(d0v < c.r0_virtual, np.minimum(d0v, c.r0_virtual), av)
