@@ -45,10 +45,12 @@ class Variant:
     build: dict[str, str] = field(default_factory=dict)    #: cellsph-build-cell options (--layout, ...)
 
     def datafile(self, root: Path, nw: int) -> Path:
-        """The cell this variant starts from: the shipped one, or one the builder makes for it."""
-        if not self.build:
-            return REPO / "inputs" / "data" / f"cell_nw{nw}.data"
-        tag = "_".join(f"{k}{v}" for k, v in sorted(self.build.items()))
+        """The cell this variant starts from: the shipped one (n_w = 40, 100; others made by the builder
+        with the shipped cells' command), or one the builder makes with this variant's options."""
+        shipped = REPO / "inputs" / "data" / f"cell_nw{nw}.data"
+        if not self.build and shipped.is_file():
+            return shipped
+        tag = "_".join(f"{k}{v}" for k, v in sorted(self.build.items())) or "default"
         path = root / "data" / f"cell_nw{nw}_{tag}.data"
         if not path.is_file():
             path.parent.mkdir(parents=True, exist_ok=True)
@@ -71,8 +73,13 @@ VARIANTS: dict[str, Variant] = {v.name: v for v in [
     Variant("vattract", {"virtual": "attract"}, "today's contact, and the virtual midpoints also attract"),
     Variant("ref-both-cells", {"contactref": "both"}, "ref-both on the grid with particle volumes = the "
             "areas they stand for (builder --volumes cells)", {"volumes": "cells"}),
-    Variant("ref-both-rings", {"contactref": "both"}, "ref-both on boundary-conforming rings, gap eps0 = 0.2 x0, "
-            "volumes = areas (builder --layout rings --volumes cells)", {"layout": "rings", "volumes": "cells"}),
+    Variant("ref-both-rings", {"contactref": "both"}, "ref-both on boundary-conforming rings, gap eps0 = 0.45 x0, "
+            "volumes = areas (builder --layout rings --volumes cells --eps 0.45)",
+            {"layout": "rings", "volumes": "cells", "eps": "0.45"}),
+    Variant("rings", {}, "today's contact on the rings of ref-both-rings",
+            {"layout": "rings", "volumes": "cells", "eps": "0.45"}),
+    Variant("ref-both-vattract-s2t", {"contactref": "both", "virtual": "attract", "s2transfer": "yes"},
+            "ref-both-vattract, and stage 2 with Eq. 17 on at Pi = 0 beside the ramp"),
 ]}
 
 
@@ -85,8 +92,9 @@ def run_states(out: Path, variant: Variant, nw: int, states: list[str], nprocs: 
                extra: dict[str, str] | None = None, quiet: bool = True) -> dict[str, dict[str, str]]:
     """Run ``states`` of one variant through ``cellsph-run-states`` into ``out``; its table rows
     (a failed state has no row)."""
-    if variant.build:
-        extra = {**(extra or {}), "datafile": str(variant.datafile(out.parent, nw))}
+    data = variant.datafile(out.parent, nw)
+    if data != REPO / "inputs" / "data" / f"cell_nw{nw}.data":
+        extra = {**(extra or {}), "datafile": str(data)}
     cmd = [sys.executable, "-m", "cellsph.runs.states", "--nw", str(nw), "--np", str(nprocs),
            "--states", ",".join(states), "--out", str(out), "--no-figures"]
     if quiet:
