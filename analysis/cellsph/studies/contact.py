@@ -76,8 +76,13 @@ VARIANTS: dict[str, Variant] = {v.name: v for v in [
     Variant("ref-both-rings", {"contactref": "both"}, "ref-both on boundary-conforming rings, gap eps0 = 0.45 x0, "
             "volumes = areas (builder --layout rings --volumes cells --eps 0.45)",
             {"layout": "rings", "volumes": "cells", "eps": "0.45"}),
+    Variant("cells", {}, "today's contact on the grid with particle volumes = the areas they stand for",
+            {"volumes": "cells"}),
     Variant("rings", {}, "today's contact on the rings of ref-both-rings",
             {"layout": "rings", "volumes": "cells", "eps": "0.45"}),
+    Variant("today-s2t", {"s2transfer": "yes"}, "today's contact, stage 2 with Eq. 17 on at Pi = 0 beside the ramp"),
+    Variant("vattract-s2t", {"virtual": "attract", "s2transfer": "yes"},
+            "vattract, and stage 2 with Eq. 17 on at Pi = 0 beside the ramp"),
     Variant("ref-both-vattract-s2t", {"contactref": "both", "virtual": "attract", "s2transfer": "yes"},
             "ref-both-vattract, and stage 2 with Eq. 17 on at Pi = 0 beside the ramp"),
 ]}
