@@ -73,6 +73,8 @@ VARIANTS: dict[str, Variant] = {v.name: v for v in [
     Variant("vattract", {"virtual": "attract"}, "today's contact, and the virtual midpoints also attract"),
     Variant("ref-both-cells", {"contactref": "both"}, "ref-both on the grid with particle volumes = the "
             "areas they stand for (builder --volumes cells)", {"volumes": "cells"}),
+    Variant("ref-repel-cells", {"contactref": "repel"}, "per-pair repulsion references (the global attraction "
+            "band kept) on the grid with volumes = areas (builder --volumes cells)", {"volumes": "cells"}),
     Variant("ref-both-rings", {"contactref": "both"}, "ref-both on boundary-conforming rings, gap eps0 = 0.45 x0, "
             "volumes = areas (builder --layout rings --volumes cells --eps 0.45)",
             {"layout": "rings", "volumes": "cells", "eps": "0.45"}),
@@ -94,9 +96,12 @@ def run_dir(root: Path, variant: Variant, nw: int, dt: float | None = None) -> P
 
 
 def run_states(out: Path, variant: Variant, nw: int, states: list[str], nprocs: int,
-               extra: dict[str, str] | None = None, quiet: bool = True) -> dict[str, dict[str, str]]:
+               extra: dict[str, str] | None = None, quiet: bool = True, run: bool = True) -> dict[str, dict[str, str]]:
     """Run ``states`` of one variant through ``cellsph-run-states`` into ``out``; its table rows
-    (a failed state has no row)."""
+    (a failed state has no row).  ``run=False``: only the rows of what is there already."""
+    if not run:
+        table = out / "states.csv"
+        return {r["state"]: r for r in csv.DictReader(open(table))} if table.is_file() else {}
     data = variant.datafile(out.parent, nw)
     if data != REPO / "inputs" / "data" / f"cell_nw{nw}.data":
         extra = {**(extra or {}), "datafile": str(data)}
@@ -158,7 +163,7 @@ def write_report(path: Path, variants: list[Variant], fresh: dict, dts: dict, st
         for n in nws:
             f = fresh.get((v.name, n))
             if f is None:
-                cells.append("failed")
+                cells.append("-")
                 continue
             s = f"{f['cerr_mean_pct']:+.3f} +- {f['cerr_std_pct']:.3f}" + ("" if f["steady"] else " (guard)")
             cells.append(s)
@@ -170,8 +175,10 @@ def write_report(path: Path, variants: list[Variant], fresh: dict, dts: dict, st
         for v in variants:
             cells = []
             for d in dtlist:
-                f = dts.get((v.name, d))
-                if f is None:
+                f = dts.get((v.name, d), "-")
+                if f == "-":
+                    cells.append("-")
+                elif f is None:
                     cells.append("breaks")
                 else:
                     cells.append(("steady" if f["steady"] else "guard") + f", {f['steps']:.0f} steps, "
@@ -181,13 +188,14 @@ def write_report(path: Path, variants: list[Variant], fresh: dict, dts: dict, st
     cols = ["detached_pct", "sign_changes", "A/A0", "R/R0", "EL/EL0", "C/C0", "Pmean_kPa", "Pmin_kPa", "steady"]
     L += ["", f"## Stage 2 at n_w = {nw2}", "",
           "detached: % of the wall particles with no fluid particle within 2 h0 (the attraction's reach); "
-          "sign changes: of the wall polygon's curvature; Pmin: the lowest particle pressure.", "",
+          "sign changes: of the wall polygon's curvature; Pmin: the lowest particle pressure; "
+          "steady: before the 1e6-step guard; - : not run.", "",
           "| variant | state | " + " | ".join(cols) + " |", "|---|---|" + "---|" * len(cols)]
     for v in variants:
         for s in states:
             f = stage2.get((v.name, s))
             if f is None:
-                L.append(f"| {v.name} | {s} | failed |" + " |" * (len(cols) - 1))
+                L.append(f"| {v.name} | {s} | - |" + " |" * (len(cols) - 1))
                 continue
             vals = [f"{f[c]:.1f}" if c in ("detached_pct", "Pmean_kPa", "Pmin_kPa") else
                     f"{f[c]:.0f}" if c in ("sign_changes",) else
@@ -214,6 +222,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--runs", default="runs/contact", help="where the runs are kept (reused when present)")
     ap.add_argument("-o", "--output", default="docs/results/contact.md", help="report (a .csv beside it)")
     ap.add_argument("--quick", action="store_true", help="a miniature: n_w = 40, short guards")
+    ap.add_argument("--no-run", action="store_true", help="write the table from the runs there are; run nothing")
     ns = ap.parse_args(argv)
     try:
         variants = [VARIANTS[v] for v in ns.variants.split(",") if v]
@@ -231,17 +240,20 @@ def main(argv: list[str] | None = None) -> int:
     fresh, dts, stage2 = {}, {}, {}
     for v in variants:
         for n in nws:
-            rows = run_states(run_dir(root, v, n), v, n, ["fresh"], ns.nprocs, extra)
+            rows = run_states(run_dir(root, v, n), v, n, ["fresh"], ns.nprocs, extra, run=not ns.no_run)
             if "fresh" in rows:
                 fresh[(v.name, n)] = fresh_figures(rows["fresh"])
         for d in dtlist:
-            rows = run_states(run_dir(root, v, nw2, d), v, nw2, ["fresh"], ns.nprocs, {**extra, "dt": f"{d:g}"})
+            rows = run_states(run_dir(root, v, nw2, d), v, nw2, ["fresh"], ns.nprocs, {**extra, "dt": f"{d:g}"},
+                              run=not ns.no_run)
             if "fresh" in rows:
                 dts[(v.name, d)] = fresh_figures(rows["fresh"])
+            elif (run_dir(root, v, nw2, d) / "fresh" / "log.lammps").is_file():
+                dts[(v.name, d)] = None     # ran and stopped with an error (e.g. 'Lost atoms')
         if states:
             out = run_dir(root, v, nw2)
             # the table's ratios need the fresh state of the same directory (done above when nw2 is in nws)
-            rows = run_states(out, v, nw2, ["fresh"] + states, ns.nprocs, extra)
+            rows = run_states(out, v, nw2, ["fresh"] + states, ns.nprocs, extra, run=not ns.no_run)
             for s in states:
                 if s in rows:
                     stage2[(v.name, s)] = stage2_figures(out, s, nw2, rows[s], v)
