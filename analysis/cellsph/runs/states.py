@@ -182,7 +182,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     if "fresh" not in wanted:
         wanted = ["fresh"] + wanted  # the reference of every ratio
     states = [s for s in STATES if s.name in wanted]
-    data = REPO_ROOT / "inputs" / "data" / f"cell_nw{ns.nw}.data"
+    # the decks' data file: the shipped cell of this n_w, or the one passed as --var datafile
+    given = dict(ns.var or []).get("datafile")
+    data = Path(given) if given else REPO_ROOT / "inputs" / "data" / f"cell_nw{ns.nw}.data"
     if not data.is_file():
         print(f"cellsph-run-states: error: no data file {data}; make it with "
               f"cellsph-build-cell -o {data} --nw {ns.nw}", file=sys.stderr)

@@ -144,17 +144,21 @@ def fresh_figures(row: dict[str, str]) -> dict[str, float]:
 
 
 def write_report(path: Path, variants: list[Variant], fresh: dict, dts: dict, stage2: dict,
-                 nws: list[int], dtlist: list[float], states: list[str], nw2: int) -> None:
-    """The Markdown table (and a CSV beside it) of everything measured."""
+                 nws: list[int], dtlist: list[float], states: list[str], nw2: int, notes: str = "") -> None:
+    """The Markdown table (and a CSV beside it) of everything measured; ``notes`` (Markdown, e.g. the
+    findings read from the tables) goes after the list of variants."""
     L = ["# The wall-fluid contact: variants against today's model", "",
          "Written by `cellsph-contact` (analysis/cellsph/studies/contact.py) from the runs it made; Table 1",
-         "values, fresh cell and stage-2 states as the state decks run them (2 MPI ranks).", "",
+         "values, fresh cell and stage-2 states as the state decks run them (2 MPI ranks). Command:", "",
+         "```", "cellsph-contact " + " ".join(sys.argv[1:]), "```", "",
          "| variant | deck variables | what it changes |", "|---|---|---|"]
     for v in variants:
         deck = ' '.join(f'{k}={x}' for k, x in v.var.items()) or '(defaults)'
         if v.build:
             deck += "; builder " + " ".join(f"--{k} {x}" for k, x in v.build.items())
         L.append(f"| {v.name} | {deck} | {v.what} |")
+    if notes:
+        L += ["", notes.strip()]
     L += ["", "## Consistency error of the steady fresh cell (%, mean +- spread over the steady window)", "",
           "| variant | " + " | ".join(f"n_w = {n}" for n in nws) + " |", "|---|" + "---|" * len(nws)]
     rows_csv = []
@@ -223,6 +227,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("-o", "--output", default="docs/results/contact.md", help="report (a .csv beside it)")
     ap.add_argument("--quick", action="store_true", help="a miniature: n_w = 40, short guards")
     ap.add_argument("--no-run", action="store_true", help="write the table from the runs there are; run nothing")
+    ap.add_argument("--notes", default="", help="a Markdown file whose text goes into the report after the variants")
     ns = ap.parse_args(argv)
     try:
         variants = [VARIANTS[v] for v in ns.variants.split(",") if v]
@@ -258,7 +263,8 @@ def main(argv: list[str] | None = None) -> int:
                 if s in rows:
                     stage2[(v.name, s)] = stage2_figures(out, s, nw2, rows[s], v)
     write_report(REPO / ns.output if not Path(ns.output).is_absolute() else Path(ns.output),
-                 variants, fresh, dts, stage2, nws, dtlist, states, nw2)
+                 variants, fresh, dts, stage2, nws, dtlist, states, nw2,
+                 Path(ns.notes).read_text() if ns.notes else "")
     print(f"cellsph-contact: wrote {ns.output}")
     return 0
 
