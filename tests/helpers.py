@@ -64,10 +64,10 @@ def run_state(tmp_path: Path, state: str, nprocs: int = 2, **var) -> dict:
     return f
 
 
-def whole_and_resumed(tmp_path: Path, nprocs: int = 2) -> tuple[dict, dict, dict]:
+def whole_and_resumed(tmp_path: Path, nprocs: int = 2, **var) -> tuple[dict, dict, dict]:
     """The fresh deck run 4000 steps at once, and run to 2000 then resumed from restart.a to 4000:
-    (whole, part, resumed) as :func:`run_state` returns them."""
-    whole = run_state(tmp_path, "fresh", nprocs, maxsteps=4000, restartevery=2000)
-    part = run_state(tmp_path / "p", "fresh", nprocs, maxsteps=2000, restartevery=2000)
-    resumed = run_state(tmp_path / "p", "fresh", nprocs, maxsteps=4000, restartevery=2000, restart="a")
+    (whole, part, resumed) as :func:`run_state` returns them (``var``: more deck variables)."""
+    whole = run_state(tmp_path, "fresh", nprocs, maxsteps=4000, restartevery=2000, **var)
+    part = run_state(tmp_path / "p", "fresh", nprocs, maxsteps=2000, restartevery=2000, **var)
+    resumed = run_state(tmp_path / "p", "fresh", nprocs, maxsteps=4000, restartevery=2000, restart="a", **var)
     return whole, part, resumed

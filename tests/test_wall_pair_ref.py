@@ -288,3 +288,17 @@ def test_midpoint_reference(lmp_factory, tmp_path, ref: str, d0: float, dd: floa
             ed += F0RF * (0.125 - phi(r, ak))
     np.testing.assert_allclose(f[2, :2], fd + np.array([0.0, fm]), rtol=1e-12, atol=1e-30)
     assert pe == pytest.approx(ed + em, rel=1e-12, abs=1e-40)
+
+
+def test_state_deck_resumes_bit_for_bit_with_references(tmp_path) -> None:
+    """The fresh deck under 'ref both' with attracting midpoints, on 2 ranks: a run resumed from its
+    restart file repeats the uninterrupted run bit for bit (the per-pair references come back)."""
+    from helpers import whole_and_resumed
+    whole, part, resumed = whole_and_resumed(tmp_path, contactref="both", virtual="attract")
+    assert part["step"] == 2000 and resumed["step"] == 4000
+    assert (resumed["outdir"] / "final.txt").read_text() == (whole["outdir"] / "final.txt").read_text()
+    assert (resumed["outdir"] / "final.data").read_bytes() == (whole["outdir"] / "final.data").read_bytes()
+    # and the references matter: without them the same steps end elsewhere
+    (tmp_path / "none").mkdir()
+    plain = whole_and_resumed(tmp_path / "none")[0]
+    assert (plain["outdir"] / "final.txt").read_text() != (whole["outdir"] / "final.txt").read_text()
