@@ -85,6 +85,8 @@ VARIANTS: dict[str, Variant] = {v.name: v for v in [
     Variant("today-s2t", {"s2transfer": "yes"}, "today's contact, stage 2 with Eq. 17 on at Pi = 0 beside the ramp"),
     Variant("vattract-s2t", {"virtual": "attract", "s2transfer": "yes"},
             "vattract, and stage 2 with Eq. 17 on at Pi = 0 beside the ramp"),
+    Variant("vattract-ramp2x", {"virtual": "attract", "rampsteps": "800000", "maxsteps": "1500000"},
+            "vattract with the stage-2 ramp twice as long (0.8 ms; guard 1.5e6 steps): half the suction rate"),
     Variant("ref-both-vattract-s2t", {"contactref": "both", "virtual": "attract", "s2transfer": "yes"},
             "ref-both-vattract, and stage 2 with Eq. 17 on at Pi = 0 beside the ramp"),
 ]}
