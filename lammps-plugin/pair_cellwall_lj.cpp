@@ -73,19 +73,12 @@ PairCellwallLJ::PairCellwallLJ(LAMMPS *_lmp) : Pair(_lmp), cut_global(0.0), virt
   writedata = 1;
   restartinfo = 1;
   f0rep = f0att = r0 = r0v = cut_att = cut = nullptr;
-  virtual_att = 0;
-  ref_mode = REF_NONE;
-  refcut_global = 0.0;
-  refmin = 0.0;
-  ref_virtual = 0;
-  refmax = 64;
+  reset_settings();
   ref_ready = 0;
   fix_ref = nullptr;
-  hcut_h0 = 0.0;
   cut_scale = 1.0;
   hcut_h = hcut_hmax = nullptr;
   lmax = 0.0;
-  load_type = 0;
   load_geom = nullptr;
   nextra = 3;    // pvector: the wall load of the direct, virtual and wall-wall contacts
   pvector = new double[nextra];
@@ -390,6 +383,21 @@ void PairCellwallLJ::allocate()
 }
 
 /* ----------------------------------------------------------------------
+   the defaults of every optional keyword of pair_style
+------------------------------------------------------------------------- */
+
+void PairCellwallLJ::reset_settings()
+{
+  virtual_flag = virtual_att = 0;
+  load_type = 0;
+  hcut_h0 = 0.0;
+  ref_mode = REF_NONE;
+  refcut_global = refmin = 0.0;
+  ref_virtual = 0;
+  refmax = 64;
+}
+
+/* ----------------------------------------------------------------------
    pair_style cellwall/lj cutoff [virtual yes|no|attract] [load T geoID]
               [ref none|attract|repel|both] [refcut D] [refmax N]
 ------------------------------------------------------------------------- */
@@ -403,15 +411,7 @@ void PairCellwallLJ::settings(int narg, char **arg)
   cut_global = utils::numeric(FLERR, arg[0], false, lmp);
   if (!(cut_global > 0.0))
     error->all(FLERR, "Pair cellwall/lj: cutoff = {} must be > 0", cut_global);
-  virtual_flag = 0;
-  virtual_att = 0;
-  load_type = 0;
-  hcut_h0 = 0.0;
-  ref_mode = REF_NONE;
-  refcut_global = 0.0;
-  refmin = 0.0;
-  ref_virtual = 0;
-  refmax = 64;
+  reset_settings();
   int iarg = 1;
   while (iarg < narg) {
     if (strcmp(arg[iarg], "virtual") == 0) {
@@ -608,8 +608,6 @@ void PairCellwallLJ::gather_elements()
   for (size_t k = 0; k < el.size(); k++) vpartner[k] = el[k].second;    // sorted: CSR order
 }
 
-/* ---------------------------------------------------------------------- */
-
 /* ----------------------------------------------------------------------
    distance within which pairs of the unlike types (i, j) are recorded
 ------------------------------------------------------------------------- */
@@ -646,6 +644,8 @@ void PairCellwallLJ::record_partners()
   const int *type = atom->type;
   const tagint *tag = atom->tag;
   const double *special_lj = force->special_lj;
+  // the virtual midpoints' references too (repulsion only) with 'refvirtual'
+  const bool vrec = virtual_flag && (ref_mode & REF_REP) && ref_virtual;
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     const int itype = type[i];
@@ -656,33 +656,19 @@ void PairCellwallLJ::record_partners()
       j &= NEIGHMASK;
       const int jtype = type[j];
       if (jtype == itype) continue;
-      const double rc = ref_radius(itype, jtype);
       const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
       const double rsq = dx * dx + dy * dy + dz * dz;
-      if (rsq >= rc * rc || rsq == 0.0) continue;
-      const double r = std::sqrt(rsq);
-      fix_ref->add(i, tag[j], r);
-      fix_ref->add(j, tag[i], r);
+      if (rsq == 0.0) continue;
+      const double rc = ref_radius(itype, jtype);
+      if (rsq < rc * rc) {
+        const double r = std::sqrt(rsq);
+        fix_ref->add(i, tag[j], r);
+        fix_ref->add(j, tag[i], r);
+      }
+      if (vrec && (f0rep[itype][jtype] > 0.0 || virtual_att) && rsq < cutsq[itype][jtype])
+        virtual_contacts(i, j, itype, jtype, std::sqrt(rsq), 0, true);
     }
   }
-  // the virtual midpoints' references (repulsion only)
-  if (virtual_flag && (ref_mode & REF_REP) && ref_virtual)
-    for (int ii = 0; ii < list->inum; ii++) {
-      const int i = list->ilist[ii];
-      const int itype = type[i];
-      const int *jlist = list->firstneigh[i];
-      for (int jj = 0; jj < list->numneigh[i]; jj++) {
-        int j = jlist[jj];
-        if (special_lj[sbmask(j)] == 0.0) continue;
-        j &= NEIGHMASK;
-        const int jtype = type[j];
-        if (jtype == itype || !(f0rep[itype][jtype] > 0.0 || virtual_att)) continue;
-        const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
-        const double rsq = dx * dx + dy * dy + dz * dz;
-        if (rsq >= cutsq[itype][jtype]) continue;
-        virtual_contacts(i, j, itype, jtype, std::sqrt(rsq), 0, true);
-      }
-    }
   comm->reverse_comm(fix_ref);
 }
 

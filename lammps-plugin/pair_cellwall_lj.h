@@ -81,6 +81,7 @@ class PairCellwallLJ : public Pair {
   std::vector<double> load_u;    // per local+ghost atom of type T: outward unit vector / 2 pi (x, y)
 
   void allocate();
+  void reset_settings();
   void gather_elements();
   double pair_force(int, int, double, double &) const;
   double pair_force_ref(int, int, double, double, double &) const;
