@@ -146,6 +146,7 @@ void BondCellwallNeohookean::compute(int eflag, int vflag)
     double ebond = 0.0;
     if (eflag) ebond = energy_of(type, lam);
 
+    double fx, fy, fz, fbond = 0.0;
     if (damp == DAMP_AXIAL) {
       // dashpot along the element: -gamma (v_rel . e) e; dissipates gamma (v_rel . e)^2 >= 0;
       // a central force, tallied by ev_tally
@@ -155,40 +156,35 @@ void BondCellwallNeohookean::compute(int eflag, int vflag)
                            (v[i1][2] - v[i2][2]) * delz) / r;
         fd = gamma[type] * vr;
       }
-      const double fbond = -(fe + fd) / r;
-
-      if (newton_bond || i1 < nlocal) {
-        f[i1][0] += delx * fbond;
-        f[i1][1] += dely * fbond;
-        f[i1][2] += delz * fbond;
-      }
-      if (newton_bond || i2 < nlocal) {
-        f[i2][0] -= delx * fbond;
-        f[i2][1] -= dely * fbond;
-        f[i2][2] -= delz * fbond;
-      }
-      if (evflag) ev_tally(i1, i2, nlocal, newton_bond, ebond, fbond, delx, dely, delz);
+      fbond = -(fe + fd) / r;
+      fx = delx * fbond;
+      fy = dely * fbond;
+      fz = delz * fbond;
     } else {
       // Eq. 4 as printed: -gamma (v_i1 - v_i2) on i1, the opposite on i2; dissipates
       // gamma |v_rel|^2 >= 0.  Not along the element in general, so the virial is tallied
       // from the force vector (ev_tally_xyz)
-      const double fbond = -fe / r;
+      const double fe_r = -fe / r;
       const double g = gamma[type];
-      const double fx = delx * fbond - g * (v[i1][0] - v[i2][0]);
-      const double fy = dely * fbond - g * (v[i1][1] - v[i2][1]);
-      const double fz = delz * fbond - g * (v[i1][2] - v[i2][2]);
-
-      if (newton_bond || i1 < nlocal) {
-        f[i1][0] += fx;
-        f[i1][1] += fy;
-        f[i1][2] += fz;
-      }
-      if (newton_bond || i2 < nlocal) {
-        f[i2][0] -= fx;
-        f[i2][1] -= fy;
-        f[i2][2] -= fz;
-      }
-      if (evflag) ev_tally_xyz(i1, i2, nlocal, newton_bond, ebond, fx, fy, fz, delx, dely, delz);
+      fx = delx * fe_r - g * (v[i1][0] - v[i2][0]);
+      fy = dely * fe_r - g * (v[i1][1] - v[i2][1]);
+      fz = delz * fe_r - g * (v[i1][2] - v[i2][2]);
+    }
+    if (newton_bond || i1 < nlocal) {
+      f[i1][0] += fx;
+      f[i1][1] += fy;
+      f[i1][2] += fz;
+    }
+    if (newton_bond || i2 < nlocal) {
+      f[i2][0] -= fx;
+      f[i2][1] -= fy;
+      f[i2][2] -= fz;
+    }
+    if (evflag) {
+      if (damp == DAMP_AXIAL)
+        ev_tally(i1, i2, nlocal, newton_bond, ebond, fbond, delx, dely, delz);
+      else
+        ev_tally_xyz(i1, i2, nlocal, newton_bond, ebond, fx, fy, fz, delx, dely, delz);
     }
 
     const double w = newton_bond ? 1.0 : 0.5 * ((i1 < nlocal) + (i2 < nlocal));
