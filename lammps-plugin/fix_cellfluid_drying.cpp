@@ -46,6 +46,8 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
 {
   transfer = 0;
   implicit = 0;
+  share_mass = 0;
+  keep_momentum = 0;
   lp = osmotic = 0.0;
   zmode = ZFIXED;
   zref = 0.0;
@@ -86,6 +88,16 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
         if (iarg < narg && strcmp(arg[iarg], "implicit") == 0) {
           implicit = 1;
           iarg++;
+        }
+        if (iarg < narg && strcmp(arg[iarg], "share") == 0) {
+          if (iarg + 1 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying transfer ... share", error);
+          if (strcmp(arg[iarg + 1], "particle") == 0)
+            share_mass = 0;
+          else if (strcmp(arg[iarg + 1], "mass") == 0)
+            share_mass = 1;
+          else
+            error->all(FLERR, "Fix cellfluid/drying: transfer share {} must be particle or mass", arg[iarg + 1]);
+          iarg += 2;
         }
       }
     } else if (key == "z") {
@@ -147,6 +159,15 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
       if (!(ramp_frac > 0.0)) error->all(FLERR, "Fix cellfluid/drying: ramp mass fraction X = {} must be > 0", ramp_frac);
       if (ramp_n < 1) error->all(FLERR, "Fix cellfluid/drying: ramp length N = {} steps must be >= 1", ramp_n);
       iarg += 3;
+    } else if (key == "momentum") {
+      if (iarg + 1 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying momentum", error);
+      if (strcmp(arg[iarg + 1], "keep") == 0)
+        keep_momentum = 1;
+      else if (strcmp(arg[iarg + 1], "free") == 0)
+        keep_momentum = 0;
+      else
+        error->all(FLERR, "Fix cellfluid/drying: momentum {} must be keep or free", arg[iarg + 1]);
+      iarg += 2;
     } else if (key == "mref") {
       if (iarg + 1 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying mref", error);
       mref = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
@@ -310,7 +331,6 @@ void FixCellfluidDrying::final_integrate()
 {
   int dim;
   const double *drho = (const double *) pair->extract("drho", dim);
-  const double *press = (const double *) pair->extract("pressure", dim);
   double *rho = rho_vector();
   double *rmass = atom->rmass;
   const int *mask = atom->mask;
@@ -322,6 +342,16 @@ void FixCellfluidDrying::final_integrate()
   double area = 0.0, perim = 0.0, diam = 0.0;
   if (transfer || hadapt) update_geometry(area, perim, diam);
 
+  // momentum keep: the fluid's momentum before the mass changes
+  double **v = atom->v;
+  double pold[2] = {0.0, 0.0};
+  if (keep_momentum && (transfer || ramp))
+    for (int i = 0; i < nlocal; i++)
+      if (mask[i] & groupbit) {
+        pold[0] += rmass[i] * v[i][0];
+        pold[1] += rmass[i] * v[i][1];
+      }
+
   dm_local = 0.0;
   if (transfer) {
     area_c = perim * zcur + 2.0 * area;
@@ -331,12 +361,22 @@ void FixCellfluidDrying::final_integrate()
     const double *pbulk = (const double *) pair->extract("K", dimp);
     const double *ppt = (const double *) pair->extract("P_T", dimp);
     const int *type = atom->type;
+    // share mass: the particles' Eq. 17 rates summed, then given out in proportion to the
+    // masses; each particle's own rate would lock the continuity's local errors into the masses
+    double scale = 0.0;
+    if (share_mass) {
+      double loc[2] = {0.0, 0.0}, all[2];
+      for (int i = 0; i < nlocal; i++) {
+        if (!(mask[i] & groupbit)) continue;
+        loc[0] += particle_transfer(i, coef, rho, rmass, prho0, pbulk, ppt, type);
+        loc[1] += rmass[i];
+      }
+      MPI_Allreduce(loc, all, 2, MPI_DOUBLE, MPI_SUM, world);
+      scale = all[0] / all[1];
+    }
     for (int i = 0; i < nlocal; i++) {
       if (!(mask[i] & groupbit)) continue;
-      const int t = type[i];
-      const double dm = implicit
-          ? rmass[i] * (implicit_ratio(coef * rho[i] / rmass[i], rho[i], prho0[t], pbulk[t], ppt[t]) - 1.0)
-          : coef * rho[i] * (press[i] + osmotic);
+      const double dm = share_mass ? scale * rmass[i] : particle_transfer(i, coef, rho, rmass, prho0, pbulk, ppt, type);
       const double mnew = rmass[i] + dm;
       if (!(mnew > 0.0))
         error->one(FLERR, "Fix cellfluid/drying: mass transfer empties fluid atom {} (mass {} kg, "
@@ -349,6 +389,29 @@ void FixCellfluidDrying::final_integrate()
   }
 
   if (ramp) apply_ramp(rho, rmass);
+
+  // Eq. 17 at fixed velocities changes the momentum by sum dm_i v_i: while the start-up moves
+  // the fluid fast that gives the whole cell a drift (0.08 m/s at dt = 2e-9 s, which carries it
+  // out of the box).  With 'momentum keep' that change is taken back by one velocity shift of
+  // the fluid: the mass crossing the wall carries no net momentum.
+  if (keep_momentum && (transfer || ramp)) {
+    double loc[3] = {-pold[0], -pold[1], 0.0}, all[3];
+    for (int i = 0; i < nlocal; i++)
+      if (mask[i] & groupbit) {
+        loc[0] += rmass[i] * v[i][0];
+        loc[1] += rmass[i] * v[i][1];
+        loc[2] += rmass[i];
+      }
+    MPI_Allreduce(loc, all, 3, MPI_DOUBLE, MPI_SUM, world);
+    if (all[2] > 0.0) {
+      const double dvx = all[0] / all[2], dvy = all[1] / all[2];
+      for (int i = 0; i < nlocal; i++)
+        if (mask[i] & groupbit) {
+          v[i][0] -= dvx;
+          v[i][1] -= dvy;
+        }
+    }
+  }
 
   if (zmode != ZFIXED) {
     const double znew = (zmode == ZWALL) ? zref * (*bond_hs) : input->variable->compute_equal(zvar);
@@ -368,6 +431,21 @@ void FixCellfluidDrying::final_integrate()
                  "(D = {}); raise hmax in pair_style sph/cellfluid", hcur, *phmax, diam);
     *ph = hcur;
   }
+}
+
+/* ----------------------------------------------------------------------
+   Eq. 17 for particle i this step (kg): explicit, or backward Euler
+------------------------------------------------------------------------- */
+
+double FixCellfluidDrying::particle_transfer(int i, double coef, const double *rho, const double *rmass,
+                                             const double *prho0, const double *pbulk, const double *ppt,
+                                             const int *type) const
+{
+  int dim;
+  const double *press = (const double *) pair->extract("pressure", dim);
+  const int t = type[i];
+  return implicit ? rmass[i] * (implicit_ratio(coef * rho[i] / rmass[i], rho[i], prho0[t], pbulk[t], ppt[t]) - 1.0)
+                  : coef * rho[i] * (press[i] + osmotic);
 }
 
 /* ----------------------------------------------------------------------

@@ -38,6 +38,8 @@ class FixCellfluidDrying : public Fix {
   int transfer;          // Eq. 17 on/off
   double lp, osmotic;    // L_p (m Pa^-1 s^-1), Pi (Pa)
   int implicit;          // 1: backward-Euler Eq. 17 per particle (stable for any L_p)
+  int keep_momentum;     // 1: the fluid's momentum is not changed by Eq. 17 or the ramp
+  int share_mass;        // 1: Eq. 17's total shared in proportion to the masses (mass ratios kept)
   int zmode;
   double zref;           // Z0 of Z = Z0 * height_stretch (m)
   char *zvarname;
@@ -71,6 +73,8 @@ class FixCellfluidDrying : public Fix {
 
   double *rho_vector();
   void apply_ramp(double *rho, double *rmass);
+  double particle_transfer(int, double, const double *, const double *, const double *, const double *,
+                           const double *, const int *) const;
   double implicit_ratio(double a, double rho, double rho0, double bulk, double pturgor) const;
   void update_geometry(double &area, double &perimeter, double &diameter);
 };

@@ -7,6 +7,8 @@
      F^v_i   =  m_i sum_j m_j (mu_i + mu_j) v_ij / (rho_i rho_j) (1/Z) (1/r) dW/dr   (Eq. 10)
      P_i     =  P_T + K ((rho_i/rho0)^7 - 1)   (cellsph_eos.h)                       (Eq. 13)
      drho_i  = (1/Z) sum_j m_j v_ij . grad_i W_ij                                    (Eq. 14-15)
+   With 'moment yes' every kernel gradient is divided by the mean lattice
+   moment M of the particles with full support (see compute()).
    Masses are 3-D masses (atom->rmass), rho the 3-D density (custom vector
    'rho').  Pressures are computed once per atom and step, rho and rmass are
    forwarded to ghosts every step, the rate is reverse-communicated.
@@ -32,6 +34,13 @@
 using namespace LAMMPS_NS;
 
 static constexpr double KERNEL_NORM = 15.0 / (7.0 * M_PI);    // 2-D quartic, Eq. 11
+// A particle whose moment M_i is below this lacks part of its support (the
+// layer next to the wall, M_i = 0.6-0.78 in the relaxed cells); full-support
+// particles have M_i >= 0.9, so the value only has to lie in that gap.
+static constexpr double MOMENT_FULL = 0.85;
+// fixed-point scale of the moment sum: an integer sum is the same on any
+// number of ranks, so 1 and 2 ranks stay bit-identical
+static constexpr double MOMENT_SCALE = 1099511627776.0;    // 2^40
 
 /* ---------------------------------------------------------------------- */
 
@@ -46,7 +55,16 @@ PairSPHCellfluid::PairSPHCellfluid(LAMMPS *lmp) : Pair(lmp)
   hmax_set = 0;
   rho0 = bulk = pturgor = visc = nullptr;
   press = drho = nullptr;
+  mom = nullptr;
+  fbuf = nullptr;
   nmax = 0;
+  moment_flag = 0;
+  moment_mean = 0.0;
+  moment_factor = 1.0;
+  nextra = 2;
+  pvector = new double[nextra];
+  pvector[0] = 0.0;
+  pvector[1] = 1.0;
   rho_index = press_index = -1;
   dt_warned = 0.0;
 }
@@ -55,6 +73,9 @@ PairSPHCellfluid::~PairSPHCellfluid()
 {
   memory->destroy(press);
   memory->destroy(drho);
+  memory->destroy(mom);
+  memory->destroy(fbuf);
+  delete[] pvector;
   if (allocated) {
     memory->destroy(setflag);
     memory->destroy(cutsq);
@@ -75,6 +96,12 @@ void PairSPHCellfluid::grow_peratom()
     memory->destroy(drho);
     memory->create(press, nmax, "sph/cellfluid:press");
     memory->create(drho, nmax, "sph/cellfluid:drho");
+    if (moment_flag) {
+      memory->destroy(mom);
+      memory->destroy(fbuf);
+      memory->create(mom, nmax, "sph/cellfluid:mom");
+      memory->create(fbuf, nmax, 3, "sph/cellfluid:fbuf");
+    }
   }
 }
 
@@ -90,12 +117,15 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
                "must stay within the neighbour cut-off 2*hmax: raise hmax in pair_style",
                h, hmax);
 
+  if (moment_flag && !mom) nmax = 0;    // 'moment yes' set after the arrays were sized
   grow_peratom();
   double *rho = atom->dvector[rho_index];
   double *rmass = atom->rmass;
   double **x = atom->x;
   double **v = atom->v;
-  double **f = atom->f;
+  // with 'moment yes' the pair sums go to fbuf first: the factor that scales
+  // them is known only once every pair has been visited
+  double **f = moment_flag ? fbuf : atom->f;
   const int *type = atom->type;
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
@@ -108,6 +138,7 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
   for (int i = 0; i < nall; i++) {
     const int t = type[i];
     drho[i] = 0.0;
+    if (moment_flag) mom[i] = fbuf[i][0] = fbuf[i][1] = fbuf[i][2] = 0.0;
     press[i] = (rho0[t] > 0.0) ? Cellsph::tait_pressure(rho[i], rho0[t], bulk[t], pturgor[t]) : 0.0;
   }
   // a fluid atom without mass or density would give a silent NaN
@@ -136,7 +167,8 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
     const double mi = rmass[i], rhoi = rho[i];
     const double pi_r2 = press[i] / (rhoi * rhoi);
     const double mui = visc[itype];
-    double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0;
+    const double vi = mi / rhoi * zinv;    // 2-D volume m/(rho Z), for the moment
+    double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0, momi = 0.0;
 
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
@@ -167,11 +199,15 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
 
       const double vdotw = (dvx * delx + dvy * dely + dvz * delz) * wfac;
       drhoi += mj * vdotw;
+      // moment M_i = -(1/2) sum_j V_j x_ij . grad_i W_ij (1 in the continuum)
+      const double mw = -0.5 * rsq * wfac;
+      if (moment_flag) momi += mw * mj / rhoj * zinv;
       if (newton_pair || j < nlocal) {
         f[j][0] -= fx;
         f[j][1] -= fy;
         f[j][2] -= fz;
         drho[j] += mi * vdotw;
+        if (moment_flag) mom[j] += mw * vi;
       }
       if (evflag) ev_tally_xyz(i, j, nlocal, newton_pair, 0.0, 0.0, fx, fy, fz, delx, dely, delz);
     }
@@ -179,10 +215,16 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
     f[i][1] += fyi;
     f[i][2] += fzi;
     drho[i] += drhoi;
+    if (moment_flag) mom[i] += momi;
   }
 
   if (newton_pair) comm->reverse_comm(this);
-  for (int ii = 0; ii < inum; ii++) drho[ilist[ii]] *= zinv;
+  double gfac = zinv;
+  if (moment_flag) {
+    apply_moment(nall);
+    gfac *= moment_factor;
+  }
+  for (int ii = 0; ii < inum; ii++) drho[ilist[ii]] *= gfac;
 
   // optional per-atom output: 'fix ... property/atom d_pressure'
   if (press_index >= 0) {
@@ -194,27 +236,83 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
 }
 
 /* ----------------------------------------------------------------------
-   pair_style sph/cellfluid h Z [hmax H]
+   'moment yes': the discrete kernel gradient on a particle lattice has the
+   moment M = -(1/2) sum_j V_j x_ij . grad_i W_ij below 1 (0.9775 on a square
+   lattice at h/dx = 1.3, 0.98-1.0 on the relaxed fluid), so the fluid's
+   mechanical pressure and its divergence are M times the continuum's.  The
+   mean M over the full-support particles (M_i >= MOMENT_FULL; the surface
+   layer's deficit is the wall's load, not an error) divides every pair
+   force, the virial and the density rate of this step.  One scalar keeps the
+   forces pairwise equal, opposite and central.
+------------------------------------------------------------------------- */
+
+void PairSPHCellfluid::apply_moment(int nall)
+{
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  long long sum[2] = {0, 0}, all[2] = {0, 0};
+  for (int ii = 0; ii < inum; ii++) {
+    const double mi = mom[ilist[ii]];
+    if (mi >= MOMENT_FULL) {
+      sum[0] += std::llround(mi * MOMENT_SCALE);
+      sum[1]++;
+    }
+  }
+  MPI_Allreduce(sum, all, 2, MPI_LONG_LONG, MPI_SUM, world);
+  moment_mean = (all[1] > 0) ? (static_cast<double>(all[0]) / MOMENT_SCALE) / static_cast<double>(all[1]) : 0.0;
+  moment_factor = (all[1] > 0) ? 1.0 / moment_mean : 1.0;
+  pvector[0] = moment_mean;
+  pvector[1] = moment_factor;
+
+  const double c = moment_factor;
+  double **f = atom->f;
+  for (int i = 0; i < nall; i++) {
+    f[i][0] += c * fbuf[i][0];
+    f[i][1] += c * fbuf[i][1];
+    f[i][2] += c * fbuf[i][2];
+  }
+  if (vflag_global)
+    for (int k = 0; k < 6; k++) virial[k] *= c;
+  if (vflag_atom)
+    for (int i = 0; i < nall; i++)
+      for (int k = 0; k < 6; k++) vatom[i][k] *= c;
+}
+
+/* ----------------------------------------------------------------------
+   pair_style sph/cellfluid h Z [hmax H] [moment yes|no]
 ------------------------------------------------------------------------- */
 
 void PairSPHCellfluid::settings(int narg, char **arg)
 {
-  if (narg != 2 && narg != 4)
-    error->all(FLERR, "Illegal pair_style sph/cellfluid command: expected 'pair_style sph/cellfluid h Z [hmax H]'");
+  if (narg < 2)
+    error->all(FLERR, "Illegal pair_style sph/cellfluid command: expected "
+               "'pair_style sph/cellfluid h Z [hmax H] [moment yes|no]'");
   h = utils::numeric(FLERR, arg[0], false, lmp);
   Z = utils::numeric(FLERR, arg[1], false, lmp);
   if (!(h > 0.0)) error->all(FLERR, "Pair sph/cellfluid: smoothing length h = {} must be > 0", h);
   if (!(Z > 0.0)) error->all(FLERR, "Pair sph/cellfluid: cell height Z = {} must be > 0", Z);
   hmax = 1.1 * h;
   hmax_set = 0;
-  if (narg == 4) {
-    if (strcmp(arg[2], "hmax") != 0)
-      error->all(FLERR, "Illegal pair_style sph/cellfluid keyword {}: expected hmax", arg[2]);
-    hmax = utils::numeric(FLERR, arg[3], false, lmp);
-    hmax_set = 1;
-    if (!(hmax >= h))
-      error->all(FLERR, "Pair sph/cellfluid: hmax = {} must be >= h = {}", hmax, h);
+  moment_flag = 0;
+  for (int iarg = 2; iarg < narg; iarg += 2) {
+    if (iarg + 1 >= narg)
+      error->all(FLERR, "Illegal pair_style sph/cellfluid command: keyword {} needs a value", arg[iarg]);
+    if (strcmp(arg[iarg], "hmax") == 0) {
+      hmax = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      hmax_set = 1;
+    } else if (strcmp(arg[iarg], "moment") == 0) {
+      moment_flag = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+    } else
+      error->all(FLERR, "Illegal pair_style sph/cellfluid keyword {}: expected hmax or moment", arg[iarg]);
   }
+  if (hmax_set && !(hmax >= h))
+    error->all(FLERR, "Pair sph/cellfluid: hmax = {} must be >= h = {}", hmax, h);
+  // reverse communication carries the moment beside the rate
+  comm_reverse = moment_flag ? 2 : 1;
+  pvector[0] = 0.0;
+  pvector[1] = 1.0;
+  moment_mean = 0.0;
+  moment_factor = 1.0;
 }
 
 /* ----------------------------------------------------------------------
@@ -381,6 +479,7 @@ void PairSPHCellfluid::write_restart_settings(FILE *fp)
   fwrite(&Z, sizeof(double), 1, fp);
   fwrite(&hmax, sizeof(double), 1, fp);
   fwrite(&hmax_set, sizeof(int), 1, fp);
+  fwrite(&moment_flag, sizeof(int), 1, fp);
 }
 
 void PairSPHCellfluid::read_restart_settings(FILE *fp)
@@ -390,11 +489,14 @@ void PairSPHCellfluid::read_restart_settings(FILE *fp)
     utils::sfread(FLERR, &Z, sizeof(double), 1, fp, nullptr, error);
     utils::sfread(FLERR, &hmax, sizeof(double), 1, fp, nullptr, error);
     utils::sfread(FLERR, &hmax_set, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &moment_flag, sizeof(int), 1, fp, nullptr, error);
   }
   MPI_Bcast(&h, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&Z, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&hmax, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&hmax_set, 1, MPI_INT, 0, world);
+  MPI_Bcast(&moment_flag, 1, MPI_INT, 0, world);
+  comm_reverse = moment_flag ? 2 : 1;
 }
 
 void PairSPHCellfluid::write_data(FILE *fp)
@@ -440,14 +542,20 @@ void PairSPHCellfluid::unpack_forward_comm(int n, int first, double *buf)
 int PairSPHCellfluid::pack_reverse_comm(int n, int first, double *buf)
 {
   int m = 0;
-  for (int i = first; i < first + n; i++) buf[m++] = drho[i];
+  for (int i = first; i < first + n; i++) {
+    buf[m++] = drho[i];
+    if (moment_flag) buf[m++] = mom[i];
+  }
   return m;
 }
 
 void PairSPHCellfluid::unpack_reverse_comm(int n, int *list, double *buf)
 {
   int m = 0;
-  for (int k = 0; k < n; k++) drho[list[k]] += buf[m++];
+  for (int k = 0; k < n; k++) {
+    drho[list[k]] += buf[m++];
+    if (moment_flag) mom[list[k]] += buf[m++];
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -461,6 +569,7 @@ void *PairSPHCellfluid::extract(const char *name, int &dim)
   if (strcmp(name, "Z") == 0) return (void *) &Z;
   if (strcmp(name, "h") == 0) return (void *) &h;
   if (strcmp(name, "hmax") == 0) return (void *) &hmax;
+  if (strcmp(name, "moment") == 0) return (void *) &moment_mean;
   dim = 1;
   if (strcmp(name, "pressure") == 0) return (void *) press;
   if (strcmp(name, "drho") == 0) return (void *) drho;
@@ -473,5 +582,5 @@ void *PairSPHCellfluid::extract(const char *name, int &dim)
 
 double PairSPHCellfluid::memory_usage()
 {
-  return Pair::memory_usage() + 2.0 * nmax * sizeof(double);
+  return Pair::memory_usage() + (moment_flag ? 6.0 : 2.0) * nmax * sizeof(double);
 }

@@ -45,6 +45,8 @@ class PairSPHCellfluid : public Pair {
   double *press;    // pressure P_i (Pa), Eq. 13, local and ghost atoms
   double *drho;     // density rate (1/Z) d rho*/dt (kg m^-3 s^-1), Eq. 14 first term, local atoms
   int nmax;
+  double *mom;      // moment M_i of the last compute (moment yes), local atoms
+  double **fbuf;    // pair forces before the moment factor (moment yes)
 
  protected:
   double h, Z, hmax;     // smoothing length (m), cell height (m), cut-off bound 2*hmax (m)
@@ -53,11 +55,16 @@ class PairSPHCellfluid : public Pair {
   int rho_index;         // index of the custom double vector 'rho'
   int press_index;       // index of an optional custom vector 'pressure' (-1: none)
 
+  int moment_flag;        // 1: divide the kernel gradient by the mean full-support moment
+  double moment_mean;     // that mean of the last compute (0: none or off)
+  double moment_factor;   // 1/moment_mean, or 1
+
   double dt_warned;      // time step of the last stability warning (0: none yet)
 
   void allocate();
   void grow_peratom();
   void check_timestep();
+  void apply_moment(int);
 };
 
 }    // namespace LAMMPS_NS

@@ -104,6 +104,64 @@ def test_one_step_of_mass_transfer_is_eq17(lmp_factory, cell40) -> None:
     assert lmp.extract_fix("fl", 0, 1, 4) == pytest.approx(np.sum(dm[fluid]) / dt, rel=1e-9)
 
 
+@pytest.mark.parametrize("extra", ["share mass", "implicit share mass"])
+def test_shared_transfer_keeps_mass_ratios(lmp_factory, cell40, extra: str) -> None:
+    """transfer ... share mass: the particles' Eq. 17 rates are summed and given out in proportion
+    to the masses.  The total is that of 'share particle' (the paper's), every mass ratio is kept,
+    and each density follows its mass."""
+    fl = Fluid()
+    lp, pi, dt = 2.5e-6, -250e3, 1e-9
+    implicit = "implicit " if extra.startswith("implicit") else ""
+    _, fluid, m0, m1p, *_ = _one_transfer_step(lmp_factory, cell40, lp, pi, implicit.strip())
+    lmp, fluid, m0, m1, rho0, rho1, area, perim = _one_transfer_step(lmp_factory, cell40, lp, pi, extra)
+    total = np.sum((m1p - m0)[fluid])
+    assert abs(total) > 0
+    assert np.sum((m1 - m0)[fluid]) == pytest.approx(total, rel=1e-9)
+    np.testing.assert_allclose((m1 - m0)[fluid], m0[fluid] * total / np.sum(m0[fluid]), rtol=1e-9)
+    np.testing.assert_allclose((m1 / m0)[fluid], (m1 / m0)[fluid][0], rtol=1e-13)     # ratios kept
+    np.testing.assert_allclose(rho1[fluid], (rho0 * m1 / m0)[fluid], rtol=1e-14)
+    assert lmp.extract_fix("fl", 0, 1, 4) == pytest.approx(total / dt, rel=1e-9)
+
+
+@pytest.mark.parametrize("extra", ["", "ramp 0.9 50"])
+def test_momentum_keep_takes_back_what_the_transfer_changes(lmp_factory, cell40, extra: str) -> None:
+    """A moving fluid, one step of Eq. 17 (no fix nve, so only the fix changes masses and velocities).
+    'momentum free': the fluid's momentum changes by exactly sum dm_i v_i.  'momentum keep': it does
+    not change, and every velocity is shifted by the same vector, sum dm_i v_i / M'."""
+    fl = Fluid()
+    out = {}
+    for mode in ("free", "keep"):
+        lmp = lmp_factory()
+        for c in frozen_cell(cell40, 40, fl):
+            lmp.command(c)
+        nl = lmp.extract_global("nlocal")
+        types = np.array(lmp.numpy.extract_atom("type")[:nl])
+        rng = np.random.default_rng(9)
+        rho = lmp.numpy.extract_atom("d_rho")
+        rho[:nl][types == 1] = fl.rho0 * (1 + 2e-4 * rng.standard_normal(np.count_nonzero(types == 1)))
+        v = lmp.numpy.extract_atom("v")
+        v[:nl, :2][types == 1] = 0.5 + rng.standard_normal((np.count_nonzero(types == 1), 2))
+        for c in [f"fix fl fluid cellfluid/drying geometry geo transfer 2.5e-5 -250e3 {extra} momentum {mode}",
+                  "run 0"]:
+            lmp.command(c)
+        fluid = _by_id(lmp, "type") == 1
+        m0, v0 = _by_id(lmp, "rmass")[fluid], _by_id(lmp, "v")[fluid, :2]
+        lmp.command("run 1")
+        m1, v1 = _by_id(lmp, "rmass")[fluid], _by_id(lmp, "v")[fluid, :2]
+        out[mode] = (m0, v0, m1, v1)
+    m0, v0, m1, v1 = out["free"]
+    p0 = (m0[:, None] * v0).sum(0)
+    np.testing.assert_array_equal(v1, v0)
+    dp = ((m1 - m0)[:, None] * v0).sum(0)
+    assert np.max(np.abs(dp)) > 1e-6 * np.max(np.abs(p0))      # the transfer does change it
+    np.testing.assert_allclose((m1[:, None] * v1).sum(0) - p0, dp, rtol=1e-9)
+    m0k, v0k, m1k, v1k = out["keep"]
+    np.testing.assert_array_equal(m1k, m1)                        # the masses are those of 'free'
+    np.testing.assert_allclose((m1k[:, None] * v1k).sum(0), p0, rtol=1e-13)
+    shift = v1k - v0k
+    np.testing.assert_allclose(shift, np.broadcast_to(-dp / m1.sum(), shift.shape), rtol=1e-9)
+
+
 def test_transfer_beside_a_ramp_only_moves_mass_between_particles(lmp_factory, cell40) -> None:
     """transfer Lp 0 + ramp 0.5 100 (stage 2 with s2transfer yes): one step of Eq. 17 with Pi = 0, then
     the ramp scales every mass by one factor to its target.  The total is the ramp's, to the last
@@ -160,6 +218,9 @@ BAD = [
     ("pair_coeff 1 1 1000 20e6 200e3 0", "mu = 0"),
     ("fix fl all cellfluid/drying transfer 2.5e-6 -200e3", "geometry"),
     ("fix fl all cellfluid/drying z wall 1e-4", "height_stretch"),
+    ("fix fl all cellfluid/drying transfer 2.5e-6 -200e3 share volume", "share volume"),
+    ("fix fl all cellfluid/drying momentum still", "momentum still"),
+    ("pair_style sph/cellfluid 6e-6 1e-4 moment maybe", "maybe"),
     ("fix fl all cellfluid/drying h adapt 0 1.5e-4 geometry g", "h0 = 0"),
 ]
 
