@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import argparse
 import csv
+import hashlib
+import json
 import subprocess
 import sys
 import threading
@@ -28,7 +30,7 @@ from typing import Sequence
 
 from .. import REPO_ROOT, mpistack
 from ..measure.format import fmt
-from .launch import run_deck
+from .launch import newest_restart, run_deck
 from ..model.params import param
 
 
@@ -84,6 +86,53 @@ def run_state(state: State, out: Path, nprocs: int, variables: dict[str, str], m
     # a resumed state records the time of the call that finished it
     (outdir / "wall_time.txt").write_text(f"{res.wall_s:.3f}\n")
     return res.wall_s, res.resumed
+
+
+#: the files that decide a state's result besides its variables and data file
+STAMP_GLOBS = ("inputs/*.lmp", "lammps-plugin/*.cpp", "lammps-plugin/*.h")
+#: variables that only change what is written, not the result
+OUTPUT_VARS = ("dumpevery", "restartevery", "thermoevery")
+
+
+def settings_stamp(state: State, variables: dict[str, str], data: Path) -> dict[str, str]:
+    """What a state's result depends on: its deck, the variables passed to it, the data file and the
+    decks' and styles' sources (hashes).  Kept as settings.json beside the state's output, so that a
+    finished or interrupted state is only reused for the same settings."""
+    h = hashlib.sha256()
+    for pattern in STAMP_GLOBS:
+        for p in sorted(REPO_ROOT.glob(pattern)):
+            h.update(str(p.relative_to(REPO_ROOT)).encode() + b"\0" + p.read_bytes() + b"\0")
+    return {"state": state.name,
+            "variables": " ".join(f"{k}={v}" for k, v in sorted(variables.items())
+                                  if k not in OUTPUT_VARS and k != "datafile"),
+            "data": hashlib.sha256(data.read_bytes()).hexdigest()[:16],
+            "sources": h.hexdigest()[:16]}
+
+
+def _without_guard(variables: str) -> str:
+    return " ".join(w for w in variables.split() if not w.startswith("maxsteps="))
+
+
+def stale_reason(outdir: Path, stamp: dict[str, str]) -> str | None:
+    """Why the results in ``outdir`` are not those ``stamp`` asks for (None: they are, or none exist).
+    An interrupted state may resume under another guard (``maxsteps`` decides where a run stops,
+    not its course); a finished one is reused only with every setting the same."""
+    finished = (outdir / "final.txt").is_file()
+    if not (finished or newest_restart(outdir) is not None):
+        return None
+    path = outdir / "settings.json"
+    if not path.is_file():
+        return "it has no settings.json (run by an older cellsph)"
+    old = json.loads(path.read_text())
+    same = (lambda k: old.get(k) == stamp[k]) if finished else \
+        (lambda k: (_without_guard(old.get(k, "")) == _without_guard(stamp[k])) if k == "variables"
+         else old.get(k) == stamp[k])
+    diff = [k for k in stamp if not same(k)]
+    if not diff:
+        return None
+    what = {"variables": f"variables '{old.get('variables', '')}' now '{stamp['variables']}'",
+            "data": "another data file", "sources": "other decks or styles", "state": "another state"}
+    return "it was run with " + ", ".join(what[k] for k in diff)
 
 
 def table_rows(out: Path, states: Sequence[State]) -> list[dict[str, object]]:
@@ -200,6 +249,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         if ns.fresh and outdir.exists():
             for p in outdir.iterdir():
                 p.unlink()
+        stamp = settings_stamp(s, variables, data)
+        why = stale_reason(outdir, stamp)
+        if why:
+            print(f"cellsph-run-states: error: {outdir} holds another run of {s.name}: {why}; rerun it with "
+                  "--fresh, or give another --out", file=sys.stderr)
+            return 2
+        outdir.mkdir(parents=True, exist_ok=True)
+        (outdir / "settings.json").write_text(json.dumps(stamp, indent=1) + "\n")
         if (outdir / "final.txt").is_file():
             print(f"[{k}/{len(states)}] {s.name:13s} done earlier, skipped", flush=True)
         else:
