@@ -395,9 +395,10 @@ void PairSPHCellfluid::init_style()
 
 /* ----------------------------------------------------------------------
    warn at setup when dt exceeds the fluid's stability limit (once per dt):
-   acoustic 0.1 h/c with c = sqrt(7 K/rho0) the EOS sound speed, viscous
-   0.125 h^2 rho0/mu.  0.1 is below the 0.25 of the SPH CFL condition: the
-   coupled cell breaks already at 0.12 h/c (docs/styles/pair_sph_cellfluid.md)
+   acoustic 0.25 h/c (the SPH CFL condition) with c = sqrt(7 K/rho0) the EOS
+   sound speed, viscous 0.125 h^2 rho0/mu.  The coupled cell runs steady to
+   the right state at 0.24 h/c and settles into a wrong one at 0.37 h/c
+   (docs/styles/pair_sph_cellfluid.md)
 ------------------------------------------------------------------------- */
 
 void PairSPHCellfluid::check_timestep()
@@ -409,7 +410,7 @@ void PairSPHCellfluid::check_timestep()
       nu = std::max(nu, visc[t] / rho0[t]);
     }
   if (!(csound > 0.0)) return;
-  const double acoustic = 0.1 * h / csound;
+  const double acoustic = 0.25 * h / csound;
   const double viscous = (nu > 0.0) ? 0.125 * h * h / nu : acoustic;
   const double limit = std::min(acoustic, viscous);
   const double dt = update->dt;
@@ -417,7 +418,7 @@ void PairSPHCellfluid::check_timestep()
     if (comm->me == 0)
       error->warning(FLERR,
                      "Pair sph/cellfluid: time step dt = {:.3g} s exceeds the stability limit {:.3g} s "
-                     "(acoustic 0.1 h/c = {:.3g} s with h = {:.3g} m, c = sqrt(7 K/rho0) = {:.4g} m/s; "
+                     "(acoustic 0.25 h/c = {:.3g} s with h = {:.3g} m, c = sqrt(7 K/rho0) = {:.4g} m/s; "
                      "viscous 0.125 h^2 rho0/mu = {:.3g} s): expect the run to break",
                      dt, limit, acoustic, h, csound, viscous);
     dt_warned = dt;

@@ -78,7 +78,7 @@ run {steps}
 
 
 def decks(tmp: Path, steps: int) -> dict[str, Path]:
-    spec = CellSpec(n_w=100)
+    spec = CellSpec(n_w=100, eps_ratio=0.2, layout="grid")    # the paper's grid (the decks' cells are rings)
     xy = fluid_grid(spec)
     assert len(xy) == 788
     h = 1.3 * spec.x0

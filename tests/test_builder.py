@@ -14,17 +14,33 @@ from cellsph.model.builder import (FLUID_TYPE, WALL_TYPE, CellSpec, build_cell, 
 from helpers import BIN, cell_setup_commands
 
 PAPER_PAIRS = [(40, 120), (60, 276), (80, 492), (100, 788), (120, 1124), (140, 1528), (160, 1992)]
+#: the paper's layout: the square grid with equal masses, 0.2 x0 inside the wall (the decks' cells are
+#: rings with cell volumes since 2026-12-14; the grid stays available and tested)
+GRID = dict(layout="grid", volumes="uniform", eps_ratio=0.2)
+#: the rings' fluid counts at eps0/x0 = 0.5 (the decks' cells), n_w = 40 ... 160
+RINGS_NF = [(40, 127), (60, 287), (80, 509), (100, 794), (120, 1146), (140, 1559), (160, 2036)]
 
 
 @pytest.mark.parametrize("n_w,n_f", PAPER_PAIRS)
 def test_paper_resolutions(n_w: int, n_f: int) -> None:
-    cell = build_cell(CellSpec(n_w=n_w))
+    cell = build_cell(CellSpec(n_w=n_w, **GRID))
     assert (cell.n_wall, cell.n_fluid) == (n_w, n_f)
+
+
+@pytest.mark.parametrize("n_w,n_f", RINGS_NF)
+def test_default_cells_are_rings_near_the_papers_counts(n_w: int, n_f: int) -> None:
+    """The builder's defaults (inputs/params.lmp): rings 0.5 x0 inside the wall, n_f within 6 % of the
+    paper's grid counts (+5.8 % at n_w = 40, +0.8 % at 100, +2.2 % at 160)."""
+    cell = build_cell(CellSpec(n_w=n_w))
+    assert (cell.spec.layout, cell.spec.volumes, cell.spec.eps_ratio) == ("rings", "cells", 0.5)
+    assert (cell.n_wall, cell.n_fluid) == (n_w, n_f)
+    paper = dict(PAPER_PAIRS)[n_w]
+    assert 1.0 <= n_f / paper < 1.06
 
 
 @pytest.mark.parametrize("fraction", [1.0, 0.4])
 def test_masses_sum_to_targets(fraction: float) -> None:
-    spec = CellSpec(n_w=100, fraction=fraction)
+    spec = CellSpec(n_w=100, fraction=fraction, **GRID)
     cell = build_cell(spec)
     m0 = 1000.0 * math.pi * (75e-6) ** 2 * 100e-6
     assert spec.m0 == pytest.approx(m0, rel=1e-15)
@@ -38,7 +54,7 @@ def test_masses_sum_to_targets(fraction: float) -> None:
 
 
 def test_fluid_inside_wall_by_eps0() -> None:
-    spec = CellSpec(n_w=60, eps_ratio=0.2)
+    spec = CellSpec(n_w=60, **GRID)
     cell = build_cell(spec)
     r = np.hypot(cell.xy[:, 0], cell.xy[:, 1])
     fl = cell.types == FLUID_TYPE
@@ -56,7 +72,7 @@ def test_fluid_inside_wall_by_eps0() -> None:
 
 
 def test_eps_zero_and_larger_gaps_change_count() -> None:
-    n = [build_cell(CellSpec(n_w=100, eps_ratio=e)).n_fluid for e in (0.0, 0.2, 1.0)]
+    n = [build_cell(CellSpec(n_w=100, eps_ratio=e, layout="grid")).n_fluid for e in (0.0, 0.2, 1.0)]
     assert n[0] >= n[1] > n[2]
 
 
@@ -83,7 +99,7 @@ def test_bad_parameters_one_line_error_no_file(tmp_path, args, needle) -> None:
 
 
 def test_data_file_reads_into_lammps(tmp_path, lmp_factory) -> None:
-    cell = build_cell(CellSpec(n_w=40, fraction=0.8))
+    cell = build_cell(CellSpec(n_w=40, fraction=0.8, **GRID))
     path = write_data(cell, tmp_path / "cell.data")
     lmp = lmp_factory()
     for c in cell_setup_commands(path, nw=40):
@@ -128,7 +144,7 @@ def test_cells_volumes_fill_the_disc(layout: str, n_w: int, eps: float) -> None:
     assert m.sum() == pytest.approx(spec.m0, rel=1e-12)
     assert np.all(area > 0.5 * spec.x0**2) and np.all(rho == spec.rho0)
     # uniform masses of the same layout: the same total, shared equally
-    _, mu, _ = _fluid(build_cell(CellSpec(n_w=n_w, eps_ratio=eps, layout=layout)))
+    _, mu, _ = _fluid(build_cell(CellSpec(n_w=n_w, eps_ratio=eps, layout=layout, volumes="uniform")))
     assert mu.sum() == pytest.approx(spec.m0, rel=1e-13) and np.ptp(mu) == 0.0
 
 
@@ -146,7 +162,7 @@ def test_cells_volumes_with_fraction(density: str) -> None:
 def test_grid_cells_interior_is_exactly_x0_squared() -> None:
     """A grid node with its four neighbours and its square inside the disc owns exactly x0^2; the
     boundary band absorbs the rest; the areas are those of the unjittered nodes."""
-    spec = CellSpec(n_w=100, volumes="cells")
+    spec = CellSpec(n_w=100, volumes="cells", layout="grid", eps_ratio=0.2)
     xy, m, _ = _fluid(build_cell(spec))
     area = m / (spec.rho0 * spec.z0)
     x0 = spec.x0
@@ -159,7 +175,7 @@ def test_grid_cells_interior_is_exactly_x0_squared() -> None:
     assert not np.any(area[~interior] == x0 * x0)
     # the uniform share (1.01 x0^2 here) is what 'cells' corrects
     assert math.pi * spec.r0**2 / len(xy) == pytest.approx(1.0104 * x0 * x0, rel=1e-4)
-    jit = build_cell(CellSpec(n_w=100, volumes="cells", jitter=0.01))
+    jit = build_cell(CellSpec(n_w=100, volumes="cells", layout="grid", eps_ratio=0.2, jitter=0.01))
     np.testing.assert_array_equal(_fluid(jit)[1], m)
     assert not np.array_equal(_fluid(jit)[0], xy)
 
@@ -199,7 +215,7 @@ def test_rings_spacing(n_w: int, eps: float) -> None:
 
 def test_rings_counts_and_nf_table() -> None:
     """N_k = round(2 pi r_k / x0); the n_f of the docstring (eps0/x0 = 0.2 and 0.1)."""
-    spec = CellSpec(n_w=100, layout="rings")
+    spec = CellSpec(n_w=100, layout="rings", eps_ratio=0.2)
     radii, _ = ring_radii(spec)
     np.testing.assert_array_equal(ring_counts(spec), np.rint(2 * math.pi * radii / spec.x0))
     nf = {e: [len(fluid_rings(CellSpec(n_w=n, eps_ratio=e, layout="rings"))) for n in range(40, 161, 20)]
@@ -209,7 +225,7 @@ def test_rings_counts_and_nf_table() -> None:
 
 
 def test_rings_cells_are_annular_sectors() -> None:
-    spec = CellSpec(n_w=40, layout="rings", volumes="cells")
+    spec = CellSpec(n_w=40, layout="rings", volumes="cells", eps_ratio=0.2)
     a = _fluid(build_cell(spec))[1] / (spec.rho0 * spec.z0)
     radii, centre = ring_radii(spec)
     counts = ring_counts(spec)
@@ -232,7 +248,7 @@ def test_cli_layout_and_volumes(tmp_path) -> None:
     from cellsph.model.builder import data_text, main, parser
 
     d = parser().parse_args(["-o", "x"])
-    assert (d.layout, d.volumes) == ("grid", "uniform")  # inputs/params.lmp's fluidlayout, fluidvolumes
+    assert (d.layout, d.volumes, d.eps) == ("rings", "cells", 0.5)  # inputs/params.lmp's defaults
     out = tmp_path / "rc.data"
     assert main(["-o", str(out), "--nw", "40", "--layout", "rings", "--volumes", "cells", "--eps", "0.1"]) == 0
     assert out.read_text() == data_text(build_cell(CellSpec(n_w=40, eps_ratio=0.1, layout="rings", volumes="cells")))
@@ -257,19 +273,20 @@ def test_masses_section_is_the_mean_for_unequal_masses() -> None:
 
 def test_rings_cells_cell_runs_in_lammps(tmp_path) -> None:
     """LAMMPS reads a rings/cells cell: 100 steps of the fresh deck (transfer off) keep the builder's
-    per-particle masses and total.  eps0/x0 = 0.45: the rings' outermost fluid faces a wall particle
-    at eps0, and the fluid-wall contact (r0 = 1.15 x0) gives the grid's start (0.43 x0 from the
-    nearest wall particle at n_w = 40) at about that gap; at 0.2 the first 100 steps stretch the
-    wall by 18 %."""
+    per-particle masses and total.  eps0/x0 = 0.5 (the defaults): the contact (r0 = 1.15 x0, strength
+    scaled with x0^2) holds the outermost ring about 0.52 x0 from the wall line at 200 kPa, so the
+    cell starts near its balance."""
     from helpers import run_state
 
-    spec = CellSpec(n_w=40, eps_ratio=0.45, layout="rings", volumes="cells")
+    spec = CellSpec(n_w=40, eps_ratio=0.5, layout="rings", volumes="cells")
     cell = build_cell(spec)
     path = write_data(cell, tmp_path / "rc40.data")
     f = run_state(tmp_path, "fresh", nprocs=1, maxsteps=100, transfer="no", datafile=path)
     fl = cell.types == FLUID_TYPE
     assert f["step"] == 100 and f["mass"] == pytest.approx(cell.mass[fl].sum(), rel=1e-11)
-    assert f["vrms"] < 3.0 and abs(f["D"] / spec.d0 - 1) < 0.01
+    # no blow-up: the wall, 0.1 M0 in all, first moves out to the contact's balance (3.6 m/s r.m.s. at
+    # step 100; the steady cell keeps 5e-3 m/s)
+    assert f["vrms"] < 5.0 and abs(f["D"] / spec.d0 - 1) < 0.01
     # the final dump's per-atom masses are the builder's (id order)
     rows = (f["outdir"] / "final.lammpstrj").read_text().split("ITEM: ATOMS")[1].splitlines()
     cols = rows[0].split()
@@ -283,5 +300,5 @@ def test_param_reads_keywords() -> None:
     """param() returns a keyword value (fluidlayout, implicit) as its text, a number as a float."""
     from cellsph.model.params import param
 
-    assert param("fluidlayout") == "grid" and param("fluidvolumes") == "uniform"
-    assert param("implicit") == "no" and param("eps0ratio") == 0.2
+    assert param("fluidlayout") == "rings" and param("fluidvolumes") == "cells"
+    assert param("implicit") == "no" and param("eps0ratio") == 0.5

@@ -31,7 +31,7 @@ def test_run_keys_are_one_to_one_with_result_settings() -> None:
     b = make_run("fresh", 40, 1, io={"dumpevery": "99"}, kb="1e-13", maxsteps=100)
     assert a == b and a.key == b.key                       # output cadence is not part of a result
     others = [make_run("fresh", 40, 2, maxsteps=100, kb="1e-13"), make_run("fresh", 60, 1, maxsteps=100, kb="1e-13"),
-              make_run("fresh", 40, 1, 0.5, maxsteps=100, kb="1e-13"), make_run("fresh", 40, 1, maxsteps=100),
+              make_run("fresh", 40, 1, 0.2, maxsteps=100, kb="1e-13"), make_run("fresh", 40, 1, maxsteps=100),
               make_run("fresh", 40, 1, alone=True, maxsteps=100, kb="1e-13"),
               make_run("turgor_100", 40, 1, maxsteps=100, kb="1e-13")]
     keys = {r.key for r in others} | {a.key}
@@ -106,7 +106,7 @@ def test_cache_reuses_runs_and_reruns_stale_ones(tmp_path) -> None:
     assert cache.model == model_hash()
     run_all(cache, [run], jobs=1)
     meta = json.loads((cache.dir(run) / "meta.json").read_text())
-    assert meta["model"] == cache.model and meta["loop_s"] > 0 and meta["n_f"] == 120
+    assert meta["model"] == cache.model and meta["loop_s"] > 0 and meta["n_f"] == 127
     first = (cache.dir(run) / "final.txt").read_text()
     assert cache.done(run)
     mtime = (cache.dir(run) / "meta.json").stat().st_mtime_ns

@@ -25,10 +25,10 @@ def run(tmp_path_factory) -> Path:
 
 def test_builder_data_file_has_bonds_masses_densities() -> None:
     u = universe(DATA40)
-    assert u.atoms.n_atoms == 160
+    assert u.atoms.n_atoms == 167       # the shipped n_w = 40 cell: 40 wall atoms, 127 fluid atoms on rings
     assert len(u.bonds) == 40 and len(u.angles) == 40
     wall, fluid = u.select_atoms("type 2"), u.select_atoms("type 1")
-    assert wall.n_atoms == 40 and fluid.n_atoms == 120
+    assert wall.n_atoms == 40 and fluid.n_atoms == 127
     # per-atom masses from CellProperties: fluid M0, wall 0.1 M0
     assert fluid.masses.sum() == pytest.approx(M0, rel=1e-12)
     assert wall.masses.sum() == pytest.approx(0.1 * M0, rel=1e-12)

@@ -100,11 +100,16 @@ def test_finite_difference(lmp_factory, tmp_path, ref: str, d0: float, rr: float
     assert fd_check(lmp, pair_at(rr * X0), [0, 1], h=1e-6 * X0) < 1e-6
 
 
-def test_start_is_force_free(lmp_factory, tmp_path) -> None:
+@pytest.mark.parametrize("layout,kick", [("grid", (0.5, 2.0)), ("rings", (3e-4, 6e-4))])
+def test_start_is_force_free(lmp_factory, tmp_path, layout: str, kick: tuple[float, float]) -> None:
     """'ref both' on a built cell: every recorded pair starts at its own distance, so the contacts
-    exert no force at all at t = 0 (today's global r0 kicks the nearest fluid particle)."""
+    exert no force at all at t = 0.  The global r0 = 1.15 x0 kicks the nearest fluid particle: on the
+    paper's grid (0.215 x0 from a midpoint) with 0.9 N; on the decks' rings, 0.5 x0 inside the wall
+    line, with 4e-4 N, 4.5 times the load 200 kPa puts on a wall particle (P x0 Z = 9.4e-5 N)."""
     from cellsph.model.builder import CellSpec, build_cell
-    cell = build_cell(CellSpec(n_w=100, jitter=0.01))
+    eps = 0.2 if layout == "grid" else 0.5
+    vol = "uniform" if layout == "grid" else "cells"
+    cell = build_cell(CellSpec(n_w=100, jitter=0.01, layout=layout, eps_ratio=eps, volumes=vol))
     # the pair style with the decks' virtual midpoints (r0v = 1.15 x0); no wall-wall contact closer
     # than x0 in the ring
     st = styles("both").copy()
@@ -119,7 +124,7 @@ def test_start_is_force_free(lmp_factory, tmp_path) -> None:
     st[5] = f"pair_style cellwall/lj {CUT!r} virtual yes"
     lmp2 = open_system(lmp_factory, cell, tmp_path / "g", st)
     _, f2 = energy_forces(lmp2)
-    assert np.abs(f2).max() > 0.5      # the start-up kick of the global r0 (N): 0.9 N from a midpoint
+    assert kick[0] < np.abs(f2).max() < kick[1]      # the start-up kick of the global r0 (N)
 
 
 DECK = """# a n_w = 40 cell under pair cellwall/lj ref ${ref}: record, displace, then forces

@@ -16,7 +16,6 @@ the resolution axis' 2-rank runs, which run alone.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 from ..model.params import param
@@ -59,14 +58,6 @@ def fresh(nw: int = NW, nprocs: int = 1, eps0: float = EPS0_DEFAULT, **var: obje
     return make_run("fresh", nw, nprocs, eps0, IO, **var)
 
 
-def scaled_contact(n: int, ref: int = NW, f0: float | None = None) -> float:
-    """Fluid-wall repulsion strength f0_rf (N m) at resolution ``n`` that keeps f0/x0^2 at its
-    Table-1 value for n_w = ``ref``: the load a fluid particle puts on the wall, P x0 Z, grows with
-    x0, the Eq. 6 force at a given r/r0 falls as f0/x0.  ``f0``: Table 1's f0_rf by default."""
-    f0 = param("f0rf") if f0 is None else f0
-    return f0 * (math.sin(math.pi / n) / math.sin(math.pi / ref)) ** 2
-
-
 @dataclass(frozen=True)
 class Point:
     """One point of a part-1 axis."""
@@ -78,6 +69,8 @@ class Point:
 
 
 RESOLUTIONS = (40, 60, 80, 100, 120, 140, 160)
+#: the part-1 axis of the resolutions with the fluid-wall strengths left at Table 1's values
+FIXED_CONTACT_AXIS = "n_w, f0_rf fixed (1 rank)"
 H0_RATIOS = (1.1, 1.2, 1.3, 1.4, 1.45)
 EPS0_RATIOS = (1.0, 0.5, 0.2, 0.1)
 TIME_STEPS = (0.5e-9, 1e-9, 2e-9, 4e-9, 8e-9)
@@ -91,12 +84,11 @@ def part1_points(resolutions=RESOLUTIONS, h0=H0_RATIOS, eps0=EPS0_RATIOS, dts=TI
         for p in (1, 2):
             pts.append(Point(f"n_w ({p} rank{'s' if p > 1 else ''})", n, f"n_w = {n}",
                              fresh(n, p, maxsteps=guard)))
-    # the contact strength scaled with the load per fluid particle (f0 ~ x0^2, Table 1 at n_w = 100):
-    # the fluid's equilibrium gap in units of x0, and with it the error, should not depend on n_w
+    # the decks scale the contact strength with the load per fluid particle (contactscale yes:
+    # f0 ~ x0^2, Table 1 at n_w = 100); against it, Table 1's f0 at every n_w (contactscale no)
     for n in resolutions:
-        run = fresh(n, 1, maxsteps=guard) if n == nw else fresh(n, 1, maxsteps=guard,
-                                                                f0rf=f"{scaled_contact(n, nw):.6g}")
-        pts.append(Point("n_w, f0_rf ~ x0^2 (1 rank)", n, f"n_w = {n}, scaled contact", run))
+        run = fresh(n, 1, maxsteps=guard) if n == nw else fresh(n, 1, maxsteps=guard, contactscale="no")
+        pts.append(Point(FIXED_CONTACT_AXIS, n, f"n_w = {n}, Table 1's f0 (unscaled)", run))
     for p in (1, 2):
         ranks = f" ({p} rank{'s' if p > 1 else ''})"
         for r in h0:

@@ -1,4 +1,5 @@
-"""The wall-fluid contact study (``cellsph-contact``): each contact variant against today's model.
+"""The wall-fluid contact study (``cellsph-contact``): each contact variant against the model the
+study started from ('today') and the decks' defaults.
 
 For every variant (a set of deck variables: ``contactref``, ``virtual``, a data file of another layout,
 ...) it runs, through :mod:`cellsph.runs.states`, the fresh state at several resolutions and the stage-2
@@ -45,11 +46,8 @@ class Variant:
     build: dict[str, str] = field(default_factory=dict)    #: cellsph-build-cell options (--layout, ...)
 
     def datafile(self, root: Path, nw: int) -> Path:
-        """The cell this variant starts from: the shipped one (n_w = 40, 100; others made by the builder
-        with the shipped cells' command), or one the builder makes with this variant's options."""
-        shipped = REPO / "inputs" / "data" / f"cell_nw{nw}.data"
-        if not self.build and shipped.is_file():
-            return shipped
+        """The cell this variant starts from, made by the builder with this variant's options and the
+        shipped cells' jitter (kept in ``root``/data and reused)."""
         tag = "_".join(f"{k}{v}" for k, v in sorted(self.build.items())) or "default"
         path = root / "data" / f"cell_nw{nw}_{tag}.data"
         if not path.is_file():
@@ -62,33 +60,57 @@ class Variant:
         return path
 
 
+#: the model the study started from (the decks' defaults before 2026-12-14): the square grid with equal
+#: masses 0.2 x0 inside the wall, Table 1's contact strengths at every n_w, the plain SPH gradient, a
+#: transfer at fixed velocities.  The variants built on it name it in full, whatever the defaults now are.
+LEGACY_VAR = {"sphmoment": "no", "contactscale": "no", "transfermomentum": "free"}
+LEGACY_BUILD = {"layout": "grid", "volumes": "uniform", "eps": "0.2"}
+#: the cell of the decks' defaults since 2026-12-14 (cellsph-build-cell's defaults, inputs/params.lmp)
+RINGS = {"layout": "rings", "volumes": "cells", "eps": "0.5"}
+
+
+def legacy(name: str, var: dict[str, str], what: str, build: dict[str, str] | None = None) -> Variant:
+    """A variant of the study's starting model: its settings, then ``var`` and ``build`` on top."""
+    return Variant(name, {**LEGACY_VAR, **var}, what, {**LEGACY_BUILD, **(build or {})})
+
+
 VARIANTS: dict[str, Variant] = {v.name: v for v in [
-    Variant("today", {}, "one global r0 = 1.15 x0 for every fluid-wall pair, repelling midpoints"),
-    Variant("ref-both", {"contactref": "both"},
-            "per-pair references for repulsion and attraction (pairs within 2 h0 at the start)"),
-    Variant("ref-attract", {"contactref": "attract"}, "per-pair reference for the attraction only"),
-    Variant("ref-repel", {"contactref": "repel"}, "per-pair reference for the repulsion only"),
-    Variant("ref-both-vattract", {"contactref": "both", "virtual": "attract"},
-            "ref-both, and the virtual midpoints also attract"),
-    Variant("vattract", {"virtual": "attract"}, "today's contact, and the virtual midpoints also attract"),
-    Variant("ref-both-cells", {"contactref": "both"}, "ref-both on the grid with particle volumes = the "
-            "areas they stand for (builder --volumes cells)", {"volumes": "cells"}),
-    Variant("ref-repel-cells", {"contactref": "repel"}, "per-pair repulsion references (the global attraction "
-            "band kept) on the grid with volumes = areas (builder --volumes cells)", {"volumes": "cells"}),
-    Variant("ref-both-rings", {"contactref": "both"}, "ref-both on boundary-conforming rings, gap eps0 = 0.45 x0, "
-            "volumes = areas (builder --layout rings --volumes cells --eps 0.45)",
-            {"layout": "rings", "volumes": "cells", "eps": "0.45"}),
-    Variant("cells", {}, "today's contact on the grid with particle volumes = the areas they stand for",
-            {"volumes": "cells"}),
-    Variant("rings", {}, "today's contact on the rings of ref-both-rings",
-            {"layout": "rings", "volumes": "cells", "eps": "0.45"}),
-    Variant("today-s2t", {"s2transfer": "yes"}, "today's contact, stage 2 with Eq. 17 on at Pi = 0 beside the ramp"),
-    Variant("vattract-s2t", {"virtual": "attract", "s2transfer": "yes"},
-            "vattract, and stage 2 with Eq. 17 on at Pi = 0 beside the ramp"),
-    Variant("vattract-ramp2x", {"virtual": "attract", "rampsteps": "800000", "maxsteps": "1500000"},
-            "vattract with the stage-2 ramp twice as long (0.8 ms; guard 1.5e6 steps): half the suction rate"),
-    Variant("ref-both-vattract-s2t", {"contactref": "both", "virtual": "attract", "s2transfer": "yes"},
-            "ref-both-vattract, and stage 2 with Eq. 17 on at Pi = 0 beside the ramp"),
+    legacy("today", {}, "the starting model: one global r0 = 1.15 x0 for every fluid-wall pair, repelling "
+           "midpoints, the square grid with equal masses"),
+    legacy("ref-both", {"contactref": "both"},
+           "per-pair references for repulsion and attraction (pairs within 2 h0 at the start)"),
+    legacy("ref-attract", {"contactref": "attract"}, "per-pair reference for the attraction only"),
+    legacy("ref-repel", {"contactref": "repel"}, "per-pair reference for the repulsion only"),
+    legacy("ref-both-vattract", {"contactref": "both", "virtual": "attract"},
+           "ref-both, and the virtual midpoints also attract"),
+    legacy("vattract", {"virtual": "attract"}, "today's contact, and the virtual midpoints also attract"),
+    legacy("ref-both-cells", {"contactref": "both"}, "ref-both on the grid with particle volumes = the "
+           "areas they stand for (builder --volumes cells)", {"volumes": "cells"}),
+    legacy("ref-repel-cells", {"contactref": "repel"}, "per-pair repulsion references (the global attraction "
+           "band kept) on the grid with volumes = areas (builder --volumes cells)", {"volumes": "cells"}),
+    legacy("ref-both-rings", {"contactref": "both"}, "ref-both on boundary-conforming rings, gap eps0 = 0.45 x0, "
+           "volumes = areas (builder --layout rings --volumes cells --eps 0.45)",
+           {"layout": "rings", "volumes": "cells", "eps": "0.45"}),
+    legacy("cells", {}, "today's contact on the grid with particle volumes = the areas they stand for",
+           {"volumes": "cells"}),
+    legacy("rings", {}, "today's contact on the rings of ref-both-rings",
+           {"layout": "rings", "volumes": "cells", "eps": "0.45"}),
+    legacy("rings-moment", {"sphmoment": "yes"}, "today's contact on rings whose outermost lies x0/2 inside the "
+           "wall line (the fluid's volume reaches the wall line), and the SPH's kernel gradient divided by its "
+           "mean lattice moment (pair sph/cellfluid moment yes)", RINGS),
+    legacy("rings-moment-scaled", {"sphmoment": "yes", "contactscale": "yes", "transfermomentum": "keep"},
+           "rings-moment with the fluid-wall strengths scaled as x0^2 (Table 1 at n_w = 100) and a transfer "
+           "that keeps the momentum: the decks' defaults since 2026-12-14", RINGS),
+    legacy("rings-moment-scaled-vattract", {"sphmoment": "yes", "contactscale": "yes", "transfermomentum": "keep",
+                                            "virtual": "attract"},
+           "rings-moment-scaled, and the virtual midpoints also attract", RINGS),
+    legacy("today-s2t", {"s2transfer": "yes"}, "today's contact, stage 2 with Eq. 17 on at Pi = 0 beside the ramp"),
+    legacy("vattract-s2t", {"virtual": "attract", "s2transfer": "yes"},
+           "vattract, and stage 2 with Eq. 17 on at Pi = 0 beside the ramp"),
+    legacy("vattract-ramp2x", {"virtual": "attract", "rampsteps": "800000", "maxsteps": "1500000"},
+           "vattract with the stage-2 ramp twice as long (0.8 ms; guard 1.5e6 steps): half the suction rate"),
+    legacy("ref-both-vattract-s2t", {"contactref": "both", "virtual": "attract", "s2transfer": "yes"},
+           "ref-both-vattract, and stage 2 with Eq. 17 on at Pi = 0 beside the ramp"),
 ]}
 
 
@@ -104,9 +126,7 @@ def run_states(out: Path, variant: Variant, nw: int, states: list[str], nprocs: 
     if not run:
         table = out / "states.csv"
         return {r["state"]: r for r in csv.DictReader(open(table))} if table.is_file() else {}
-    data = variant.datafile(out.parent, nw)
-    if data != REPO / "inputs" / "data" / f"cell_nw{nw}.data":
-        extra = {**(extra or {}), "datafile": str(data)}
+    extra = {**(extra or {}), "datafile": str(variant.datafile(out.parent, nw))}
     cmd = [sys.executable, "-m", "cellsph.runs.states", "--nw", str(nw), "--np", str(nprocs),
            "--states", ",".join(states), "--out", str(out), "--no-figures"]
     if quiet:
@@ -149,7 +169,7 @@ def write_report(path: Path, variants: list[Variant], fresh: dict, dts: dict, st
                  nws: list[int], dtlist: list[float], states: list[str], nw2: int, notes: str = "") -> None:
     """The Markdown table (and a CSV beside it) of everything measured; ``notes`` (Markdown, e.g. the
     findings read from the tables) goes after the list of variants."""
-    L = ["# The wall-fluid contact: variants against today's model", "",
+    L = ["# The wall-fluid contact: variants, the starting model ('today') and the decks' defaults", "",
          "Written by `cellsph-contact` (analysis/cellsph/studies/contact.py) from the runs it made; Table 1",
          "values, fresh cell and stage-2 states as the state decks run them (2 MPI ranks). Command:", "",
          "```", "cellsph-contact " + " ".join(sys.argv[1:]), "```", "",

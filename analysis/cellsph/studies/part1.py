@@ -62,7 +62,8 @@ Axes = dict[str, list[tuple[S.Point, Fresh]]]
 
 @dataclass(frozen=True)
 class ContactScaling:
-    """The consistency error with the contact strength scaled as x0^2 against the plain one, per n_w."""
+    """The consistency error with the decks' contact (strength scaled as x0^2) against Table 1's
+    unscaled strength at every n_w ('plain'), per n_w."""
 
     plain: dict[float, float]
     scaled: dict[float, float]
@@ -124,8 +125,8 @@ def pareto_front(pts: list[FrontPoint]) -> list[FrontPoint]:
 
 def contact_scaling(axes: Axes) -> ContactScaling | None:
     """Does scaling the contact strength with x0^2 remove the resolution dependence of the error?"""
-    plain = {pt.value: fr.get("cerr") for pt, fr in axes.get("n_w (1 rank)", []) if fr.ok}
-    scaled = {pt.value: fr.get("cerr") for pt, fr in axes.get("n_w, f0_rf ~ x0^2 (1 rank)", []) if fr.ok}
+    scaled = {pt.value: fr.get("cerr") for pt, fr in axes.get("n_w (1 rank)", []) if fr.ok}
+    plain = {pt.value: fr.get("cerr") for pt, fr in axes.get(S.FIXED_CONTACT_AXIS, []) if fr.ok}
     both = sorted(set(plain) & set(scaled) - {S.NW})
     return ContactScaling(plain, scaled, both) if both else None
 
@@ -252,7 +253,8 @@ def _contact_lines(c: ContactScaling | None) -> list[str]:
     if c is None:
         return []
     w = c.worst
-    return ["", f"**Contact scaled with the load (f0_rf ~ x0^2):** the consistency error changes by at most "
+    return ["", f"**Contact scaled with the load (f0_rf ~ x0^2, the decks' default) against Table 1's f0 at every "
+            f"n_w:** the consistency error changes by at most "
             f"{c.change:.2f} points (n_w = {w:.0f}: {c.plain[w]:+.2f} -> {c.scaled[w]:+.2f} %); its spread over "
             f"n_w = {', '.join(f'{n:.0f}' for n in c.both)} goes from {c.spread(c.plain):.2f} to "
             f"{c.spread(c.scaled):.2f} points. "
@@ -315,7 +317,7 @@ def figure(r: Part1, png: Path) -> Path:
     ax[0].xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     ax[0].set_xlabel("wall time to steady state or guard (s)"); ax[0].set_ylabel("|consistency error| (%)")
     ax[0].legend(fontsize=7)
-    for axis, mk in (("n_w (1 rank)", "o-"), ("n_w (2 ranks)", "s-"), ("n_w, f0_rf ~ x0^2 (1 rank)", "^--")):
+    for axis, mk in (("n_w (1 rank)", "o-"), ("n_w (2 ranks)", "s-"), (S.FIXED_CONTACT_AXIS, "^--")):
         items = [(pt.value, fr) for pt, fr in r.axes.get(axis, []) if fr.ok]
         if items:
             ax[1].plot([v for v, _ in items], [abs(fr.get("cerr")) for _, fr in items], mk, label=axis)
