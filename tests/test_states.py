@@ -151,3 +151,16 @@ def test_wall_load_split_carries_the_wall_tension(tmp_path) -> None:
     # the ring's equilibrium: the outward load over 2 pi is its hoop tension (to the ring's motion)
     assert f["loadfw"] + f["loadvm"] == pytest.approx(f["tension"], rel=0.02)
     assert f["PrZ"] == pytest.approx(f["Pmean"] * 0.5 * f["D"] * f["Z"], rel=1e-8)
+
+
+@pytest.mark.parametrize("scale", ["yes", "no"])
+def test_contact_strengths_scale_with_x0_squared(tmp_path, scale: str) -> None:
+    """contactscale yes (the default): the fluid-wall f0_rf and f0_a are Table 1's times
+    (sin(pi/n_w)/sin(pi/100))^2, i.e. x0^2 against n_w = 100 (6.24 at n_w = 40); no: Table 1's."""
+    run_lmp(INPUTS / "fresh.lmp", {"nw": 40, "maxsteps": 0, "contactscale": scale, "outdir": tmp_path / "o"})
+    log = (tmp_path / "o" / "log.lammps").read_text().splitlines()
+    line = [l for l in log if l.startswith("pair_coeff") and "1 2 cellwall/lj" in l and "$" not in l][-1]
+    f0rf, f0a = (float(t) for t in line.split()[4:6])
+    ratio = (math.sin(math.pi / 40) / math.sin(math.pi / 100)) ** 2 if scale == "yes" else 1.0
+    assert f0rf == pytest.approx(1e-12 * ratio, rel=1e-12) and f0a == pytest.approx(2e-12 * ratio, rel=1e-12)
+    assert scale == "no" or ratio == pytest.approx(6.24, abs=0.01)
