@@ -38,6 +38,21 @@
 using namespace LAMMPS_NS;
 using namespace FixConst;
 
+/* ----------------------------------------------------------------------
+   the value after keyword arg[iarg]: 0 for 'no', 1 for 'yes' (two named
+   choices), an ERROR naming the keyword and the value otherwise
+------------------------------------------------------------------------- */
+
+int FixCellfluidDrying::one_of(int narg, char **arg, int iarg, const char *what, const char *no,
+                               const char *yes)
+{
+  if (iarg + 1 >= narg) utils::missing_cmd_args(FLERR, std::string("fix cellfluid/drying ") + what, error);
+  if (strcmp(arg[iarg + 1], no) == 0) return 0;
+  if (strcmp(arg[iarg + 1], yes) == 0) return 1;
+  error->all(FLERR, "Fix cellfluid/drying: {} {} must be {} or {}", what, arg[iarg + 1], no, yes);
+  return 0;
+}
+
 /* ---------------------------------------------------------------------- */
 
 FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
@@ -90,13 +105,7 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
           iarg++;
         }
         if (iarg < narg && strcmp(arg[iarg], "share") == 0) {
-          if (iarg + 1 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying transfer ... share", error);
-          if (strcmp(arg[iarg + 1], "particle") == 0)
-            share_mass = 0;
-          else if (strcmp(arg[iarg + 1], "mass") == 0)
-            share_mass = 1;
-          else
-            error->all(FLERR, "Fix cellfluid/drying: transfer share {} must be particle or mass", arg[iarg + 1]);
+          share_mass = one_of(narg, arg, iarg, "transfer share", "particle", "mass");
           iarg += 2;
         }
       }
@@ -160,13 +169,7 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
       if (ramp_n < 1) error->all(FLERR, "Fix cellfluid/drying: ramp length N = {} steps must be >= 1", ramp_n);
       iarg += 3;
     } else if (key == "momentum") {
-      if (iarg + 1 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying momentum", error);
-      if (strcmp(arg[iarg + 1], "keep") == 0)
-        keep_momentum = 1;
-      else if (strcmp(arg[iarg + 1], "free") == 0)
-        keep_momentum = 0;
-      else
-        error->all(FLERR, "Fix cellfluid/drying: momentum {} must be keep or free", arg[iarg + 1]);
+      keep_momentum = one_of(narg, arg, iarg, "momentum", "free", "keep");
       iarg += 2;
     } else if (key == "mref") {
       if (iarg + 1 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying mref", error);
@@ -361,6 +364,7 @@ void FixCellfluidDrying::final_integrate()
     const double *pbulk = (const double *) pair->extract("K", dimp);
     const double *ppt = (const double *) pair->extract("P_T", dimp);
     const int *type = atom->type;
+    const double *press = (const double *) pair->extract("pressure", dimp);
     // share mass: the particles' Eq. 17 rates summed, then given out in proportion to the
     // masses; each particle's own rate would lock the continuity's local errors into the masses
     double scale = 0.0;
@@ -368,7 +372,7 @@ void FixCellfluidDrying::final_integrate()
       double loc[2] = {0.0, 0.0}, all[2];
       for (int i = 0; i < nlocal; i++) {
         if (!(mask[i] & groupbit)) continue;
-        loc[0] += particle_transfer(i, coef, rho, rmass, prho0, pbulk, ppt, type);
+        loc[0] += particle_transfer(i, coef, rho, rmass, press, prho0, pbulk, ppt, type);
         loc[1] += rmass[i];
       }
       MPI_Allreduce(loc, all, 2, MPI_DOUBLE, MPI_SUM, world);
@@ -376,7 +380,7 @@ void FixCellfluidDrying::final_integrate()
     }
     for (int i = 0; i < nlocal; i++) {
       if (!(mask[i] & groupbit)) continue;
-      const double dm = share_mass ? scale * rmass[i] : particle_transfer(i, coef, rho, rmass, prho0, pbulk, ppt, type);
+      const double dm = share_mass ? scale * rmass[i] : particle_transfer(i, coef, rho, rmass, press, prho0, pbulk, ppt, type);
       const double mnew = rmass[i] + dm;
       if (!(mnew > 0.0))
         error->one(FLERR, "Fix cellfluid/drying: mass transfer empties fluid atom {} (mass {} kg, "
@@ -438,11 +442,9 @@ void FixCellfluidDrying::final_integrate()
 ------------------------------------------------------------------------- */
 
 double FixCellfluidDrying::particle_transfer(int i, double coef, const double *rho, const double *rmass,
-                                             const double *prho0, const double *pbulk, const double *ppt,
-                                             const int *type) const
+                                             const double *press, const double *prho0, const double *pbulk,
+                                             const double *ppt, const int *type) const
 {
-  int dim;
-  const double *press = (const double *) pair->extract("pressure", dim);
   const int t = type[i];
   return implicit ? rmass[i] * (implicit_ratio(coef * rho[i] / rmass[i], rho[i], prho0[t], pbulk[t], ppt[t]) - 1.0)
                   : coef * rho[i] * (press[i] + osmotic);

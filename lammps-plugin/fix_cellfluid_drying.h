@@ -74,7 +74,8 @@ class FixCellfluidDrying : public Fix {
   double *rho_vector();
   void apply_ramp(double *rho, double *rmass);
   double particle_transfer(int, double, const double *, const double *, const double *, const double *,
-                           const double *, const int *) const;
+                           const double *, const double *, const int *) const;
+  int one_of(int, char **, int, const char *, const char *, const char *);
   double implicit_ratio(double a, double rho, double rho0, double bulk, double pturgor) const;
   void update_geometry(double &area, double &perimeter, double &diameter);
 };

@@ -200,7 +200,7 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
       const double vdotw = (dvx * delx + dvy * dely + dvz * delz) * wfac;
       drhoi += mj * vdotw;
       // moment M_i = -(1/2) sum_j V_j x_ij . grad_i W_ij (1 in the continuum)
-      const double mw = -0.5 * rsq * wfac;
+      const double mw = moment_flag ? -0.5 * rsq * wfac : 0.0;
       if (moment_flag) momi += mw * mj / rhoj * zinv;
       if (newton_pair || j < nlocal) {
         f[j][0] -= fx;

@@ -16,7 +16,7 @@ import pytest
 
 from fluid_decks import Fluid, lattice, write_deck
 from helpers import run_lmp, lmp_error
-from test_fluid_sph import _by_id, dwdr_exact, lattice_moment
+from test_fluid_sph import _by_id, dwdr_exact, lattice_moment, restarted
 
 FULL = 0.85      # the style's full-support threshold (pair_sph_cellfluid.cpp, MOMENT_FULL)
 
@@ -117,14 +117,11 @@ def test_surface_layer_left_out_of_the_mean(lmp_factory) -> None:
 
 
 def test_restart_keeps_moment(lmp_factory, tmp_path) -> None:
+    """The restart keeps "moment yes": the same corrected forces to the bit (without it they differ)."""
     fl = Fluid()
     lmp = _lattice_run(lmp_factory, fl, "yes", n=8, jitter=0.05)
     f_ref = _by_id(lmp, "f")
-    lmp.command(f"write_restart {tmp_path / 'm.restart'}")
-    lmp2 = lmp_factory()
-    for c in [f"read_restart {tmp_path / 'm.restart'}", "fix cp all property/atom rmass d_rho ghost yes",
-              f"neighbor {0.3 * fl.dx!r} bin", "comm_modify vel yes", "run 0"]:
-        lmp2.command(c)
+    lmp2 = restarted(lmp_factory, lmp, fl, tmp_path / "m.restart")
     np.testing.assert_array_equal(_by_id(lmp2, "f"), f_ref)
 
 

@@ -254,16 +254,23 @@ def _moving_lattice(lmp_factory, fl: Fluid):
     return lmp
 
 
+def restarted(lmp_factory, lmp, fl: Fluid, path):
+    """A new instance read from ``lmp``'s restart file at ``path``, after 'run 0' (the lattice
+    decks' property/atom and neighbour settings given again: they are not in restart files)."""
+    lmp.command(f"write_restart {path}")
+    lmp2 = lmp_factory()
+    for c in [f"read_restart {path}", "fix cp all property/atom rmass d_rho ghost yes",
+              f"neighbor {0.3 * fl.dx!r} bin", "comm_modify vel yes", "run 0"]:
+        lmp2.command(c)
+    return lmp2
+
+
 def test_restart_round_trip(lmp_factory, tmp_path) -> None:
     """A restart file keeps h, Z, hmax and the per-type coefficients: the same forces to the bit."""
     fl = Fluid(PT=-40e3, mu=0.13, hmax_ratio=1.2)
     lmp = _moving_lattice(lmp_factory, fl)
     f_ref = _by_id(lmp, "f")
-    lmp.command(f"write_restart {tmp_path / 'f.restart'}")
-    lmp2 = lmp_factory()
-    for c in [f"read_restart {tmp_path / 'f.restart'}", "fix cp all property/atom rmass d_rho ghost yes",
-              f"neighbor {0.3 * fl.dx!r} bin", "comm_modify vel yes", "run 0"]:
-        lmp2.command(c)
+    lmp2 = restarted(lmp_factory, lmp, fl, tmp_path / "f.restart")
     np.testing.assert_array_equal(_by_id(lmp2, "f"), f_ref)
     assert np.max(np.abs(f_ref)) > 0
     # the restarted pair writes the coefficients it was given

@@ -49,13 +49,18 @@ MODEL_GLOBS = ("inputs/*.lmp", "inputs/data/*.data", "lammps-plugin/*.cpp", "lam
 IO_VARS = ("dumpevery", "restartevery", "thermoevery")
 
 
-def model_hash(root: Path = REPO_ROOT) -> str:
-    """SHA-256 (16 hex digits) over the names and contents of the model files."""
+def files_hash(globs: tuple[str, ...], root: Path = REPO_ROOT) -> str:
+    """SHA-256 (16 hex digits) over the names and contents of the files ``globs`` match in ``root``."""
     h = hashlib.sha256()
-    for pattern in MODEL_GLOBS:
+    for pattern in globs:
         for p in sorted(root.glob(pattern)):
             h.update(str(p.relative_to(root)).encode() + b"\0" + p.read_bytes() + b"\0")
     return h.hexdigest()[:16]
+
+
+def model_hash(root: Path = REPO_ROOT) -> str:
+    """The hash of the model files (``MODEL_GLOBS``)."""
+    return files_hash(MODEL_GLOBS, root)
 
 
 def git_commit(root: Path = REPO_ROOT) -> str:

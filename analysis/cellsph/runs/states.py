@@ -30,6 +30,7 @@ from typing import Sequence
 
 from .. import REPO_ROOT, mpistack
 from ..measure.format import fmt
+from .cache import files_hash
 from .launch import newest_restart, run_deck
 from ..model.params import param
 
@@ -94,19 +95,14 @@ STAMP_GLOBS = ("inputs/*.lmp", "lammps-plugin/*.cpp", "lammps-plugin/*.h")
 OUTPUT_VARS = ("dumpevery", "restartevery", "thermoevery")
 
 
-def settings_stamp(state: State, variables: dict[str, str], data: Path) -> dict[str, str]:
-    """What a state's result depends on: its deck, the variables passed to it, the data file and the
-    decks' and styles' sources (hashes).  Kept as settings.json beside the state's output, so that a
-    finished or interrupted state is only reused for the same settings."""
-    h = hashlib.sha256()
-    for pattern in STAMP_GLOBS:
-        for p in sorted(REPO_ROOT.glob(pattern)):
-            h.update(str(p.relative_to(REPO_ROOT)).encode() + b"\0" + p.read_bytes() + b"\0")
+def settings_stamp(state: State, variables: dict[str, str], data_hash: str, sources: str) -> dict[str, str]:
+    """What a state's result depends on: its deck, the variables passed to it, the data file's hash and
+    the decks' and styles' sources' (``files_hash(STAMP_GLOBS)``).  Kept as settings.json beside the
+    state's output, so that a finished or interrupted state is only reused for the same settings."""
     return {"state": state.name,
             "variables": " ".join(f"{k}={v}" for k, v in sorted(variables.items())
                                   if k not in OUTPUT_VARS and k != "datafile"),
-            "data": hashlib.sha256(data.read_bytes()).hexdigest()[:16],
-            "sources": h.hexdigest()[:16]}
+            "data": data_hash, "sources": sources}
 
 
 def _without_guard(variables: str) -> str:
@@ -243,13 +239,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     variables = {"nw": str(ns.nw), **{k: v for k, v in ns.var}}
 
     t_all = time.perf_counter()
+    data_hash = hashlib.sha256(data.read_bytes()).hexdigest()[:16]
+    sources = files_hash(STAMP_GLOBS)
     todo = []
     for k, s in enumerate(states, 1):
         outdir = out / s.name
         if ns.fresh and outdir.exists():
             for p in outdir.iterdir():
                 p.unlink()
-        stamp = settings_stamp(s, variables, data)
+        stamp = settings_stamp(s, variables, data_hash, sources)
         why = stale_reason(outdir, stamp)
         if why:
             print(f"cellsph-run-states: error: {outdir} holds another run of {s.name}: {why}; rerun it with "
