@@ -27,6 +27,7 @@ from typing import Mapping, TextIO
 
 from .. import REPO_ROOT, mpistack
 from ..model.params import param
+from .steady import parse_check
 
 RESTART_FILES = ("restart.a", "restart.b")
 
@@ -133,14 +134,8 @@ def error_line(outdir: Path, stderr: str, returncode: int) -> str:
 
 
 def _steady_fields(line: str) -> dict[str, float] | None:
-    """The numbers of one ``steady-state check:`` line of steady.txt."""
-    tok = line.split()
-    if len(tok) < 10 or tok[0] != "steady-state":
-        return None
-    try:
-        return {"step": int(tok[3]), "dM": float(tok[5]), "dA": float(tok[7]), "vrms": float(tok[9])}
-    except ValueError:
-        return None
+    """The numbers of one ``steady-state check:`` line of steady.txt (either line format)."""
+    return parse_check(line)
 
 
 class SteadyProgress:
