@@ -173,7 +173,7 @@ class Replay:
     end_step: int                 #: the run's last step
     old_stop: int | None          #: where the run's own criterion stopped it (None: the guard)
     new_stop: int | None          #: where ``crit`` would have (None: not within the run)
-    dmass: float | None           #: M at new_stop / M at the end - 1
+    dmass: float | None           #: M at new_stop / M at the run's last step - 1
     darea: float | None           #: A at new_stop / A at the end - 1
     sampling: int                 #: steps between the samples replayed
     source: str
@@ -193,9 +193,12 @@ def replay(outdir: Path, crit: Criterion, name: str | None = None) -> Replay:
     final = read_final(outdir / "final.txt") if (outdir / "final.txt").is_file() else {}
     old = int(final["step"]) if final.get("steady") == 1 else None
     i = first_steady(s, c)
-    return Replay(name or str(outdir), int(s.steps[-1]), old, None if i is None else int(s.steps[i]),
-                  None if i is None else float(s.mass[i] / s.mass[-1] - 1),
-                  None if i is None else float(s.area[i] / s.area[-1] - 1), c.check, s.source)
+    # the run's last values: final.txt's (the last step, past the last thermo row), else the last sample
+    m_end = float(final.get("mass", s.mass[-1]))
+    a_end = float(final.get("A", s.area[-1]))
+    return Replay(name or str(outdir), int(final.get("step", s.steps[-1])), old,
+                  None if i is None else int(s.steps[i]), None if i is None else float(s.mass[i] / m_end - 1),
+                  None if i is None else float(s.area[i] / a_end - 1), c.check, s.source)
 
 
 def table(rows: Iterable[Replay]) -> list[str]:
