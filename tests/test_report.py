@@ -173,7 +173,7 @@ def test_longer_guard_continues_the_shorter_run(tmp_path) -> None:
         assert a[k] == pytest.approx(b[k], rel=1e-6)
     assert a["Pmean"] == pytest.approx(b["Pmean"], rel=1e-5)
     # a steady run is its own result for any longer guard: copied, not run
-    steady = make_run("fresh", 40, 1, io=io, maxsteps=3000, minsteps=1000, check=500, tol=1, vtol=100)
+    steady = make_run("fresh", 40, 1, io=io, maxsteps=3000, minsteps=1000, check=500, baseline=3, tol=1, vtol=100)
     run_all(cache, [steady], jobs=1)
     assert cache.result(steady).final["steady"] == 1
     more = steady.with_(var={"maxsteps": 9000})
