@@ -8,8 +8,8 @@
   one parameter, run with the *sensitivity protocol* below.
 
 Sensitivity protocol (cheaper than the decks' defaults, checked against them in the report):
-six states (fresh, 100 kPa, 0 kPa; X/X0 = 0.6, 0.4, 0.2), steady-state tolerance 1e-4
-instead of 1e-5, stage 1 capped at 3e5 steps, stage 2 ramping the mass over 2e5 steps and
+six states (fresh, 100 kPa, 0 kPa; X/X0 = 0.6, 0.4, 0.2), steady-state tolerance 1e-2
+instead of the decks' 1e-3 (the drift bound over the baseline, docs/decks.md), stage 1 capped at 3e5 steps, stage 2 ramping the mass over 2e5 steps and
 capped at 3.5e5 steps.  Every run of part 1 and 3 uses one MPI rank (two side by side) except
 the resolution axis' 2-rank runs, which run alone.
 """
@@ -217,8 +217,8 @@ HARD_CASES = (
 #: (deck, X/X0 or None for stage 1) of the sensitivity protocol
 SENS_STATES = (("fresh", None), ("turgor_100", None), ("turgor_000", None),
                ("moisture_060", 0.6), ("moisture_040", 0.4), ("moisture_020", 0.2))
-SENS_STAGE1 = {"tol": "1e-4", "maxsteps": "300000"}
-SENS_STAGE2 = {"tol": "1e-4", "maxsteps": "350000", "rampsteps": "200000"}
+SENS_STAGE1 = {"tol": "1e-2", "maxsteps": "300000"}
+SENS_STAGE2 = {"tol": "1e-2", "maxsteps": "350000", "rampsteps": "200000"}
 
 
 @dataclass(frozen=True)
