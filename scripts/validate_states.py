@@ -25,24 +25,10 @@ from cellsph.measure.io import Dump
 from cellsph.measure.cell import detached_fraction
 from cellsph.measure.table import measure_dump
 from cellsph.model.params import param
+from cellsph.model.wall import young_laplace_stretch
 
 REPO = Path(__file__).resolve().parents[1]
-G, Z0, T0, BETA, R0 = param("G"), param("Z0"), param("T0"), param("beta"), 0.5 * param("D0")
-
-
-def alpha(lam: float) -> float:
-    """Eq. 3."""
-    return math.sqrt((BETA + math.sqrt(BETA**2 - 4 * (BETA - 1) / lam**6)) / 2)
-
-
-def young_laplace_stretch(p: float) -> float:
-    """lam with G Z0 T0 (lam - 1/(alpha^2 lam^5)) = P (lam R0) Z0, by bisection."""
-    lo, hi = 1.0, 1.5
-    f = lambda lam: G * Z0 * T0 * (lam - 1 / (alpha(lam) ** 2 * lam**5)) - p * lam * R0 * Z0
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if f(mid) < 0 else (lo, mid)
-    return 0.5 * (lo + hi)
+Z0, R0 = param("Z0"), 0.5 * param("D0")
 
 
 def main(argv: list[str] | None = None) -> int:

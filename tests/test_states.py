@@ -164,3 +164,49 @@ def test_contact_strengths_scale_with_x0_squared(tmp_path, scale: str) -> None:
     ratio = (math.sin(math.pi / 40) / math.sin(math.pi / 100)) ** 2 if scale == "yes" else 1.0
     assert f0rf == pytest.approx(1e-12 * ratio, rel=1e-12) and f0a == pytest.approx(2e-12 * ratio, rel=1e-12)
     assert scale == "no" or ratio == pytest.approx(6.24, abs=0.01)
+
+
+def _dump_rows(path: Path) -> dict[str, np.ndarray]:
+    lines = path.read_text().split("ITEM: ATOMS")[1].splitlines()
+    cols = lines[0].split()
+    rows = np.array([l.split() for l in lines[1:]], float)
+    return {c: rows[:, k] for k, c in enumerate(cols)}
+
+
+@pytest.mark.parametrize("pt", [200e3, 50e3])
+def test_stretched_start_puts_the_wall_at_its_young_laplace_tension(tmp_path, pt: float) -> None:
+    """start stretched (default): at step 0 the wall and fluid are the built cell scaled about its centre by
+    the Young-Laplace stretch of P_T (solved independently in Python), the fluid masses by lam^2 at rho0,
+    so the wall's element tension already equals the hoop tension P_T (lam R0) Z0 of Eq. 2-3."""
+    from cellsph.model.wall import young_laplace_stretch
+
+    lam = young_laplace_stretch(pt)
+    cold = run_state(tmp_path / "cold", "fresh", nprocs=1, maxsteps=0, start="cold", PT=pt)
+    hot = run_state(tmp_path / "hot", "fresh", nprocs=1, maxsteps=0, PT=pt)
+    assert cold["stretch"] == pytest.approx(1.0, abs=1e-12)
+    assert hot["stretch"] == pytest.approx(lam, rel=1e-11)         # final.txt: 12 digits
+    assert hot["tension"] == pytest.approx(pt * lam * 75e-6 * 100e-6, rel=1e-9)
+    a, b = _dump_rows(cold["outdir"] / "final.lammpstrj"), _dump_rows(hot["outdir"] / "final.lammpstrj")
+    wall = a["type"] == 2
+    cx, cy = a["x"][wall].mean(), a["y"][wall].mean()
+    np.testing.assert_allclose(b["x"] - cx, lam * (a["x"] - cx), rtol=0, atol=1e-11 * 75e-6)   # dump: 12 digits
+    np.testing.assert_allclose(b["y"] - cy, lam * (a["y"] - cy), rtol=0, atol=1e-11 * 75e-6)   # dump: 12 digits
+    fl = a["type"] == 1
+    np.testing.assert_allclose(b["mass"][fl], lam**2 * a["mass"][fl], rtol=1e-11)
+    np.testing.assert_array_equal(b["mass"][wall], a["mass"][wall])
+    np.testing.assert_array_equal(b["d_rho"], a["d_rho"])
+    assert hot["Pmean"] == pytest.approx(pt, rel=1e-9)        # the fluid at rho0: its pressure is P_T
+
+
+def test_start_stretched_leaves_an_unpressurised_cell_as_built(tmp_path) -> None:
+    cold = run_state(tmp_path / "cold", "turgor_000", nprocs=1, maxsteps=0, start="cold")
+    hot = run_state(tmp_path / "hot", "turgor_000", nprocs=1, maxsteps=0)
+    assert (hot["outdir"] / "final.lammpstrj").read_text() == (cold["outdir"] / "final.lammpstrj").read_text()
+
+
+@pytest.mark.parametrize("var, text", [({"start": "warm"}, "start = warm must be stretched or cold"),
+                                       ({"PT": "2e7"}, "P_T = 2e7 Pa is beyond what the wall can hold")])
+def test_bad_start_is_an_error(tmp_path, var: dict, text: str) -> None:
+    proc = run_lmp(INPUTS / "fresh.lmp", {"nw": 40, "maxsteps": 0, "outdir": tmp_path / "o", **var}, check=False)
+    assert proc.returncode != 0
+    assert any(l.startswith("ERROR") and text in l for l in proc.stdout.splitlines())
