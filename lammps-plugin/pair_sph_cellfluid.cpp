@@ -55,6 +55,7 @@ PairSPHCellfluid::PairSPHCellfluid(LAMMPS *lmp) : Pair(lmp)
   hmax_set = 0;
   rho0 = bulk = pturgor = visc = nullptr;
   press = drho = nullptr;
+  pa = nullptr;
   mom = nullptr;
   fbuf = nullptr;
   nmax = 0;
@@ -73,6 +74,7 @@ PairSPHCellfluid::~PairSPHCellfluid()
 {
   memory->destroy(press);
   memory->destroy(drho);
+  memory->destroy(pa);
   memory->destroy(mom);
   memory->destroy(fbuf);
   delete[] pvector;
@@ -96,6 +98,8 @@ void PairSPHCellfluid::grow_peratom()
     memory->destroy(drho);
     memory->create(press, nmax, "sph/cellfluid:press");
     memory->create(drho, nmax, "sph/cellfluid:drho");
+    memory->destroy(pa);
+    memory->create(pa, nmax, 3, "sph/cellfluid:pa");
     if (moment_flag) {
       memory->destroy(mom);
       memory->destroy(fbuf);
@@ -134,12 +138,17 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
   // forward this step's density and mass (both change every step) to ghosts
   comm->forward_comm(this);
 
+  const double zinv = 1.0 / Z;
   // Eq. 13 once per atom (local and ghost); zero the rate
   for (int i = 0; i < nall; i++) {
     const int t = type[i];
     drho[i] = 0.0;
     if (moment_flag) mom[i] = fbuf[i][0] = fbuf[i][1] = fbuf[i][2] = 0.0;
     press[i] = (rho0[t] > 0.0) ? Cellsph::tait_pressure(rho[i], rho0[t], bulk[t], pturgor[t]) : 0.0;
+    const double rinv = (rho[i] > 0.0) ? 1.0 / rho[i] : 0.0;    // checked below for local atoms
+    pa[i][0] = press[i] * rinv * rinv;
+    pa[i][1] = rinv;
+    pa[i][2] = rmass[i] * rinv * zinv;
   }
   // a fluid atom without mass or density would give a silent NaN
   for (int ii = 0; ii < list->inum; ii++) {
@@ -152,7 +161,6 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
   const double hinv = 1.0 / h;
   const double support2 = 4.0 * h * h;
   const double wnorm = KERNEL_NORM * hinv * hinv * hinv * hinv;    // (1/r) dW/dr prefactor
-  const double zinv = 1.0 / Z;
 
   const int inum = list->inum;
   const int *ilist = list->ilist;
@@ -164,10 +172,10 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
     const int itype = type[i];
     const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
     const double vxi = v[i][0], vyi = v[i][1], vzi = v[i][2];
-    const double mi = rmass[i], rhoi = rho[i];
-    const double pi_r2 = press[i] / (rhoi * rhoi);
+    const double mi = rmass[i];
+    const double pi_r2 = pa[i][0], rinvi = pa[i][1];
     const double mui = visc[itype];
-    const double vi = mi / rhoi * zinv;    // 2-D volume m/(rho Z), for the moment
+    const double vi = pa[i][2];    // 2-D volume m/(rho Z), for the moment
     double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0, momi = 0.0;
 
     const int *jlist = firstneigh[i];
@@ -184,12 +192,13 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
       // (1/r) dW/dr of Eq. 11: finite at r = 0, no division by r
       const double s = std::sqrt(rsq) * hinv;
       const double wfac = wnorm * (-2.25 + s * (2.375 - 0.625 * s));
-      const double mj = rmass[j], rhoj = rho[j];
+      const double mj = rmass[j];
+      const double *paj = pa[j];
 
       const double dvx = vxi - v[j][0], dvy = vyi - v[j][1], dvz = vzi - v[j][2];
       const double mmw = mi * mj * wfac * zinv;
-      const double fp = -mmw * (pi_r2 + press[j] / (rhoj * rhoj));
-      const double fv = mmw * (mui + visc[jtype]) / (rhoi * rhoj);
+      const double fp = -mmw * (pi_r2 + paj[0]);
+      const double fv = mmw * (mui + visc[jtype]) * (rinvi * paj[1]);
       const double fx = fp * delx + fv * dvx;
       const double fy = fp * dely + fv * dvy;
       const double fz = fp * delz + fv * dvz;
@@ -201,7 +210,7 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
       drhoi += mj * vdotw;
       // moment M_i = -(1/2) sum_j V_j x_ij . grad_i W_ij (1 in the continuum)
       const double mw = moment_flag ? -0.5 * rsq * wfac : 0.0;
-      if (moment_flag) momi += mw * mj / rhoj * zinv;
+      if (moment_flag) momi += mw * paj[2];
       if (newton_pair || j < nlocal) {
         f[j][0] -= fx;
         f[j][1] -= fy;
@@ -583,5 +592,5 @@ void *PairSPHCellfluid::extract(const char *name, int &dim)
 
 double PairSPHCellfluid::memory_usage()
 {
-  return Pair::memory_usage() + (moment_flag ? 6.0 : 2.0) * nmax * sizeof(double);
+  return Pair::memory_usage() + (moment_flag ? 9.0 : 5.0) * nmax * sizeof(double);
 }

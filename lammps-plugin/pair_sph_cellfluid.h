@@ -47,6 +47,9 @@ class PairSPHCellfluid : public Pair {
   int nmax;
   double *mom;      // moment M_i of the last compute (moment yes), local atoms
   double **fbuf;    // pair forces before the moment factor (moment yes)
+  // per-atom factors of the pair terms, once per atom and step (local and ghost): the inner
+  // loop then has no division
+  double **pa;      // [0] P/rho^2 (m^5 kg^-1 s^-2), [1] 1/rho (m^3/kg), [2] 2-D volume m/(rho Z) (m^2)
 
  protected:
   double h, Z, hmax;     // smoothing length (m), cell height (m), cut-off bound 2*hmax (m)
