@@ -158,7 +158,10 @@ void PairCellwallLJ::compute(int eflag, int vflag)
   if (hcut_h0 > 0.0) cut_scale = *hcut_h / hcut_h0;
   if (ref_mode && !ref_ready) record_partners();
   const tagint *tag = atom->tag;
-  if (load_type) {
+  // the load split is read only through compute pair, which asks for the energy on its steps:
+  // on the other steps it is not summed
+  load_now = load_type && eflag_global;
+  if (load_now) {
     // the centroid of this step's wall polygon (the fluid fix usually has it evaluated already)
     if (load_geom->invoked_vector != update->ntimestep) {
       load_geom->compute_vector();
@@ -220,7 +223,7 @@ void PairCellwallLJ::compute(int eflag, int vflag)
           }
           if (eflag) evdwl *= factor_lj;
           if (evflag) ev_tally(i, j, nlocal, newton_pair, evdwl, 0.0, fpair, delx, dely, delz);
-          if (load_type) {
+          if (load_now) {
             // each listed pair once over all ranks (newton on): both of its atoms count here
             const int kind = (itype == jtype) ? 2 : 0;
             add_load(kind, i, delx * fpair, dely * fpair);
@@ -336,7 +339,7 @@ void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double
       f[p][0] -= 0.5 * fx;
       f[p][1] -= 0.5 * fy;
       f[p][2] -= 0.5 * fz;
-      if (load_type) {
+      if (load_now) {
         add_load(1, w, -0.5 * fx, -0.5 * fy);
         add_load(1, p, -0.5 * fx, -0.5 * fy);
       }
@@ -390,6 +393,7 @@ void PairCellwallLJ::reset_settings()
 {
   virtual_flag = virtual_att = 0;
   load_type = 0;
+  load_now = 0;
   hcut_h0 = 0.0;
   ref_mode = REF_NONE;
   refcut_global = refmin = 0.0;

@@ -76,6 +76,7 @@ class PairCellwallLJ : public Pair {
   // wall-load diagnostic (keyword 'load T geoID'): the outward radial force on the atoms of
   // type T from each kind of contact, about the centroid of compute cell/geometry geoID
   int load_type;             // 0: off
+  int load_now;              // this step sums the load (energy requested: compute pair reads it)
   std::string load_geom_id;
   class Compute *load_geom;
   std::vector<double> load_u;    // per local+ghost atom of type T: outward unit vector / 2 pi (x, y)
