@@ -70,6 +70,7 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
   hadapt = 0;
   h0 = d0 = 0.0;
   mref = 0.0;
+  mref_given = 0;
   zcur = hcur = 0.0;
   restored = 0;
   nfluid = 0.0;
@@ -174,6 +175,7 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
     } else if (key == "mref") {
       if (iarg + 1 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying mref", error);
       mref = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      mref_given = 1;
       if (!(mref > 0.0)) error->all(FLERR, "Fix cellfluid/drying: reference mass mref = {} must be > 0", mref);
       iarg += 2;
     } else {
@@ -485,7 +487,10 @@ void FixCellfluidDrying::apply_ramp(double *rho, double *rmass)
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
   const double s = std::min(1.0, (double) (update->ntimestep - ramp_start) / (double) ramp_n);
-  const double target = ramp_m0 * (1.0 + s * (ramp_frac - 1.0));
+  // to X mref when mref is given (a cell that starts from another state's mass still ends on X M0),
+  // else to X times the start mass
+  const double target = mref_given ? ramp_m0 + s * (ramp_frac * mref - ramp_m0)
+                                   : ramp_m0 * (1.0 + s * (ramp_frac - 1.0));
   double loc = 0.0, total = 0.0;
   for (int i = 0; i < nlocal; i++)
     if (mask[i] & groupbit) loc += rmass[i];

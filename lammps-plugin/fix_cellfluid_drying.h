@@ -52,6 +52,7 @@ class FixCellfluidDrying : public Fix {
   bigint geom_last;      // step of the last evaluation (-1: at the next step)
   double geo_area, geo_perim, geo_diam;
   double mref;           // reference mass of X/X0 (kg); <= 0: total at the first setup
+  int mref_given;        // 1: mref set by the keyword (the ramp then ends on X mref)
   double zcur, hcur;     // state mirrored into the pair
   int restored;          // 1 after restart(): push zcur, hcur into the pair at init
   // mass ramp (stage-2 start): total mass goes linearly from ramp_m0 to

@@ -323,6 +323,23 @@ def test_mass_ramp_is_linear_and_scales_density(lmp_factory) -> None:
     assert lmp.extract_fix("fl", 0, 1, 1) == pytest.approx(0.5, rel=1e-13)   # X/X0 of the group
 
 
+def test_mass_ramp_with_mref_ends_on_x_mref(lmp_factory) -> None:
+    """ramp 0.5 100 with mref 1.25 M_s (a cell that starts above its reference mass, as a chained
+    stage-2 state does): linear from M_s to 0.5 mref, not to 0.5 M_s."""
+    fl = Fluid()
+    lmp = lmp_factory()
+    for c in lattice(fl, 8) + ["fix nve all nve", "fix 2d all enforce2d"]:
+        lmp.command(c)
+    m_start = _by_id(lmp, "rmass").sum()
+    mref = float(1.25 * m_start)
+    lmp.command(f"fix fl all cellfluid/drying mref {mref!r} ramp 0.5 100")
+    lmp.command("run 40")
+    assert _by_id(lmp, "rmass").sum() == pytest.approx(m_start + 0.4 * (0.5 * mref - m_start), rel=1e-13)
+    lmp.command("run 100")
+    assert _by_id(lmp, "rmass").sum() == pytest.approx(0.5 * mref, rel=1e-13)
+    assert lmp.extract_fix("fl", 0, 1, 1) == pytest.approx(0.5, rel=1e-13)   # X/X0 against mref
+
+
 @pytest.mark.parametrize("args,expect", [("ramp 0 100", "X = 0"), ("ramp 0.5 0", "N = 0")])
 def test_bad_ramp_is_a_named_error(tmp_path, args: str, expect: str) -> None:
     fl = Fluid()

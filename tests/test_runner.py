@@ -57,3 +57,56 @@ def test_results_of_other_settings_are_not_reused(tmp_path) -> None:
     (tmp_path / "fresh" / "settings.json").unlink()
     old = run("--var", "kb", "1e-13")
     assert old.returncode == 2 and "no settings.json" in old.stderr
+
+
+def _frames(path: Path) -> list[dict[str, list[str]]]:
+    """Every frame of a LAMMPS text dump: column name -> values (as text), rows sorted by id."""
+    frames = []
+    for block in path.read_text().split("ITEM: TIMESTEP")[1:]:
+        head, body = block.split("ITEM: ATOMS")
+        lines = body.strip().splitlines()
+        cols = lines[0].split()
+        rows = sorted((l.split() for l in lines[1:]), key=lambda r: int(r[cols.index("id")]))
+        frames.append({c: [r[k] for r in rows] for k, c in enumerate(cols)})
+    return frames
+
+
+def test_chained_states_start_from_the_state_before(tmp_path) -> None:
+    """--chain: each state reads the final.data of the one before it (start cold, propsection
+    cellprops), so its first frame is that state's last, bit for bit; settings.json names that
+    file's hash, a rerun skips them all, and a changed predecessor output is an error naming it."""
+    import json
+
+    def run(*extra: str) -> subprocess.CompletedProcess:
+        cmd = [str(BIN / "cellsph-run-states"), "--nw", "40", "--np", "1", "--states", "fresh,turgor_100,moisture_060",
+               "--chain", "--var", "maxsteps", "1000", "--var", "rampsteps", "500", "--var", "dumpevery", "1000",
+               "--no-figures", "--out", str(tmp_path), *extra]
+        return subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+
+    first = run()
+    assert first.returncode == 0, first.stderr + first.stdout
+    for before, after in (("fresh", "turgor_100"), ("turgor_100", "moisture_060")):
+        last = _frames(tmp_path / before / "final.lammpstrj")[-1]
+        start = _frames(tmp_path / after / "dump.lammpstrj")[0]
+        for c in ("x", "y", "vx", "vy", "mass", "d_rho"):
+            assert start[c] == last[c], (before, after, c)
+        stamp = json.loads((tmp_path / after / "settings.json").read_text())
+        assert "start=cold" in stamp["variables"] and "propsection=cellprops" in stamp["variables"]
+        import hashlib
+        assert stamp["data"] == hashlib.sha256((tmp_path / before / "final.data").read_bytes()).hexdigest()[:16]
+    # the ramp of moisture_060 starts from turgor_100's mass and ends on 0.6 M0
+    assert read_final(tmp_path / "moisture_060" / "final.txt")["mass"] == \
+        __import__("pytest").approx(0.6 * 1000.0 * 3.141592653589793 * 75e-6**2 * 100e-6, rel=1e-9)
+    again = run()
+    assert again.returncode == 0 and again.stdout.count("done earlier, skipped") == 3, again.stdout
+    with open(tmp_path / "turgor_100" / "final.data", "a") as fh:
+        fh.write("\n")                                  # a predecessor's output that changed
+    changed = run()
+    assert changed.returncode == 1 and "moisture_060" in changed.stderr and "another data file" in changed.stderr
+
+
+def test_chain_needs_one_job_and_sets_its_own_data_file(tmp_path) -> None:
+    jobs = _run(tmp_path, "--chain", "--jobs", "2")
+    assert jobs.returncode == 2 and "--jobs 2 must be 1" in jobs.stderr
+    data = _run(tmp_path, "--chain", "--var", "start", "stretched")
+    assert data.returncode == 2 and "do not pass them" in data.stderr

@@ -125,9 +125,12 @@ def test_time_step_past_the_stability_limit_is_warned_at_setup(tmp_path, dt, war
     lines = [l for l in proc.stdout.splitlines() if "stability limit" in l]
     assert bool(lines) == warned
     if warned:
-        # the limit: 0.25 h/c with h = 1.3 x0 at n_w = 100 and c = sqrt(7 K / rho0)
+        # the limit: 0.25 h/c with c = sqrt(7 K / rho0) and h = 1.3 x0 at n_w = 100, times the
+        # Young-Laplace stretch of 200 kPa the fresh cell starts at (start stretched)
+        from cellsph.model.wall import young_laplace_stretch
+
         x0 = 2 * 75e-6 * math.sin(math.pi / 100)
-        limit = 0.25 * 1.3 * x0 / math.sqrt(7 * 20e6 / 1000.0)
+        limit = 0.25 * 1.3 * x0 * young_laplace_stretch(200e3) / math.sqrt(7 * 20e6 / 1000.0)
         assert f"stability limit {limit:.3g} s" in lines[0]
         assert len(lines) == 1                              # once, not once per run segment
 
@@ -176,9 +179,10 @@ def _dump_rows(path: Path) -> dict[str, np.ndarray]:
 @pytest.mark.parametrize("pt", [200e3, 50e3])
 def test_stretched_start_puts_the_wall_at_its_young_laplace_tension(tmp_path, pt: float) -> None:
     """start stretched (default): at step 0 the wall and fluid are the built cell scaled about its centre by
-    the Young-Laplace stretch of P_T (solved independently in Python), the fluid masses by lam^2 at rho0,
-    so the wall's element tension already equals the hoop tension P_T (lam R0) Z0 of Eq. 2-3."""
-    from cellsph.model.wall import young_laplace_stretch
+    the Young-Laplace stretch of P_T (solved independently in Python), the fluid masses by lam^2 (area)
+    times alpha lam (the height Z the wall gives) at rho0, so the fluid is at P_T and the wall's element
+    tension already equals the hoop tension P_T (lam R0) Z0 of Eq. 2-3."""
+    from cellsph.model.wall import alpha, young_laplace_stretch
 
     lam = young_laplace_stretch(pt)
     cold = run_state(tmp_path / "cold", "fresh", nprocs=1, maxsteps=0, start="cold", PT=pt)
@@ -192,7 +196,9 @@ def test_stretched_start_puts_the_wall_at_its_young_laplace_tension(tmp_path, pt
     np.testing.assert_allclose(b["x"] - cx, lam * (a["x"] - cx), rtol=0, atol=1e-11 * 75e-6)   # dump: 12 digits
     np.testing.assert_allclose(b["y"] - cy, lam * (a["y"] - cy), rtol=0, atol=1e-11 * 75e-6)   # dump: 12 digits
     fl = a["type"] == 1
-    np.testing.assert_allclose(b["mass"][fl], lam**2 * a["mass"][fl], rtol=1e-11)
+    hs = alpha(lam) * lam                                      # Z / Z0 of the stretched wall
+    np.testing.assert_allclose(b["mass"][fl], lam**2 * hs * a["mass"][fl], rtol=1e-11)
+    assert hot["Z"] == pytest.approx(100e-6 * hs, rel=1e-11) and hot["h"] == pytest.approx(lam * cold["h"], rel=1e-11)
     np.testing.assert_array_equal(b["mass"][wall], a["mass"][wall])
     np.testing.assert_array_equal(b["d_rho"], a["d_rho"])
     assert hot["Pmean"] == pytest.approx(pt, rel=1e-9)        # the fluid at rho0: its pressure is P_T

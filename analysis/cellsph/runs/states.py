@@ -4,7 +4,9 @@ Runs every dryness state deck ``inputs/<state>.lmp`` (stage 1: turgor 200, 150, 
 0 kPa; stage 2: X/X0 = 0.8, 0.6, 0.4, 0.2) on the requested MPI ranks, one after the
 other, each until its steady state (docs/decks.md), with a progress line per state.
 An interrupted sweep resumes: a state with a ``final.txt`` is done and skipped; a state
-with restart files continues from the newest one.  It then writes to ``--out``:
+with restart files continues from the newest one.  With ``--chain`` each state starts from
+the steady output (``final.data``) of the state before it, in the order above, instead of
+from the built cell.  It then writes to ``--out``:
 
 * ``states.csv``: per state X/X0, A/A0, D/D0, P/P0, R/R0, EL/EL0, C/C0 (normalised by the
   fresh state), turgor (Pa), Z (m), consistency error (%), density fluctuation (%),
@@ -103,6 +105,19 @@ def settings_stamp(state: State, variables: dict[str, str], data_hash: str, sour
             "variables": " ".join(f"{k}={v}" for k, v in sorted(variables.items())
                                   if k not in OUTPUT_VARS and k != "datafile"),
             "data": data_hash, "sources": sources}
+
+
+#: deck variables of a state that starts from another state's final.data (--chain)
+CHAIN_VARS = {"propsection": "cellprops", "start": "cold"}
+
+
+def chain_variables(variables: dict[str, str], source: Path) -> dict[str, str]:
+    """The variables of a state that continues from the steady output ``source`` (a final.data): its
+    data file, and the cell height and smoothing length the fluid had there (from the final.txt beside
+    it), so that the fluid's first step is the source's last."""
+    fin = read_final(source.parent / "final.txt")
+    return {**variables, "datafile": str(source), **CHAIN_VARS,
+            "Zstart": repr(float(fin["Z"])), "hstart": repr(float(fin["h"]))}
 
 
 def _without_guard(variables: str) -> str:
@@ -204,6 +219,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--mpi", choices=mpistack.STACKS, default=mpistack.venv_stack(),
                     help="MPI stack: mpich (.venv/, the wheel) or openmpi (.venv-openmpi/, the site build of "
                     "scripts/setup_openmpi.sh) (default: this environment's, %(default)s)")
+    ap.add_argument("--chain", action="store_true", help="each state starts from the steady output (final.data) "
+                    "of the one before it (fresh, turgor_150, ..., turgor_000, moisture_080, ..., moisture_020), "
+                    "not from the built cell; the states then run one after the other (--jobs 1)")
     ap.add_argument("--fresh", action="store_true", help="discard earlier results of these states")
     ap.add_argument("--no-figures", action="store_true", help="write the tables only")
     ap.add_argument("--quiet", action="store_true", help="no live progress inside a state (on a terminal a bar "
@@ -211,6 +229,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     ns = ap.parse_args(argv)
     if ns.jobs < 1 or ns.nprocs < 1:
         print(f"cellsph-run-states: error: --jobs {ns.jobs} and --np {ns.nprocs} must be >= 1", file=sys.stderr)
+        return 2
+    if ns.chain and ns.jobs > 1:
+        print(f"cellsph-run-states: error: --chain runs each state from the one before it: --jobs {ns.jobs} "
+              "must be 1", file=sys.stderr)
+        return 2
+    if ns.chain and any(k in CHAIN_VARS or k in ("datafile", "Zstart", "hstart") for k, _ in ns.var):
+        print("cellsph-run-states: error: --chain sets datafile, propsection, start, Zstart and hstart itself; "
+              "do not pass them with --var", file=sys.stderr)
         return 2
 
     problem = mpistack.run_problem(ns.mpi, ns.nprocs)
@@ -242,22 +268,35 @@ def main(argv: Sequence[str] | None = None) -> int:
     data_hash = hashlib.sha256(data.read_bytes()).hexdigest()[:16]
     sources = files_hash(STAMP_GLOBS)
     todo = []
+
+    def admit(k: int, s: State, svars: dict[str, str], shash: str) -> str | None:
+        """Check state s's earlier output against its settings, record them; None, or why it cannot run."""
+        outdir = out / s.name
+        stamp = settings_stamp(s, svars, shash, sources)
+        why = stale_reason(outdir, stamp)
+        if why:
+            return (f"{outdir} holds another run of {s.name}: {why}; rerun it with --fresh, or give another "
+                    "--out")
+        outdir.mkdir(parents=True, exist_ok=True)
+        (outdir / "settings.json").write_text(json.dumps(stamp, indent=1) + "\n")
+        if (outdir / "final.txt").is_file():
+            print(f"[{k}/{len(states)}] {s.name:13s} done earlier, skipped", flush=True)
+        return None
+
     for k, s in enumerate(states, 1):
         outdir = out / s.name
         if ns.fresh and outdir.exists():
             for p in outdir.iterdir():
                 p.unlink()
-        stamp = settings_stamp(s, variables, data_hash, sources)
-        why = stale_reason(outdir, stamp)
+        # a chained state's data file is its predecessor's output: checked when its turn comes
+        if ns.chain and k > 1:
+            todo.append((k, s))
+            continue
+        why = admit(k, s, variables, data_hash)
         if why:
-            print(f"cellsph-run-states: error: {outdir} holds another run of {s.name}: {why}; rerun it with "
-                  "--fresh, or give another --out", file=sys.stderr)
+            print(f"cellsph-run-states: error: {why}", file=sys.stderr)
             return 2
-        outdir.mkdir(parents=True, exist_ok=True)
-        (outdir / "settings.json").write_text(json.dumps(stamp, indent=1) + "\n")
-        if (outdir / "final.txt").is_file():
-            print(f"[{k}/{len(states)}] {s.name:13s} done earlier, skipped", flush=True)
-        else:
+        if not (outdir / "final.txt").is_file():
             todo.append((k, s))
 
     d0 = param("D0")
@@ -266,11 +305,22 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     def one(item: tuple[int, State]) -> str | None:
         k, s = item
+        svars = variables
+        if ns.chain and k > 1:
+            source = out / states[k - 2].name / "final.data"
+            if not source.is_file():
+                return f"state {s.name} continues from {source}, which the state before it did not write"
+            svars = chain_variables(variables, source)
+            why = admit(k, s, svars, hashlib.sha256(source.read_bytes()).hexdigest()[:16])
+            if why:
+                return why
+            if (out / s.name / "final.txt").is_file():
+                return None
         with lock:
             row = slots.pop(0)
         print(f"[{k}/{len(states)}] {s.name:13s} running on {ns.nprocs} rank(s) ...", flush=True)
         try:
-            wall, resumed = run_state(s, out, ns.nprocs, variables, ns.mpi,
+            wall, resumed = run_state(s, out, ns.nprocs, svars, ns.mpi,
                                       progress=None if ns.quiet else f"[{k}/{len(states)}] {s.name:13s}", position=row)
         except RuntimeError as exc:
             return str(exc)
@@ -284,9 +334,18 @@ def main(argv: Sequence[str] | None = None) -> int:
               flush=True)
         return None
 
-    # the states are independent (each starts from the built cell): --jobs of them side by side
-    with ThreadPoolExecutor(max_workers=ns.jobs) as pool:
-        errors = [e for e in pool.map(one, todo) if e]
+    # the states are independent (each starts from the built cell): --jobs of them side by side;
+    # chained, each needs the one before it, and the first failure ends the sweep
+    if ns.chain:
+        errors = []
+        for item in todo:
+            e = one(item)
+            if e:
+                errors.append(e)
+                break
+    else:
+        with ThreadPoolExecutor(max_workers=ns.jobs) as pool:
+            errors = [e for e in pool.map(one, todo) if e]
     if errors:
         for e in errors:
             print(f"cellsph-run-states: error: {e}", file=sys.stderr)
