@@ -1,0 +1,200 @@
+#!/usr/bin/env python3
+"""Benchmark: the whole cell model against LAMMPS' own SPH fluid on the same particles, with a profile.
+
+Four runs of the same fluid particles (the fluid of the shipped n_w = 100 cell,
+``inputs/data/cell_nw100.data``: 794 particles on rings), the same time step and support 2h (h = 1.3 x0):
+
+* ``taitwater``: atom_style sph, ``pair_style sph/taitwater`` (artificial viscosity), ``fix sph``;
+* ``taitwater/morris``: the same with ``sph/taitwater/morris`` (laminar viscosity);
+* ``cellfluid``: ``pair_style sph/cellfluid`` alone (moment on), ``fix nve`` + ``fix cellfluid/drying``
+  (Z and h fixed, no transfer): the cell fluid's own cost;
+* ``cell``: the fresh-state deck itself (``inputs/fresh.lmp``, the decks' defaults: wall bonds and
+  bending, wall-fluid contacts with virtual midpoints, Eq. 17, adaptive h and Z, the steady-state
+  sampling and output), started from its steady state (``runs`` of ``cellsph-run-states``, or the
+  first run of this script), so that what is timed is the steady cell.
+
+The runs are interleaved and repeated; the figures are medians of LAMMPS' loop times.  The cost per
+particle-step divides by every atom of the run (794 fluid; the cell also has its 100 wall atoms), and
+the ratios to ``taitwater`` are of runs paired within one repeat.  The profile is LAMMPS' own timing
+breakdown of the ``cell`` runs (Pair = both pair styles, Bond = bonds and angles, Modify = the fixes
+and the computes they call, Comm, Neigh, Output, Other), median per section, as % of the loop and in
+microseconds per step.
+
+Usage: .venv/bin/python scripts/bench_cell.py [--steps 20000] [--repeats 3] [--nprocs 1 2]
+[-o docs/results/bench_cell.md].  Never run it beside another job: timings here drift by 20-70 %.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import math
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "analysis"))
+from cellsph.model.params import param  # noqa: E402
+
+BIN = Path(sys.executable).parent
+DATA = REPO / "inputs" / "data" / "cell_nw100.data"
+SECTIONS = ("Pair", "Bond", "Neigh", "Comm", "Output", "Modify", "Other")
+
+
+def _section(text: list[str], name: str, ncols: int) -> dict[int, list[str]]:
+    """Rows of data-file section ``name`` by atom ID (the rows of at least ``ncols`` fields after its header)."""
+    start = next(i for i, l in enumerate(text) if l.startswith(name)) + 2
+    rows = {}
+    for line in text[start:]:
+        tok = line.split()
+        if len(tok) < ncols:
+            break
+        rows[int(tok[0])] = tok
+    return rows
+
+
+def shipped_cell() -> tuple[list[tuple[float, float, float]], float]:
+    """The fluid atoms (x, y, mass) of the shipped n_w = 100 cell, and its x0."""
+    text = DATA.read_text().split("\n")
+    atoms = _section(text, "Atoms", 6)            # id mol type x y z
+    props = _section(text, "CellProperties", 3)   # id mass rho
+    fluid = [(float(a[3]), float(a[4]), float(props[i][1])) for i, a in sorted(atoms.items()) if a[2] == "1"]
+    x0 = param("D0") * math.sin(math.pi / 100)
+    return fluid, x0
+
+
+def fluid_decks(tmp: Path, steps: int) -> dict[str, Path]:
+    """The three fluid-only decks on the shipped cell's fluid particles."""
+    fluid, x0 = shipped_cell()
+    rho0, k, mu, z0 = param("rho0"), param("K"), param("mu"), param("Z0")
+    c0 = (7.0 * k / rho0) ** 0.5
+    h = param("h0ratio") * x0
+    half = param("D0")
+    head = "units si\ndimension 2\nboundary f f p\nnewton on\natom_modify map array\ncomm_modify vel yes\n"
+    box = [f"{len(fluid)} atoms", "1 atom types", "", f"{-half!r} {half!r} xlo xhi", f"{-half!r} {half!r} ylo yhi",
+           f"{-0.5 * z0!r} {0.5 * z0!r} zlo zhi", ""]
+    # small seeded velocities, the same in every deck, so the fluid moves as a steady cell's does
+    vel = 1e-2 * np.random.default_rng(1).standard_normal((len(fluid), 2))
+    vset = "\n".join(f"set atom {i + 1} vx {vx!r} vy {vy!r}" for i, (vx, vy) in enumerate(vel.tolist()))
+    tail = (f"neighbor {0.3 * x0!r} bin\nneigh_modify every 1 delay 0 check yes\n{vset}\n"
+            f"timestep {param('dt')!r}\nthermo {steps}\nrun 100\nrun {steps}\n")
+    sph = tmp / "sph.data"
+    lines = ["sph fluid of the shipped n_w = 100 cell", ""] + box + ["Atoms # sph", ""]
+    lines += [f"{i + 1} 1 {rho0!r} 0.0 0.0 {x!r} {y!r} 0.0" for i, (x, y, m) in enumerate(fluid)]
+    # atom_style sph has a per-type mass only: the mean of the cell's masses (the runs differ by < 1e-2 in them)
+    mean_mass = sum(m for _, _, m in fluid) / len(fluid)
+    sph.write_text("\n".join(lines + ["", "Masses", "", f"1 {mean_mass!r}", ""]) + "\n")
+    out = {}
+    for name, style in (("taitwater", "sph/taitwater"), ("taitwater/morris", "sph/taitwater/morris")):
+        coeff = f"{rho0!r} {c0!r} {mu!r} {2 * h!r}" if "morris" in style else f"{rho0!r} {c0!r} 1.0 {2 * h!r}"
+        d = tmp / (name.replace("/", "_") + ".lmp")
+        d.write_text(head + f"atom_style sph\nread_data {sph}\npair_style {style}\npair_coeff 1 1 {coeff}\n"
+                     "fix integ all sph\nfix 2d all enforce2d\n" + tail)
+        out[name] = d
+    cf = tmp / "cf.data"
+    lines = ["cellfluid fluid of the shipped n_w = 100 cell", ""] + box + ["Atoms # atomic", ""]
+    lines += [f"{i + 1} 1 {x!r} {y!r} 0.0" for i, (x, y, m) in enumerate(fluid)]
+    lines += ["", "Props", ""] + [f"{i + 1} {m!r} {rho0!r}" for i, (x, y, m) in enumerate(fluid)]
+    cf.write_text("\n".join(lines) + "\n")
+    d = tmp / "cellfluid.lmp"
+    d.write_text(head + f"atom_style atomic\nfix cp all property/atom rmass d_rho ghost yes\n"
+                 f"read_data {cf} fix cp NULL Props\n"
+                 f"pair_style sph/cellfluid {h!r} {z0!r} hmax {param('hmaxratio') * h!r} moment yes\n"
+                 f"pair_coeff 1 1 {rho0!r} {k!r} {param('PT')!r} {mu!r}\n"
+                 "fix nve all nve\nfix fl all cellfluid/drying\nfix 2d all enforce2d\n" + tail)
+    out["cellfluid"] = d
+    return out
+
+
+def run(cmd: list[str], nprocs: int) -> str:
+    if nprocs > 1:
+        cmd = [str(BIN / "mpiexec"), "-n", str(nprocs)] + cmd
+    p = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO)
+    if p.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed:\n{p.stdout[-3000:]}\n{p.stderr[-1000:]}")
+    return p.stdout
+
+
+def loop_of(text: str) -> tuple[float, int, dict[str, float]]:
+    """Time and steps of the longest loop in a LAMMPS output, and its breakdown (s per section)."""
+    loops = [(float(t), int(n), m.end()) for m in re.finditer(r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps", text)
+             for t, n in [m.groups()]]
+    t, n, end = max(loops, key=lambda l: l[1])
+    sec = {}
+    for s in SECTIONS:
+        m = re.compile(rf"^{s}\s*\|\s*[0-9.eE+-]+\s*\|\s*([0-9.eE+-]+)", re.M).search(text, end)
+        sec[s] = float(m.group(1)) if m else 0.0
+    return t, n, sec
+
+
+def steady_start(tmp: Path) -> Path:
+    """A steady fresh cell to time from: results/fresh/final.data, else a fresh run made here."""
+    for cand in (REPO / "results" / "fresh" / "final.data", tmp / "fresh" / "final.data"):
+        if cand.is_file():
+            return cand
+    print("bench_cell: no results/fresh/final.data; running the fresh state first (about a minute)", flush=True)
+    run([str(BIN / "lmp"), "-in", "inputs/fresh.lmp", "-var", "outdir", str(tmp / "fresh"), "-screen", "none"], 2)
+    return tmp / "fresh" / "final.data"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--steps", type=int, default=20000, help="timed steps per run (default %(default)s)")
+    ap.add_argument("--repeats", type=int, default=3, help="interleaved repeats (default %(default)s)")
+    ap.add_argument("--nprocs", type=int, nargs="+", default=[1, 2], help="MPI rank counts (default 1 2)")
+    ap.add_argument("-o", "--output", help="markdown report to write (default: print only)")
+    ns = ap.parse_args(argv)
+    lines = ["# The whole cell against LAMMPS' SPH fluid, and where a step's time goes", "",
+             f"Measured {datetime.date.today().isoformat()} by `scripts/bench_cell.py --steps {ns.steps} --repeats "
+             f"{ns.repeats}` (medians of LAMMPS loop times of interleaved runs; the script's docstring says what "
+             "each run is). Cost per particle-step: loop time / (steps x atoms of the run); the ratios are to "
+             "`taitwater`, of runs paired within one repeat.", ""]
+    with tempfile.TemporaryDirectory() as td:
+        tmp = Path(td)
+        decks = fluid_decks(tmp, ns.steps)
+        start = steady_start(tmp)
+        natoms = {k: 794 for k in decks}
+        natoms["cell"] = 894
+        for n in ns.nprocs:
+            cost: dict[str, list[float]] = {k: [] for k in list(decks) + ["cell"]}
+            prof: dict[str, list[float]] = {s: [] for s in SECTIONS}
+            for _ in range(ns.repeats):
+                for k, deck in decks.items():
+                    t, steps, _ = loop_of(run([str(BIN / "lmp"), "-in", str(deck), "-log", "none", "-nocite"], n))
+                    cost[k].append(t / (steps * natoms[k]))
+                out = tmp / f"cell{n}"
+                text = run([str(BIN / "lmp"), "-in", "inputs/fresh.lmp", "-var", "datafile", str(start), "-var",
+                            "propsection", "cellprops", "-var", "start", "cold", "-var", "outdir", str(out), "-var",
+                            "maxsteps", str(ns.steps), "-var", "restartevery", str(10 * ns.steps), "-var", "dumpevery",
+                            str(10 * ns.steps), "-log", "none", "-nocite"], n)
+                t, steps, sec = loop_of(text)
+                cost["cell"].append(t / (steps * natoms["cell"]))
+                for s in SECTIONS:
+                    prof[s].append(sec[s] / steps)
+                (out / "log.lammps").unlink(missing_ok=True)
+            base = cost["taitwater"]
+            lines += [f"## {n} MPI rank{'s' if n > 1 else ''}", "",
+                      "| run | atoms | us per step | ns per particle-step | / taitwater |", "|---|---|---|---|---|"]
+            for k, v in cost.items():
+                med = statistics.median(v)
+                ratio = statistics.median(a / b for a, b in zip(v, base))
+                lines.append(f"| {k} | {natoms[k]} | {med * natoms[k] * 1e6:.1f} | {med * 1e9:.1f} | {ratio:.2f} |")
+            total = sum(statistics.median(v) for v in prof.values())
+            lines += ["", f"Profile of `cell` ({n} rank{'s' if n > 1 else ''}): "
+                      + ", ".join(f"{s} {statistics.median(v) * 1e6:.1f} us ({100 * statistics.median(v) / total:.0f} %)"
+                                  for s, v in prof.items()), ""]
+            print("\n".join(lines[-len(cost) - 5:]), flush=True)
+    if ns.output:
+        Path(ns.output).write_text("\n".join(lines) + "\n")
+        print(f"bench_cell: wrote {ns.output}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
