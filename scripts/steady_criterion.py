@@ -4,7 +4,8 @@
     .venv/bin/python scripts/steady_criterion.py RUNDIR... [-o docs/results/steady_criterion.md] [--date D]
 
 A RUNDIR is a state's output directory (log.lammps, steady.txt, final.txt), or a directory of
-them (every subdirectory holding a log.lammps is replayed).  For each run: the step where its own
+them, searched to any depth (every directory holding a log.lammps is replayed; symbolic links to
+runs elsewhere are not followed, so a shared run counts once).  For each run: the step where its own
 criterion stopped it, the step where the present criterion would have, and how far the fluid mass
 and the area at that step are from the run's last values.  Runs of decks older than the present
 criterion carry no samples in steady.txt: their thermo rows (every thermoevery steps) are replayed
@@ -20,7 +21,14 @@ from pathlib import Path
 
 import numpy as np
 
+from cellsph import REPO_ROOT as REPO
 from cellsph.runs.steady import Criterion, Replay, replay, series_from_log, table
+
+
+def _shown(path: Path) -> str:
+    """A run directory as the page names it: relative to the repository when inside it."""
+    full = path.resolve()
+    return str(full.relative_to(REPO)) + "/" if full.is_relative_to(REPO) else path.name + "/"
 
 
 def runs_under(paths: list[Path]) -> list[Path]:
@@ -29,7 +37,7 @@ def runs_under(paths: list[Path]) -> list[Path]:
         if (p / "log.lammps").is_file():
             out.append(p)
         else:
-            out += sorted(q.parent for q in p.glob("*/log.lammps"))
+            out += sorted(q.parent for q in p.rglob("log.lammps"))
     return out
 
 
@@ -71,7 +79,7 @@ def main(argv: list[str] | None = None) -> int:
              f"criterion: tol = {crit.tol:g}, k = {crit.k:g}, baseline = {crit.baseline} samples every "
              f"{crit.check} steps ({(crit.baseline - 1) * crit.check} steps), vtol = {crit.vtol:g} m/s, "
              f"minsteps = {crit.minsteps} (docs/decks.md, 'Steady state and the guard').  Runs: every finished "
-             f"state (a final.txt) under {a.strip or ', '.join(map(str, a.runs))} (the contact study's output, "
+             f"state (a final.txt) under {', '.join(_shown(r) for r in a.runs)} (the output of `cellsph-contact`, "
              "not in the repository).", "",
              "These runs were made by decks with the previous criterion (least-squares change of M and A over "
              "10 samples, 20 000 steps, below 1e-5); their steady.txt has no samples, so their thermo rows "
