@@ -24,6 +24,12 @@ ABS2 = ("R/R0", "EL/EL0", "C/C0")                         #: stage 2, absolute t
 TOL1, TOL2, TOLABS2, TOLCERR = 1e-3, 1e-2, 0.02, 0.05
 
 
+def shown(path: Path) -> str:
+    """A directory as the page names it: relative to the working directory when inside it."""
+    full, here = path.resolve(), Path.cwd().resolve()
+    return str(full.relative_to(here)) if full.is_relative_to(here) else path.name
+
+
 def rows(path: Path) -> dict[str, dict[str, str]]:
     with open(path / "states.csv") as fh:
         return {r["state"]: r for r in csv.DictReader(fh)}
@@ -57,7 +63,7 @@ def main(argv: list[str] | None = None) -> int:
     na, nb = ns.names.split(",")
     ra, rb = rows(ns.a), rows(ns.b)
     lines = [f"# {ns.title}", "",
-             f"{na}: `{ns.a}`; {nb}: `{ns.b}` (written by `scripts/compare_states.py`). Tolerances: stage 1 "
+             f"{na}: `{shown(ns.a)}`; {nb}: `{shown(ns.b)}` (written by `scripts/compare_states.py`). Tolerances: stage 1 "
              f"X/X0, A/A0, D/D0, P/P0, R/R0 within {100 * TOL1:g} %, the consistency error (steady-window mean) "
              f"within {TOLCERR} points; stage 2 A/A0, D/D0, P/P0 within {100 * TOL2:g} %, R/R0, EL/EL0, C/C0 within "
              f"{TOLABS2}. 'no' marks a difference beyond them.", "",
