@@ -28,7 +28,7 @@ using namespace LAMMPS_NS;
 /* ---------------------------------------------------------------------- */
 
 ComputeCellGeometry::ComputeCellGeometry(LAMMPS *lmp, int narg, char **arg) :
-    Compute(lmp, narg, arg), topo_ncalls(-1)
+    Compute(lmp, narg, arg), topo_ncalls(-1), topo_lastcall(-1)
 {
   if (narg != 4) error->all(FLERR, "Illegal compute cell/geometry command: expected 'compute ID wallgroup cell/geometry fluidgroup'");
   fluidgroup = group->find(arg[3]);
@@ -135,6 +135,7 @@ void ComputeCellGeometry::rebuild_ring()
   // the position gather: 3 doubles (tag, x, y) per wall atom of each rank
   recvbuf.resize(Cellsph::allgather_layout(world, 3 * nmine, counts, displs));
   topo_ncalls = neighbor->ncalls;
+  topo_lastcall = neighbor->lastcall;
 }
 
 /* ----------------------------------------------------------------------
@@ -144,7 +145,9 @@ void ComputeCellGeometry::rebuild_ring()
 
 void ComputeCellGeometry::gather_ring()
 {
-  if (topo_ncalls != neighbor->ncalls || order.empty()) rebuild_ring();
+  // every run's setup migrates atoms and then sets ncalls back to 0: a run without a re-neighbouring
+  // after its setup leaves ncalls where the next setup leaves it, so the step of the build counts too
+  if (topo_ncalls != neighbor->ncalls || topo_lastcall != neighbor->lastcall || order.empty()) rebuild_ring();
 
   const int nlocal = atom->nlocal;
   const int *mask = atom->mask;

@@ -44,6 +44,7 @@ class ComputeCellGeometry : public Compute {
   // The ring order only changes when the topology does, and which rank owns which
   // wall atom only on re-neighbouring: both are rebuilt then, positions every call.
   bigint topo_ncalls;              // neighbor->ncalls at the last rebuild (-1: never)
+  bigint topo_lastcall;            // and neighbor->lastcall, the step of that build
   std::vector<tagint> order;       // wall atom IDs in ring order
   std::vector<int> slot_of_tag;    // position in 'order' of each atom ID (-1: not wall)
   std::vector<int> counts, displs;    // per-rank sizes of the position gather

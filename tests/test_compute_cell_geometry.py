@@ -174,3 +174,25 @@ def test_same_after_data_file_and_restart(tmp_path, lmp_factory) -> None:
               "pair_style zero 1e-5", "pair_coeff * *", "run 0"]:
         rs.command(c)
     assert [rs.extract_compute("geo", 0, 1)[k] for k in range(len(NAMES))] == ref
+
+
+def test_atoms_moved_between_runs_on_two_ranks(tmp_path) -> None:
+    """A run without a re-neighbouring, the cell moved by a quarter of its diameter between runs (a
+    third of its wall atoms go to the other rank), another run: every run's setup sets the neighbour
+    build count back to 0, so the compute must also see the build's step to know the ring moved.
+    The moved cell has the same area, perimeter and diameter, and its centre moved by the shift."""
+    shift = 0.25 * 150e-6
+    deck = tmp_path / "move.lmp"
+    deck.write_text((INPUTS / "smoke.lmp").read_text().replace(
+        "run             0\n",
+        "run             5\n"
+        f"displace_atoms  all move {shift!r} 0 0\n"
+        "run             5\n"))
+    out = tmp_path / "move.txt"
+    data = INPUTS / "data" / "cell_nw40.data"
+    run_lmp(deck, {"datafile": data, "nw": 40, "out": out}, nprocs=2)
+    ref = geometry_lmp(tmp_path, data, 40, 2)
+    moved = dict(zip(NAMES, map(float, out.read_text().split())))
+    for k in ("A", "P", "D", "nwall"):
+        assert moved[k] == pytest.approx(ref[k], rel=1e-12), k
+    assert moved["xc"] - ref["xc"] == pytest.approx(shift, rel=1e-9)
