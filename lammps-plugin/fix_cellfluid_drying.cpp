@@ -56,7 +56,7 @@ int FixCellfluidDrying::one_of(int narg, char **arg, int iarg, const char *what,
 /* ---------------------------------------------------------------------- */
 
 FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), zvarname(nullptr), geomid(nullptr), geom(nullptr), pair(nullptr),
+    Fix(lmp, narg, arg), pivarname(nullptr), ptvarname(nullptr), zvarname(nullptr), geomid(nullptr), geom(nullptr), pair(nullptr),
     pz(nullptr), ph(nullptr), phmax(nullptr), bond_hs(nullptr)
 {
   transfer = 0;
@@ -64,6 +64,7 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
   share_mass = 0;
   keep_momentum = 0;
   lp = osmotic = 0.0;
+  pivar = ptvar = -1;
   zmode = ZFIXED;
   zref = 0.0;
   zvar = -1;
@@ -97,9 +98,14 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
         if (iarg + 2 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying transfer Lp Pi", error);
         transfer = 1;
         lp = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
-        osmotic = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
         if (!(lp >= 0.0)) error->all(FLERR, "Fix cellfluid/drying: permeability L_p = {} must be >= 0", lp);
-        if (!std::isfinite(osmotic)) error->all(FLERR, "Fix cellfluid/drying: osmotic potential Pi = {} must be finite", osmotic);
+        if (strncmp(arg[iarg + 2], "v_", 2) == 0) {    // a drying path lowers Pi as it runs
+          delete[] pivarname;
+          pivarname = utils::strdup(arg[iarg + 2] + 2);
+        } else {
+          osmotic = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+          if (!std::isfinite(osmotic)) error->all(FLERR, "Fix cellfluid/drying: osmotic potential Pi = {} must be finite", osmotic);
+        }
         iarg += 3;
         if (iarg < narg && strcmp(arg[iarg], "implicit") == 0) {
           implicit = 1;
@@ -169,6 +175,14 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
       if (!(ramp_frac > 0.0)) error->all(FLERR, "Fix cellfluid/drying: ramp mass fraction X = {} must be > 0", ramp_frac);
       if (ramp_n < 1) error->all(FLERR, "Fix cellfluid/drying: ramp length N = {} steps must be >= 1", ramp_n);
       iarg += 3;
+    } else if (key == "pt") {
+      if (iarg + 1 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying pt v_name", error);
+      if (strncmp(arg[iarg + 1], "v_", 2) != 0)
+        error->all(FLERR, "Fix cellfluid/drying: pt needs v_name (the pair's P_T as an equal-style variable), got {}",
+                   arg[iarg + 1]);
+      delete[] ptvarname;
+      ptvarname = utils::strdup(arg[iarg + 1] + 2);
+      iarg += 2;
     } else if (key == "momentum") {
       keep_momentum = one_of(narg, arg, iarg, "momentum", "free", "keep");
       iarg += 2;
@@ -196,8 +210,46 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
 
 FixCellfluidDrying::~FixCellfluidDrying()
 {
+  delete[] pivarname;
+  delete[] ptvarname;
   delete[] zvarname;
   delete[] geomid;
+}
+
+/* ----------------------------------------------------------------------
+   index of equal-style variable 'name' for keyword 'what', or an ERROR
+------------------------------------------------------------------------- */
+
+int FixCellfluidDrying::equal_variable(const char *name, const char *what)
+{
+  const int ivar = input->variable->find(name);
+  if (ivar < 0) error->all(FLERR, "Fix cellfluid/drying: {} variable {} does not exist", what, name);
+  if (!input->variable->equalstyle(ivar))
+    error->all(FLERR, "Fix cellfluid/drying: {} variable {} is not equal-style", what, name);
+  return ivar;
+}
+
+/* ----------------------------------------------------------------------
+   the time-dependent settings of a drying path: Pi, and the pair's P_T
+   (Eq. 13) of every fluid type, from their variables at this step
+------------------------------------------------------------------------- */
+
+void FixCellfluidDrying::update_variables()
+{
+  if (pivar >= 0) {
+    osmotic = input->variable->compute_equal(pivar);
+    if (!std::isfinite(osmotic))
+      error->all(FLERR, "Fix cellfluid/drying: osmotic potential Pi = v_{} = {} must be finite", pivarname, osmotic);
+  }
+  if (ptvar >= 0) {
+    const double pt = input->variable->compute_equal(ptvar);
+    if (!std::isfinite(pt)) error->all(FLERR, "Fix cellfluid/drying: P_T = v_{} = {} must be finite", ptvarname, pt);
+    int dim;
+    double *ppt = (double *) pair->extract("P_T", dim);
+    const double *prho0 = (const double *) pair->extract("rho0", dim);
+    for (int t = 1; t <= atom->ntypes; t++)
+      if (prho0[t] > 0.0) ppt[t] = pt;
+  }
 }
 
 int FixCellfluidDrying::setmask()
@@ -242,12 +294,9 @@ void FixCellfluidDrying::init()
       error->all(FLERR, "Fix cellfluid/drying z wall: bond style {} does not provide 'height_stretch' "
                  "(needs cellwall/neohookean)", force->bond_style);
   }
-  if (zmode == ZVARIABLE) {
-    zvar = input->variable->find(zvarname);
-    if (zvar < 0) error->all(FLERR, "Fix cellfluid/drying: variable {} does not exist", zvarname);
-    if (!input->variable->equalstyle(zvar))
-      error->all(FLERR, "Fix cellfluid/drying: variable {} is not equal-style", zvarname);
-  }
+  if (zmode == ZVARIABLE) zvar = equal_variable(zvarname, "z");
+  if (pivarname) pivar = equal_variable(pivarname, "transfer Pi");
+  if (ptvarname) ptvar = equal_variable(ptvarname, "pt");
 
   if (restored) {
     *pz = zcur;
@@ -287,6 +336,7 @@ void FixCellfluidDrying::setup(int)
   }
   cache_step = -1;
   geom_last = -1;    // every run evaluates the geometry at its first step
+  update_variables();
 }
 
 /* ---------------------------------------------------------------------- */
@@ -358,6 +408,7 @@ void FixCellfluidDrying::final_integrate()
       }
 
   dm_local = 0.0;
+  if (pivar >= 0) update_variables();    // Pi of this step
   if (transfer) {
     area_c = perim * zcur + 2.0 * area;
     const double coef = -dtv * area_c * lp / nfluid;
@@ -437,6 +488,8 @@ void FixCellfluidDrying::final_integrate()
                  "(D = {}); raise hmax in pair_style sph/cellfluid", hcur, *phmax, diam);
     *ph = hcur;
   }
+  // the pair's P_T of the next step's pressures
+  if (ptvar >= 0) update_variables();
 }
 
 /* ----------------------------------------------------------------------
@@ -508,7 +561,7 @@ void FixCellfluidDrying::apply_ramp(double *rho, double *rmass)
 
 /* ----------------------------------------------------------------------
    1 fluid mass (kg), 2 X/X0, 3 Z (m), 4 h (m), 5 dM/dt (kg/s),
-   6 mean pressure (Pa), 7 A_c (m^2)
+   6 mean pressure (Pa), 7 A_c (m^2), 8 the ramp's start mass (kg)
 ------------------------------------------------------------------------- */
 
 double FixCellfluidDrying::compute_vector(int n)
@@ -517,7 +570,8 @@ double FixCellfluidDrying::compute_vector(int n)
     const int *mask = atom->mask;
     const double *rmass = atom->rmass;
     int dim;
-    const double *press = (const double *) pair->extract("pressure", dim);
+    // (no pair before the first run's init: a variable may ask for the ramp's start mass from a restart)
+    const double *press = pair ? (const double *) pair->extract("pressure", dim) : nullptr;
     double loc[4] = {0.0, 0.0, dm_local, 0.0}, all[4];
     for (int i = 0; i < atom->nlocal; i++) {
       if (!(mask[i] & groupbit)) continue;
@@ -533,6 +587,7 @@ double FixCellfluidDrying::compute_vector(int n)
     cache[4] = all[2] / dtv;
     cache[5] = (all[3] > 0.0) ? all[1] / all[3] : 0.0;
     cache[6] = area_c;
+    cache[7] = ramp_m0;
     cache_step = update->ntimestep;
   }
   return cache[n];

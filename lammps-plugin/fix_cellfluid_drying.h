@@ -21,7 +21,7 @@ namespace LAMMPS_NS {
 // length h (Eq. 12) that pair sph/cellfluid uses.
 class FixCellfluidDrying : public Fix {
  public:
-  enum { NVALUES = 7 };
+  enum { NVALUES = 8 };
   FixCellfluidDrying(class LAMMPS *, int, char **);
   ~FixCellfluidDrying() override;
   int setmask() override;
@@ -37,6 +37,10 @@ class FixCellfluidDrying : public Fix {
   enum { ZFIXED, ZWALL, ZVARIABLE };
   int transfer;          // Eq. 17 on/off
   double lp, osmotic;    // L_p (m Pa^-1 s^-1), Pi (Pa)
+  char *pivarname;       // Pi from this equal-style variable, every step (nullptr: the number)
+  int pivar;
+  char *ptvarname;       // 'pt v_name': the pair's P_T of every fluid type set from it, every step
+  int ptvar;
   int implicit;          // 1: backward-Euler Eq. 17 per particle (stable for any L_p)
   int keep_momentum;     // 1: the fluid's momentum is not changed by Eq. 17 or the ramp
   int share_mass;        // 1: Eq. 17's total shared in proportion to the masses (mass ratios kept)
@@ -79,6 +83,8 @@ class FixCellfluidDrying : public Fix {
   int one_of(int, char **, int, const char *, const char *, const char *);
   double implicit_ratio(double a, double rho, double rho0, double bulk, double pturgor) const;
   void update_geometry(double &area, double &perimeter, double &diameter);
+  int equal_variable(const char *name, const char *what);
+  void update_variables();
 };
 
 }    // namespace LAMMPS_NS

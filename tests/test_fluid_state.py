@@ -222,6 +222,9 @@ BAD = [
     ("fix fl all cellfluid/drying momentum still", "momentum still"),
     ("pair_style sph/cellfluid 6e-6 1e-4 moment maybe", "maybe"),
     ("fix fl all cellfluid/drying h adapt 0 1.5e-4 geometry g", "h0 = 0"),
+    ("fix fl all cellfluid/drying pt 150e3", "pt needs v_name"),
+    ("fix fl all cellfluid/drying pt v_nosuch", "pt variable nosuch does not exist"),
+    ("fix fl all cellfluid/drying pt v_atomvar", "pt variable atomvar is not equal-style"),
 ]
 
 
@@ -234,7 +237,7 @@ def test_bad_input_is_a_named_error(tmp_path, line: str, expect: str) -> None:
     elif line.startswith("pair_coeff"):
         cmds += [fl.pair_lines()[0], line]
     else:
-        cmds += fl.pair_lines() + ["bond_style zero"] * 0 + [line]
+        cmds += fl.pair_lines() + ["variable atomvar atom x"] + [line]
     cmds += ["fix nve all nve", "run 1"]
     proc = run_lmp(write_deck(tmp_path / "bad.lmp", cmds), check=False)
     err = lmp_error(proc)
@@ -372,3 +375,45 @@ def test_implicit_transfer_relaxes_without_overshoot_at_huge_rates(lmp_factory, 
     assert np.all(p1 + pi < 0.0)                             # still below the target: no overshoot
     assert np.all(np.abs(p1 + pi) < 1e-3 * np.abs(p0 + pi))
     assert np.all(m1[f] > m0[f])
+
+
+def test_variable_pi_and_pt_follow_their_variables(lmp_factory, cell40) -> None:
+    """transfer Lp v_Pi and pt v_PT (a drying path): Pi is the variable's value at each step, and the
+    pair's P_T (Eq. 13) of every fluid type too, so a particle's pressure at rho0 is the variable's
+    P_T.  Variables that hold the numbers give the numbers' run bit for bit."""
+    lp, pi = 2.5e-6, -250e3
+    _, fluid, m0, m1, *_ = _one_transfer_step(lmp_factory, cell40, lp, pi)
+    lmp_v = lmp_factory()
+    fl = Fluid()
+    for c in frozen_cell(cell40, 40, fl) + [f"variable piv equal {pi!r}", f"variable ptv equal {fl.PT!r}"]:
+        lmp_v.command(c)
+    rng = np.random.default_rng(3)
+    nl = lmp_v.extract_global("nlocal")
+    types = np.array(lmp_v.numpy.extract_atom("type")[:nl])
+    rho = lmp_v.numpy.extract_atom("d_rho")
+    rho[:nl][types == 1] = fl.rho0 * (1 + 2e-4 * rng.standard_normal(np.count_nonzero(types == 1)))
+    for c in [f"fix fl fluid cellfluid/drying geometry geo transfer {lp!r} v_piv pt v_ptv", "run 0", "run 1"]:
+        lmp_v.command(c)
+    np.testing.assert_array_equal(_by_id(lmp_v, "rmass"), m1)
+
+    # P_T falls with the step (no transfer, no motion: the densities stay): after 7 steps the pair's
+    # pressures use P_T set at the end of step 6
+    lmp = lmp_factory()
+    for c in frozen_cell(cell40, 40, fl) + ["variable ptv equal 200e3-1000*step",
+                                            "fix fl fluid cellfluid/drying pt v_ptv", "run 7"]:
+        lmp.command(c)
+    rho = _by_id(lmp, "d_rho")
+    types = _by_id(lmp, "type")
+    expect = 194e3 + fl.K * ((rho[types == 1] / fl.rho0) ** 7 - 1)
+    assert lmp.extract_fix("fl", 0, 1, 5) == pytest.approx(np.mean(expect), rel=1e-12)
+
+
+def test_ramp_start_mass_is_reported(lmp_factory, cell40) -> None:
+    """f_ID[8]: the mass a ramp started from (kg), the number a drying path needs to place its marks."""
+    lmp = lmp_factory()
+    for c in frozen_cell(cell40, 40) + ["fix fl fluid cellfluid/drying ramp 0.5 100", "run 10"]:
+        lmp.command(c)
+    m_start = lmp.extract_fix("fl", 0, 1, 7)
+    m_now = lmp.extract_fix("fl", 0, 1, 0)
+    assert m_now == pytest.approx(m_start * (1 - 0.5 * 10 / 100), rel=1e-12)
+    assert m_start > m_now
