@@ -83,7 +83,7 @@ def restart_step(path: Path) -> int | None:
 
 
 def trim_to_step(outdir: Path, step: int) -> None:
-    """Cut ``dump.lammpstrj`` and ``steady.txt`` of a run directory back to the restart ``step``.
+    """Cut ``dump.lammpstrj``, ``steady.txt`` and ``marks.txt`` of a run directory back to the restart ``step``.
 
     A resumed run starts at ``step`` and writes the records after it again: what the interrupted
     run wrote after ``step`` is dropped, so the files read as one uninterrupted run.  (The deck
@@ -110,6 +110,12 @@ def trim_to_step(outdir: Path, step: int) -> None:
                 kept.append(line)
                 seen = seen or at == step
         steady.write_text("".join(kept))
+    marks = outdir / "marks.txt"
+    if marks.is_file():
+        # a drying path's marks (inputs/dry.lmp): the one at ``step`` is printed again after the resume
+        kept = [line for line in marks.read_text().splitlines(keepends=True)
+                if int(float(line.split()[3])) < step]
+        marks.write_text("".join(kept))
 
 
 def drop_repeated_headers(path: Path) -> None:
