@@ -23,7 +23,7 @@ PATH_VARS = {"maxsteps": "2000", "dryprate": "40", "drysteps2": "4000", "dryhold
 
 
 def _dry(out: Path, *extra: str) -> subprocess.CompletedProcess:
-    cmd = [str(BIN / "cellsph-dry"), "--nw", "40", "--np", "1", "--out", str(out)]
+    cmd = [str(BIN / "cellsph-dry"), "--nw", "40", "--np", "1", "--out", str(out), "--no-figures"]
     for k, v in PATH_VARS.items():
         cmd += ["--var", k, v]
     return subprocess.run(cmd + list(extra), capture_output=True, text=True, timeout=300)
@@ -116,3 +116,21 @@ def test_bad_path_settings_are_errors(path_run, tmp_path, var: str, value: str, 
          "hstart": repr(fin["h"]), "outdir": tmp_path / "bad", var: value}
     proc = run_lmp(INPUTS / "dry.lmp", v, check=False)
     assert proc.returncode != 0 and expect in proc.stdout, proc.stdout[-2000:]
+
+
+def test_figures_of_a_finished_path(path_run, tmp_path) -> None:
+    """Without --no-figures a finished path gets the state table's pictures and the analysis table,
+    whose X/X0 column is the path's (the fresh state first, as the reference)."""
+    out = tmp_path / "out"
+    shutil.copytree(path_run, out)
+    cmd = [str(BIN / "cellsph-dry"), "--nw", "40", "--np", "1", "--out", str(out)]
+    for k, v in PATH_VARS.items():
+        cmd += ["--var", k, v]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0 and "done earlier" in proc.stdout, proc.stderr + proc.stdout
+    for name in ("states.png", "snapshots.png"):
+        assert (out / "dry" / name).stat().st_size > 1000
+    import csv
+    with open(out / "dry" / "analysis_table.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [r["label"] for r in rows] == ["fresh"] + list(MARKS)

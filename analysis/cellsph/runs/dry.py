@@ -4,11 +4,12 @@ The path deck ``inputs/dry.lmp`` starts from the steady fresh state (``<out>/fre
 the state decks' settings when it is not there) and lowers the turgor linearly to 0, then the fluid
 mass linearly to 0.2 M0, then holds it (docs/decks.md, 'Drying path').  As the cell passes each
 dryness state it writes a line of values and a dump.  This command runs (or resumes) it into
-``<out>/dry`` and writes
+``<out>/<label>`` (``--label``, default ``dry``) and writes there
 
-* ``<out>/dry/dry.csv``: a row per mark, in the columns of ``states.csv`` (ratios to the fresh
+* ``dry.csv``: a row per mark, in the columns of ``states.csv`` (ratios to the fresh
   state's steady values), plus the step and time (s) of the mark;
-* with ``--compare``, ``<out>/dry/compare.md``: each mark beside the independent state of the same
+* ``states.png`` and ``snapshots.png`` (through ``cellsph-analyse``, the state table's pictures);
+* with ``--compare``, ``compare.md``: each mark beside the independent state of the same
   name from ``<out>/states.csv`` (the README's main job), and the differences.
 """
 
@@ -19,6 +20,7 @@ import csv
 import hashlib
 import json
 import math
+import subprocess
 import sys
 import threading
 import time
@@ -91,6 +93,25 @@ def write_csv(path: Path, rows: list[dict[str, object]]) -> None:
             w.writerow([fmt(r[c], ".10g") for c in COLUMNS + EXTRA])
 
 
+def write_figures(dry: Path, rows: list[dict[str, object]], nw: int, fresh_dir: str = "../fresh") -> None:
+    """``manifest.csv`` of the path (the fresh state as the reference, then every mark's dump) and,
+    through ``cellsph-analyse table``, ``states.png`` (the paper's Fig. 7 layout) and ``snapshots.png``
+    (Fig. 5 layout) of the path."""
+    data = REPO_ROOT / "inputs" / "data" / f"cell_nw{nw}.data"
+    with open(dry / "manifest.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["label", "x_over_x0", "dump", "data", "variant", "reference"])
+        w.writerow(["fresh", "1", f"{fresh_dir}/final.lammpstrj", str(data), "path", 1])
+        for r in rows:
+            w.writerow([r["state"], fmt(r["X/X0"], ".10g"), f"mark_{r['state']}.lammpstrj", str(data), "path", 0])
+    analyse = Path(sys.executable).parent / "cellsph-analyse"
+    cmd = [str(analyse), "table", "--manifest", str(dry), "-o", str(dry / "analysis_table.csv"),
+           "--figure", str(dry / "states.png"), "--snapshots", str(dry / "snapshots.png"), "--quiet"]
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise RuntimeError(f"cellsph-analyse failed: {proc.stderr.strip()}")
+
+
 def compare_table(path_rows: list[dict[str, object]], state_rows: list[dict[str, object]]) -> str:
     """Markdown: each mark of the path beside the independent state of its name, and the difference
     (ratios: in percent of the state's value; the mean pressure: in kPa)."""
@@ -134,6 +155,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="cellsph-dry", description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="results", help="output directory: the path goes to <out>/dry and starts "
                     "from <out>/fresh (default %(default)s)")
+    ap.add_argument("--label", default="dry", help="the path's directory under --out, so that paths of "
+                    "other rates share one fresh state (default %(default)s)")
     ap.add_argument("--nw", type=int, default=100, help="wall particles n_w (default %(default)s)")
     ap.add_argument("--np", type=int, default=2, dest="nprocs", help="MPI ranks (default %(default)s)")
     ap.add_argument("--var", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
@@ -141,11 +164,12 @@ def main(argv: Sequence[str] | None = None) -> int:
                     "(e.g. --var dryprate 0.25 --var drysteps2 800000 for a path twice as slow)")
     ap.add_argument("--mpi", choices=mpistack.STACKS, default=mpistack.venv_stack(),
                     help="MPI stack (default: this environment's, %(default)s)")
-    ap.add_argument("--compare", action="store_true", help="also write <out>/dry/compare.md against the "
+    ap.add_argument("--compare", action="store_true", help="also write <out>/<label>/compare.md against the "
                     "independent states of cellsph-run-states in --states")
     ap.add_argument("--states", default=None, help="output directory of cellsph-run-states to compare with "
                     "(default: --out)")
     ap.add_argument("--fresh", action="store_true", help="discard an earlier path (not the fresh state)")
+    ap.add_argument("--no-figures", action="store_true", help="write the tables only")
     ns = ap.parse_args(argv)
     if ns.nprocs < 1:
         print(f"cellsph-dry: error: --np {ns.nprocs} must be >= 1", file=sys.stderr)
@@ -190,7 +214,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"cellsph-dry: fresh steady in {wall:.1f} s", flush=True)
     source = out / "fresh" / "final.data"
     pvars = chain_variables(variables, source)
-    dry = out / "dry"
+    if "/" in ns.label or ns.label in ("", ".", "..") or ns.label in {st.name for st in STATES}:
+        print(f"cellsph-dry: error: --label {ns.label!r} must be a plain name other than a state's",
+              file=sys.stderr)
+        return 2
+    dry = out / ns.label
     dstamp = {"deck": "dry", "variables": " ".join(f"{k}={v}" for k, v in sorted(pvars.items())
                                                    if k not in ("dumpevery", "restartevery", "thermoevery",
                                                                 "datafile")),
@@ -228,6 +256,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     rows = mark_rows(read_marks(dry / "marks.txt"), read_final(out / "fresh" / "final.txt"), m0)
     write_csv(dry / "dry.csv", rows)
     print(f"cellsph-dry: wrote {dry / 'dry.csv'}")
+    if not ns.no_figures:
+        try:
+            write_figures(dry, rows, ns.nw)
+        except RuntimeError as exc:
+            print(f"cellsph-dry: error: {exc}", file=sys.stderr)
+            return 1
+        print(f"cellsph-dry: wrote {dry / 'states.png'}, {dry / 'snapshots.png'}")
     if ns.compare:
         sdir = Path(ns.states).resolve() if ns.states else out
         if not (sdir / "fresh" / "final.txt").is_file():
