@@ -20,8 +20,11 @@ breakdown of the ``cell`` runs (Pair = both pair styles, Bond = bonds and angles
 and the computes they call, Comm, Neigh, Output, Other), median per section, as % of the loop and in
 microseconds per step.
 
+``--variant geomevery=10`` (repeatable; several settings joined by commas) adds a ``cell`` run with those
+deck variables beside the default one, interleaved with the rest.
+
 Usage: .venv/bin/python scripts/bench_cell.py [--steps 20000] [--repeats 3] [--nprocs 1 2]
-[-o docs/results/bench_cell.md].  Never run it beside another job: timings here drift by 20-70 %.
+[--variant NAME=VALUE[,NAME=VALUE]] [-o docs/results/bench_cell.md].  Never run it beside another job: timings here drift by 20-70 %.
 """
 
 from __future__ import annotations
@@ -148,8 +151,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--steps", type=int, default=20000, help="timed steps per run (default %(default)s)")
     ap.add_argument("--repeats", type=int, default=3, help="interleaved repeats (default %(default)s)")
     ap.add_argument("--nprocs", type=int, nargs="+", default=[1, 2], help="MPI rank counts (default 1 2)")
+    ap.add_argument("--variant", action="append", default=[], metavar="NAME=VALUE[,...]",
+                    help="also time the cell with these deck variables (repeatable)")
     ap.add_argument("-o", "--output", help="markdown report to write (default: print only)")
     ns = ap.parse_args(argv)
+    variants = {"cell": []}
+    for v in ns.variant:
+        pairs = [kv.split("=", 1) for kv in v.split(",")]
+        if any(len(kv) != 2 for kv in pairs):
+            ap.error(f"--variant {v}: expected NAME=VALUE[,NAME=VALUE]")
+        variants[f"cell {v}"] = [x for kv in pairs for x in ("-var", kv[0], kv[1])]
     lines = ["# The whole cell against LAMMPS' SPH fluid, and where a step's time goes", "",
              f"Measured {datetime.date.today().isoformat()} by `scripts/bench_cell.py --steps {ns.steps} --repeats "
              f"{ns.repeats}` (medians of LAMMPS loop times of interleaved runs; the script's docstring says what "
@@ -160,24 +171,25 @@ def main(argv: list[str] | None = None) -> int:
         decks = fluid_decks(tmp, ns.steps)
         start = steady_start(tmp)
         natoms = {k: 794 for k in decks}
-        natoms["cell"] = 894
+        natoms.update({k: 894 for k in variants})
         for n in ns.nprocs:
-            cost: dict[str, list[float]] = {k: [] for k in list(decks) + ["cell"]}
-            prof: dict[str, list[float]] = {s: [] for s in SECTIONS}
+            cost: dict[str, list[float]] = {k: [] for k in list(decks) + list(variants)}
+            prof: dict[str, dict[str, list[float]]] = {k: {s: [] for s in SECTIONS} for k in variants}
             for _ in range(ns.repeats):
                 for k, deck in decks.items():
                     t, steps, _ = loop_of(run([str(BIN / "lmp"), "-in", str(deck), "-log", "none", "-nocite"], n))
                     cost[k].append(t / (steps * natoms[k]))
-                out = tmp / f"cell{n}"
-                text = run([str(BIN / "lmp"), "-in", "inputs/fresh.lmp", "-var", "datafile", str(start), "-var",
-                            "propsection", "cellprops", "-var", "start", "cold", "-var", "outdir", str(out), "-var",
-                            "maxsteps", str(ns.steps), "-var", "restartevery", str(10 * ns.steps), "-var", "dumpevery",
-                            str(10 * ns.steps), "-log", "none", "-nocite"], n)
-                t, steps, sec = loop_of(text)
-                cost["cell"].append(t / (steps * natoms["cell"]))
-                for s in SECTIONS:
-                    prof[s].append(sec[s] / steps)
-                (out / "log.lammps").unlink(missing_ok=True)
+                for label, extra in variants.items():
+                    out = tmp / f"cell{n}"
+                    text = run([str(BIN / "lmp"), "-in", "inputs/fresh.lmp", "-var", "datafile", str(start), "-var",
+                                "propsection", "cellprops", "-var", "start", "cold", "-var", "outdir", str(out),
+                                "-var", "maxsteps", str(ns.steps), "-var", "restartevery", str(10 * ns.steps),
+                                "-var", "dumpevery", str(10 * ns.steps), "-log", "none", "-nocite"] + extra, n)
+                    t, steps, sec = loop_of(text)
+                    cost[label].append(t / (steps * natoms[label]))
+                    for s in SECTIONS:
+                        prof[label][s].append(sec[s] / steps)
+                    (out / "log.lammps").unlink(missing_ok=True)
             base = cost["taitwater"]
             lines += [f"## {n} MPI rank{'s' if n > 1 else ''}", "",
                       "| run | atoms | us per step | ns per particle-step | / taitwater |", "|---|---|---|---|---|"]
@@ -185,10 +197,12 @@ def main(argv: list[str] | None = None) -> int:
                 med = statistics.median(v)
                 ratio = statistics.median(a / b for a, b in zip(v, base))
                 lines.append(f"| {k} | {natoms[k]} | {med * natoms[k] * 1e6:.1f} | {med * 1e9:.1f} | {ratio:.2f} |")
-            total = sum(statistics.median(v) for v in prof.values())
-            lines += ["", f"Profile of `cell` ({n} rank{'s' if n > 1 else ''}): "
-                      + ", ".join(f"{s} {statistics.median(v) * 1e6:.1f} us ({100 * statistics.median(v) / total:.0f} %)"
-                                  for s, v in prof.items()), ""]
+            lines.append("")
+            for label, pr in prof.items():
+                total = sum(statistics.median(v) for v in pr.values())
+                lines += [f"Profile of `{label}` ({n} rank{'s' if n > 1 else ''}): "
+                          + ", ".join(f"{s} {statistics.median(v) * 1e6:.1f} us ({100 * statistics.median(v) / total:.0f} %)"
+                                      for s, v in pr.items()), ""]
             print("\n".join(lines[-len(cost) - 5:]), flush=True)
     if ns.output:
         Path(ns.output).write_text("\n".join(lines) + "\n")

@@ -129,10 +129,13 @@ def drop_repeated_headers(path: Path) -> None:
 
 
 def error_line(outdir: Path, stderr: str, returncode: int) -> str:
-    """The last LAMMPS ERROR line of the run's log, else the last line of stderr."""
+    """The last LAMMPS ERROR line of the run's log, else the last line of stderr.  An error line starts
+    with ERROR (LAMMPS' own, or a deck's ``print 'ERROR: ...'``); the log also echoes the deck's
+    commands, whose text may hold the word (``if ... then "print 'ERROR: ...'"``): those are not errors."""
     log = outdir / "log.lammps"
     lines = log.read_text(errors="replace").splitlines() if log.is_file() else []
-    errors = [l for l in lines if "ERROR" in l] or [l for l in stderr.splitlines() if "ERROR" in l]
+    is_error = lambda l: l.lstrip().startswith("ERROR")    # noqa: E731
+    errors = [l for l in lines if is_error(l)] or [l for l in stderr.splitlines() if is_error(l)]
     if errors:
         return errors[-1].strip()
     tail = stderr.strip().splitlines()
