@@ -70,6 +70,13 @@ endif()
 # so the module links neither liblammps nor libmpi.
 target_compile_definitions(cellsphplugin PRIVATE LAMMPS_SMALLBIG)
 target_compile_options(cellsphplugin PRIVATE -Wall -Wextra -Wno-unused-parameter)
+# calls between the plugin's own functions bind inside the module (no PLT, inlinable): a shared
+# object's global functions may otherwise be interposed, which keeps the compiler from inlining them
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-fno-semantic-interposition CELLSPH_HAS_NO_SEMANTIC_INTERPOSITION)
+if(CELLSPH_HAS_NO_SEMANTIC_INTERPOSITION)
+  target_compile_options(cellsphplugin PRIVATE -fno-semantic-interposition)
+endif()
 set_target_properties(cellsphplugin PROPERTIES
   PREFIX "" SUFFIX ".so" OUTPUT_NAME "cellsphplugin"
   LIBRARY_OUTPUT_DIRECTORY ${CELLSPH_PLUGIN_DIR})

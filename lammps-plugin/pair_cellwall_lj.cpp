@@ -45,30 +45,32 @@ inline double phi(double r0, double r)
 // F = f0r [(a/r)^8 - (a/r)^4] / r for r <= a, no force for a < r <= b, attraction
 // F = f0a [(b/r)^8 - (b/r)^4] / r for b < r < cut if att; fmag > 0 repulsive.
 // Returns U(r) = integral_r^cut F ds (continuous; zero beyond cut).
+// With energy = false only fmag is computed (the energy's divisions are skipped) and 0 returned.
 inline double contact_law(double f0r, double f0a, double a, double b, double cut, bool att, double r,
-                          double &fmag)
+                          double &fmag, bool energy = true)
 {
-  const double well = att ? f0a * (phi(b, cut) - 0.125) : 0.0;    // U at r = b (< 0)
   if (r <= a) {
     const double q2 = (a * a) / (r * r);
     const double q4 = q2 * q2;
     fmag = f0r * (q4 * q4 - q4) / r;
+    if (!energy) return 0.0;
+    const double well = att ? f0a * (phi(b, cut) - 0.125) : 0.0;    // U at r = b (< 0)
     return f0r * (0.125 - phi(a, r)) + well;
   }
   if (att && r > b && r < cut) {
     const double q2 = (b * b) / (r * r);
     const double q4 = q2 * q2;
     fmag = f0a * (q4 * q4 - q4) / r;
-    return f0a * (phi(b, cut) - phi(b, r));
+    return energy ? f0a * (phi(b, cut) - phi(b, r)) : 0.0;
   }
   fmag = 0.0;
-  return (att && r <= b) ? well : 0.0;
+  return (energy && att && r <= b) ? f0a * (phi(b, cut) - 0.125) : 0.0;
 }
 }    // namespace
 
 /* ---------------------------------------------------------------------- */
 
-PairCellwallLJ::PairCellwallLJ(LAMMPS *_lmp) : Pair(_lmp), cut_global(0.0), virtual_flag(0)
+PairCellwallLJ::PairCellwallLJ(LAMMPS *_lmp) : Pair(_lmp), cut_global(0.0), virtual_flag(0), vmaxp(1)
 {
   writedata = 1;
   restartinfo = 1;
@@ -105,11 +107,11 @@ PairCellwallLJ::~PairCellwallLJ()
    type pair (i,j); returns the energy U(r) = integral_r^cut F ds
 ------------------------------------------------------------------------- */
 
-double PairCellwallLJ::pair_force(int i, int j, double r, double &fmag) const
+double PairCellwallLJ::pair_force(int i, int j, double r, double &fmag, bool energy) const
 {
   const double a = r0[i][j];
   const double ca = cut_att[i][j] * cut_scale;
-  return contact_law(f0rep[i][j], f0att[i][j], a, a, ca, f0att[i][j] > 0.0 && ca > a, r, fmag);
+  return contact_law(f0rep[i][j], f0att[i][j], a, a, ca, f0att[i][j] > 0.0 && ca > a, r, fmag, energy);
 }
 
 /* ----------------------------------------------------------------------
@@ -120,7 +122,7 @@ double PairCellwallLJ::pair_force(int i, int j, double r, double &fmag) const
    attract'; the global band beyond r0 otherwise)
 ------------------------------------------------------------------------- */
 
-double PairCellwallLJ::pair_force_ref(int i, int j, double r, double rr, double &fmag) const
+double PairCellwallLJ::pair_force_ref(int i, int j, double r, double rr, double &fmag, bool energy) const
 {
   const bool known = rr > 0.0;
   double a = r0[i][j], b = r0[i][j];
@@ -133,7 +135,7 @@ double PairCellwallLJ::pair_force_ref(int i, int j, double r, double rr, double 
     b = std::max(b, a);
   const double ca = cut_att[i][j] * cut_scale;
   att = att && ca > b;
-  return contact_law(f0rep[i][j], f0att[i][j], a, b, ca, att, r, fmag);
+  return contact_law(f0rep[i][j], f0att[i][j], a, b, ca, att, r, fmag, energy);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -156,6 +158,7 @@ void PairCellwallLJ::compute(int eflag, int vflag)
 
   for (int k = 0; k < nextra; k++) pvector[k] = 0.0;
   if (hcut_h0 > 0.0) cut_scale = *hcut_h / hcut_h0;
+  if (virtual_flag) find_partners();
   if (ref_mode && !ref_ready) record_partners();
   const tagint *tag = atom->tag;
   // the load split is read only through compute pair, which asks for the energy on its steps:
@@ -209,8 +212,8 @@ void PairCellwallLJ::compute(int eflag, int vflag)
       if (factor_lj > 0.0 && r > 0.0) {
         double fmag;
         double evdwl = (ref_mode && itype != jtype)
-            ? pair_force_ref(itype, jtype, r, fix_ref->find(i, tag[j]), fmag)
-            : pair_force(itype, jtype, r, fmag);
+            ? pair_force_ref(itype, jtype, r, fix_ref->find(i, tag[j]), fmag, eflag)
+            : pair_force(itype, jtype, r, fmag, eflag);
         if (fmag != 0.0 || evdwl != 0.0) {
           const double fpair = factor_lj * fmag / r;
           f[i][0] += delx * fpair;
@@ -239,6 +242,27 @@ void PairCellwallLJ::compute(int eflag, int vflag)
   }
 
   if (vflag_fdotr) virial_fdotr_compute();
+}
+
+/* ----------------------------------------------------------------------
+   'virtual yes': for every local and ghost atom, the closest image of each of
+   its element partners (the IDs of vpartner), once per step
+------------------------------------------------------------------------- */
+
+void PairCellwallLJ::find_partners()
+{
+  const int nall = atom->nlocal + atom->nghost;
+  const tagint *tag = atom->tag;
+  const bigint ntagv = (bigint) vstart.size() - 1;
+  vpidx.assign((size_t) nall * vmaxp, -1);
+  for (int a = 0; a < nall; a++) {
+    const tagint t = tag[a];
+    if (t < 0 || t > ntagv - 1) continue;
+    for (bigint m = vstart[t]; m < vstart[t + 1]; m++) {
+      const int p = atom->map(vpartner[m]);
+      if (p >= 0) vpidx[(size_t) a * vmaxp + (size_t) (m - vstart[t])] = domain->closest_image(a, p);
+    }
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -285,9 +309,8 @@ void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double
     const tagint tw = tag[w];
     if (tw > ntagv - 1 || tw < 0) continue;
     for (bigint m = vstart[tw]; m < vstart[tw + 1]; m++) {
-      int p = atom->map(vpartner[m]);
+      const int p = vpidx[(size_t) w * vmaxp + (size_t) (m - vstart[tw])];
       if (p < 0) continue;    // not within the ghost cut-off: its midpoint is out of range
-      p = domain->closest_image(w, p);
       if (type[p] != type[w]) continue;
       const double ex = x[p][0] - x[w][0], ey = x[p][1] - x[w][1], ez = x[p][2] - x[w][2];
       const double mx = x[w][0] + 0.5 * ex, my = x[w][1] + 0.5 * ey, mz = x[w][2] + 0.5 * ez;
@@ -610,6 +633,8 @@ void PairCellwallLJ::gather_elements()
   for (tagint t = 0; t <= tmax; t++) vstart[t + 1] += vstart[t];
   vpartner.resize(el.size());
   for (size_t k = 0; k < el.size(); k++) vpartner[k] = el[k].second;    // sorted: CSR order
+  vmaxp = 1;
+  for (tagint t = 0; t <= tmax; t++) vmaxp = std::max(vmaxp, (int) (vstart[t + 1] - vstart[t]));
 }
 
 /* ----------------------------------------------------------------------

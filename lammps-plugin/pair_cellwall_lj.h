@@ -72,6 +72,11 @@ class PairCellwallLJ : public Pair {
   // bond partners with a larger ID (CSR), replicated on all ranks at init
   std::vector<bigint> vstart;
   std::vector<tagint> vpartner;
+  int vmaxp;                  // the most partners of one atom ID
+  // per local+ghost atom of this step: the index of each partner's closest image (-1: none within
+  // the ghost cut-off), found once per step instead of once per listed pair
+  std::vector<int> vpidx;
+  void find_partners();
 
   // wall-load diagnostic (keyword 'load T geoID'): the outward radial force on the atoms of
   // type T from each kind of contact, about the centroid of compute cell/geometry geoID
@@ -84,8 +89,8 @@ class PairCellwallLJ : public Pair {
   void allocate();
   void reset_settings();
   void gather_elements();
-  double pair_force(int, int, double, double &) const;
-  double pair_force_ref(int, int, double, double, double &) const;
+  double pair_force(int, int, double, double &, bool energy = true) const;
+  double pair_force_ref(int, int, double, double, double &, bool energy = true) const;
   void record_partners();
   void add_load(int kind, int atom, double fx, double fy);
 

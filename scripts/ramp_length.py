@@ -76,9 +76,10 @@ def main(argv: list[str] | None = None) -> int:
             res = compare(tabs[r4][s], tabs[r][s])
             ok = all(x[3] for x in res)
             verdict[(s, r)] = ok
-            cells = ", ".join((f"{k} {a:.4g} vs {b:.4g}" if good else f"**{k} {a:.4g} vs {b:.4g}**")
+            # compare(a, b) gives (quantity, the 4x longer ramp's value, this ramp's value, within tolerance)
+            cells = ", ".join((f"{k} {b:.4g} / {a:.4g}" if good else f"**{k} {b:.4g} / {a:.4g}**")
                               for k, a, b, good in res)
-            lines.append(f"- {s}, {r} against {r4} steps: {'matches' if ok else 'does not match'} ({cells})")
+            lines.append(f"- {s}, ramp {r} / {r4} steps: {'matches' if ok else 'does not match'} ({cells})")
     lines += [""]
     for s in states:
         good = [r for r in ramps[:-1] if verdict[(s, r)]]

@@ -77,3 +77,18 @@ def test_trim_keeps_what_precedes_the_restart(tmp_path) -> None:
     trim_to_step(tmp_path, 2000)
     assert (tmp_path / "dump.lammpstrj").read_text() == "".join(frame.format(s) for s in (0, 1000, 2000))
     assert (tmp_path / "steady.txt").read_text() == "# header\n" + _line(0, 1, 1, 1) + _line(2000, 1, 1, 1)
+
+
+def test_error_line_is_the_error_not_an_echoed_command(tmp_path) -> None:
+    """The log echoes the decks' commands, some of which hold the word ERROR in a print: the runner
+    reports the line that is the error."""
+    from cellsph.runs.launch import error_line
+
+    (tmp_path / "log.lammps").write_text(
+        "if \"${datafound} == 0\" then \"print 'ERROR: data file ${datafile} does not exist'\" \"quit 1\"\n"
+        "run 1000\nERROR: Lost atoms: original 167 current 166\n"
+        "if \"${start} != cold\" then \"print 'ERROR: start must be cold'\" \"quit 1\"\n")
+    assert error_line(tmp_path, "", 1) == "ERROR: Lost atoms: original 167 current 166"
+    (tmp_path / "log.lammps").write_text("if \"x\" then \"print 'ERROR: never'\"\n")
+    assert error_line(tmp_path, "ERROR on proc 0: Bond atoms 47 48 missing\n", 1) == \
+        "ERROR on proc 0: Bond atoms 47 48 missing"
