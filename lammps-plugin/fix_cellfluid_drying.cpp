@@ -485,7 +485,8 @@ void FixCellfluidDrying::final_integrate()
     hcur = h0 * diam / d0;
     if (hcur > *phmax)
       error->all(FLERR, "Fix cellfluid/drying: smoothing length h = h0 D/D0 = {} exceeds the pair's hmax = {} "
-                 "(D = {}); raise hmax in pair_style sph/cellfluid", hcur, *phmax, diam);
+                 "(D = {}); raise hmax in pair_style sph/cellfluid (the cellsph decks: -var hmaxratio R for hmax = R h0, "
+                 "or a larger -var hmaxmargin)", hcur, *phmax, diam);
     *ph = hcur;
   }
   // the pair's P_T of the next step's pressures

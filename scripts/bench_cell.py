@@ -108,7 +108,7 @@ def fluid_decks(tmp: Path, steps: int) -> dict[str, Path]:
     d = tmp / "cellfluid.lmp"
     d.write_text(head + f"atom_style atomic\nfix cp all property/atom rmass d_rho ghost yes\n"
                  f"read_data {cf} fix cp NULL Props\n"
-                 f"pair_style sph/cellfluid {h!r} {z0!r} hmax {param('hmaxratio') * h!r} moment yes\n"
+                 f"pair_style sph/cellfluid {h!r} {z0!r} hmax {param('hmaxmargin') * h!r} moment yes\n"
                  f"pair_coeff 1 1 {rho0!r} {k!r} {param('PT')!r} {mu!r}\n"
                  "fix nve all nve\nfix fl all cellfluid/drying\nfix 2d all enforce2d\n" + tail)
     out["cellfluid"] = d

@@ -216,3 +216,30 @@ def test_bad_start_is_an_error(tmp_path, var: dict, text: str) -> None:
     proc = run_lmp(INPUTS / "fresh.lmp", {"nw": 40, "maxsteps": 0, "outdir": tmp_path / "o", **var}, check=False)
     assert proc.returncode != 0
     assert any(l.startswith("ERROR") and text in l for l in proc.stdout.splitlines())
+
+
+def _pair_hmax(outdir: Path) -> tuple[float, float]:
+    """(h, hmax) of pair sph/cellfluid as the deck set them (the echoed pair_style line of the log)."""
+    import re
+    lines = [l for l in (outdir / "log.lammps").read_text().splitlines() if l.startswith("pair_style")
+             and "sph/cellfluid" in l and "${" not in l]
+    m = re.search(r"sph/cellfluid (\S+) \S+ hmax (\S+)", lines[-1])
+    return float(m.group(1)), float(m.group(2))
+
+
+@pytest.mark.parametrize("deck,var,expect", [
+    ("fresh", {}, "lam"),                          # stage 1: h starts stretched and stays there
+    ("fresh", {"start": "cold"}, "lam"),           # cold: h grows to the same bound
+    ("moisture_020", {}, "h0"),                    # stage 2: P_T = 0, lam = 1
+    ("fresh", {"hmaxratio": 1.2}, "ratio")])       # a number is the bound / h0, as before
+def test_neighbour_bound_follows_the_state(tmp_path, deck: str, var: dict, expect: str) -> None:
+    """hmaxratio auto: hmax = hmaxmargin x the largest h the state can reach, h0 x its Young-Laplace
+    stretch (Eq. 12: h = h0 D/D0) or its start, whichever is larger; a number keeps hmax = number x h0."""
+    from cellsph.model.wall import young_laplace_stretch
+
+    out = run_state(tmp_path, deck, nprocs=1, maxsteps=0, **var)["outdir"]
+    h, hmax = _pair_hmax(out)
+    h0 = 1.3 * 150e-6 * math.sin(math.pi / 40)
+    want = {"lam": 1.05 * young_laplace_stretch(200e3) * h0, "h0": 1.05 * h0, "ratio": 1.2 * h0}[expect]
+    assert hmax == pytest.approx(want, rel=1e-12)
+    assert hmax >= h
