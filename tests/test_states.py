@@ -231,9 +231,9 @@ def _pair_hmax(outdir: Path) -> tuple[float, float]:
     ("fresh", {}, "lam"),                          # stage 1: h starts stretched and stays there
     ("fresh", {"start": "cold"}, "lam"),           # cold: h grows to the same bound
     ("moisture_020", {}, "h0"),                    # stage 2: P_T = 0, lam = 1
-    ("fresh", {"hmaxratio": 1.2}, "ratio")])       # a number is the bound / h0, as before
+    ("fresh", {"hmaxratio": 1.2}, "ratio")])       # a number > 0 is the bound / h0, as before
 def test_neighbour_bound_follows_the_state(tmp_path, deck: str, var: dict, expect: str) -> None:
-    """hmaxratio auto: hmax = hmaxmargin x the largest h the state can reach, h0 x its Young-Laplace
+    """hmaxratio 0 (auto, the default): hmax = hmaxmargin x the largest h the state can reach, h0 x its Young-Laplace
     stretch (Eq. 12: h = h0 D/D0) or its start, whichever is larger; a number keeps hmax = number x h0."""
     from cellsph.model.wall import young_laplace_stretch
 
