@@ -20,7 +20,6 @@ import csv
 import hashlib
 import json
 import math
-import subprocess
 import sys
 import threading
 import time
@@ -32,8 +31,8 @@ from ..measure.format import fmt
 from .cache import files_hash
 from .launch import run_deck
 from ..model.params import param
-from .states import COLUMNS, STAMP_GLOBS, STATES, chain_variables, read_final, run_state, settings_stamp, \
-    stale_reason, table_rows
+from .states import COLUMNS, STAMP_GLOBS, STATES, chain_variables, parse_values, read_final, run_state, \
+    settings_stamp, stale_reason, table_rows, write_manifest
 
 #: the marks in the order the path passes them (the state deck names; the last one after the hold)
 MARKS = tuple(s.name for s in STATES[1:]) + ("moisture_020_held",)
@@ -47,17 +46,7 @@ def read_marks(path: Path) -> list[dict[str, float | str]]:
     """The lines of a path's ``marks.txt`` (the final.txt format, one per mark)."""
     if not path.is_file():
         return []
-    out = []
-    for line in path.read_text().splitlines():
-        tok = line.split()
-        rec: dict[str, float | str] = {}
-        for k, v in zip(tok[0::2], tok[1::2]):
-            try:
-                rec[k] = float(v)
-            except ValueError:
-                rec[k] = v
-        out.append(rec)
-    return out
+    return [parse_values(line) for line in path.read_text().splitlines() if line.strip()]
 
 
 def mark_rows(marks: list[dict[str, float | str]], fresh: dict[str, float | str],
@@ -97,19 +86,9 @@ def write_figures(dry: Path, rows: list[dict[str, object]], nw: int, fresh_dir: 
     """``manifest.csv`` of the path (the fresh state as the reference, then every mark's dump) and,
     through ``cellsph-analyse table``, ``states.png`` (the paper's Fig. 7 layout) and ``snapshots.png``
     (Fig. 5 layout) of the path."""
-    data = REPO_ROOT / "inputs" / "data" / f"cell_nw{nw}.data"
-    with open(dry / "manifest.csv", "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["label", "x_over_x0", "dump", "data", "variant", "reference"])
-        w.writerow(["fresh", "1", f"{fresh_dir}/final.lammpstrj", str(data), "path", 1])
-        for r in rows:
-            w.writerow([r["state"], fmt(r["X/X0"], ".10g"), f"mark_{r['state']}.lammpstrj", str(data), "path", 0])
-    analyse = Path(sys.executable).parent / "cellsph-analyse"
-    cmd = [str(analyse), "table", "--manifest", str(dry), "-o", str(dry / "analysis_table.csv"),
-           "--figure", str(dry / "states.png"), "--snapshots", str(dry / "snapshots.png"), "--quiet"]
-    proc = subprocess.run(cmd, capture_output=True, text=True)
-    if proc.returncode != 0:
-        raise RuntimeError(f"cellsph-analyse failed: {proc.stderr.strip()}")
+    runs = [("fresh", 1.0, f"{fresh_dir}/final.lammpstrj", True)]
+    runs += [(r["state"], r["X/X0"], f"mark_{r['state']}.lammpstrj", False) for r in rows]
+    write_manifest(dry, runs, REPO_ROOT / "inputs" / "data" / f"cell_nw{nw}.data", "path")
 
 
 def compare_table(path_rows: list[dict[str, object]], state_rows: list[dict[str, object]]) -> str:

@@ -66,9 +66,9 @@ COLUMNS = ["state", "stage", "X/X0", "A/A0", "D/D0", "P/P0", "R/R0", "EL/EL0", "
            "PrZ_N", "wall_load_fluid_N", "wall_load_virtual_N", "wall_load_wall_N"]
 
 
-def read_final(path: Path) -> dict[str, float | str]:
-    """The ``final.txt`` line a state deck prints: alternating keys and values."""
-    tok = path.read_text().split()
+def parse_values(text: str) -> dict[str, float | str]:
+    """A line of alternating keys and values (the decks' ``final.txt`` format); numbers as floats."""
+    tok = text.split()
     out: dict[str, float | str] = {}
     for k, v in zip(tok[0::2], tok[1::2]):
         try:
@@ -76,6 +76,11 @@ def read_final(path: Path) -> dict[str, float | str]:
         except ValueError:
             out[k] = v
     return out
+
+
+def read_final(path: Path) -> dict[str, float | str]:
+    """The ``final.txt`` line a state deck prints: alternating keys and values."""
+    return parse_values(path.read_text())
 
 
 def run_state(state: State, out: Path, nprocs: int, variables: dict[str, str], mpi: str | None = None,
@@ -187,12 +192,20 @@ def write_outputs(out: Path, rows: list[dict[str, object]], nw: int, figures: bo
         for r in rows:
             w.writerow([fmt(r[c], ".10g") for c in COLUMNS])
     data = REPO_ROOT / "inputs" / "data" / f"cell_nw{nw}.data"
+    write_manifest(out, [(r["state"], r["X/X0"], f"{r['state']}/final.lammpstrj", r["state"] == "fresh")
+                         for r in rows], data, "model", figures)
+
+
+def write_manifest(out: Path, runs: Sequence[tuple[object, object, str, bool]], data: Path, variant: str,
+                   figures: bool = True) -> None:
+    """``out/manifest.csv`` for ``cellsph-analyse`` (one row per (label, X/X0, dump relative to ``out``,
+    reference?)), then, with ``figures``, ``analysis_table.csv``, ``states.png`` (Fig. 7 layout) and
+    ``snapshots.png`` (Fig. 5 layout) through ``cellsph-analyse table``."""
     with open(out / "manifest.csv", "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["label", "x_over_x0", "dump", "data", "variant", "reference"])
-        for r in rows:
-            w.writerow([r["state"], fmt(r["X/X0"], ".10g"), f"{r['state']}/final.lammpstrj", str(data), "model",
-                        1 if r["state"] == "fresh" else 0])
+        for label, x, dump, ref in runs:
+            w.writerow([label, fmt(x, ".10g"), dump, str(data), variant, 1 if ref else 0])
     if not figures:
         return
     analyse = Path(sys.executable).parent / "cellsph-analyse"
