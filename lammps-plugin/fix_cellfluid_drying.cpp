@@ -230,26 +230,29 @@ int FixCellfluidDrying::equal_variable(const char *name, const char *what)
 }
 
 /* ----------------------------------------------------------------------
-   the time-dependent settings of a drying path: Pi, and the pair's P_T
-   (Eq. 13) of every fluid type, from their variables at this step
+   the time-dependent settings of a drying path, from their variables at
+   this step: Pi (before Eq. 17), and the pair's P_T (Eq. 13) of every
+   fluid type (after it, for the next step's pressures)
 ------------------------------------------------------------------------- */
 
-void FixCellfluidDrying::update_variables()
+void FixCellfluidDrying::update_osmotic()
 {
-  if (pivar >= 0) {
-    osmotic = input->variable->compute_equal(pivar);
-    if (!std::isfinite(osmotic))
-      error->all(FLERR, "Fix cellfluid/drying: osmotic potential Pi = v_{} = {} must be finite", pivarname, osmotic);
-  }
-  if (ptvar >= 0) {
-    const double pt = input->variable->compute_equal(ptvar);
-    if (!std::isfinite(pt)) error->all(FLERR, "Fix cellfluid/drying: P_T = v_{} = {} must be finite", ptvarname, pt);
-    int dim;
-    double *ppt = (double *) pair->extract("P_T", dim);
-    const double *prho0 = (const double *) pair->extract("rho0", dim);
-    for (int t = 1; t <= atom->ntypes; t++)
-      if (prho0[t] > 0.0) ppt[t] = pt;
-  }
+  if (pivar < 0) return;
+  osmotic = input->variable->compute_equal(pivar);
+  if (!std::isfinite(osmotic))
+    error->all(FLERR, "Fix cellfluid/drying: osmotic potential Pi = v_{} = {} must be finite", pivarname, osmotic);
+}
+
+void FixCellfluidDrying::update_turgor()
+{
+  if (ptvar < 0) return;
+  const double pt = input->variable->compute_equal(ptvar);
+  if (!std::isfinite(pt)) error->all(FLERR, "Fix cellfluid/drying: P_T = v_{} = {} must be finite", ptvarname, pt);
+  int dim;
+  double *ppt = (double *) pair->extract("P_T", dim);
+  const double *prho0 = (const double *) pair->extract("rho0", dim);
+  for (int t = 1; t <= atom->ntypes; t++)
+    if (prho0[t] > 0.0) ppt[t] = pt;
 }
 
 int FixCellfluidDrying::setmask()
@@ -336,7 +339,8 @@ void FixCellfluidDrying::setup(int)
   }
   cache_step = -1;
   geom_last = -1;    // every run evaluates the geometry at its first step
-  update_variables();
+  update_osmotic();
+  update_turgor();
 }
 
 /* ---------------------------------------------------------------------- */
@@ -408,7 +412,7 @@ void FixCellfluidDrying::final_integrate()
       }
 
   dm_local = 0.0;
-  if (pivar >= 0) update_variables();    // Pi of this step
+  update_osmotic();    // Pi of this step
   if (transfer) {
     area_c = perim * zcur + 2.0 * area;
     const double coef = -dtv * area_c * lp / nfluid;
@@ -490,7 +494,7 @@ void FixCellfluidDrying::final_integrate()
     *ph = hcur;
   }
   // the pair's P_T of the next step's pressures
-  if (ptvar >= 0) update_variables();
+  update_turgor();
 }
 
 /* ----------------------------------------------------------------------

@@ -84,7 +84,8 @@ class FixCellfluidDrying : public Fix {
   double implicit_ratio(double a, double rho, double rho0, double bulk, double pturgor) const;
   void update_geometry(double &area, double &perimeter, double &diameter);
   int equal_variable(const char *name, const char *what);
-  void update_variables();
+  void update_osmotic();
+  void update_turgor();
 };
 
 }    // namespace LAMMPS_NS
