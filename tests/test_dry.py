@@ -61,10 +61,25 @@ def test_marks_at_the_steps_of_the_rates(path_run) -> None:
         assert (path_run / "dry" / f"mark_{name}.lammpstrj").is_file()
 
 
-@pytest.mark.parametrize("keep,step", [("restart.a", 3500), ("restart.b", 7000)])
-def test_resumed_path_repeats_the_whole_one(path_run, tmp_path, keep: str, step: int) -> None:
-    """Interrupted after a restart file in stage 1 (turgor falling) or stage 2 (mass ramp): the
-    resumed path writes the same marks and final state, bit for bit."""
+@pytest.fixture(scope="module")
+def path_run_5000(tmp_path_factory) -> Path:
+    """The same path with restart files every 5000 steps: restart.a falls on the end of stage 1 (step 5000)."""
+    out = tmp_path_factory.mktemp("dry5000")
+    proc = _dry(out, "--var", "restartevery", "5000")
+    assert proc.returncode == 0, proc.stderr + proc.stdout
+    return out
+
+
+@pytest.mark.parametrize("run,keep,step", [("path_run", "restart.a", 3500), ("path_run", "restart.b", 7000),
+                                           ("path_run_5000", "restart.a", 5000)])
+def test_resumed_path_repeats_the_whole_one(request, tmp_path, run: str, keep: str, step: int) -> None:
+    """Interrupted after a restart file in stage 1 (turgor falling), at the end of stage 1 (the
+    turgor_000 mark not yet written) or in stage 2 (mass ramp): the resumed path writes the same
+    marks and final state, bit for bit."""
+    from cellsph.runs.launch import restart_step
+
+    path_run = request.getfixturevalue(run)
+    assert restart_step(path_run / "dry" / keep) == step
     out = tmp_path / "out"
     shutil.copytree(path_run, out)
     dry = out / "dry"
@@ -73,7 +88,7 @@ def test_resumed_path_repeats_the_whole_one(path_run, tmp_path, keep: str, step:
             (dry / name).unlink()
     for name in ("final.txt", "final.data", "final.lammpstrj", "wall_time.txt"):
         (dry / name).unlink()
-    proc = _dry(out)
+    proc = _dry(out, *(("--var", "restartevery", "5000") if run == "path_run_5000" else ()))
     assert proc.returncode == 0 and "(resumed)" in proc.stdout, proc.stderr + proc.stdout
     assert (dry / "marks.txt").read_text() == (path_run / "dry" / "marks.txt").read_text()
     assert (dry / "final.lammpstrj").read_text() == (path_run / "dry" / "final.lammpstrj").read_text()
