@@ -31,8 +31,8 @@ from ..measure.format import fmt
 from .cache import files_hash
 from .launch import run_deck
 from ..model.params import param
-from .states import COLUMNS, STAMP_GLOBS, STATES, chain_variables, parse_values, read_final, run_state, \
-    settings_stamp, stale_reason, table_rows, write_manifest
+from .states import COLUMNS, STAMP_GLOBS, STATES, chain_variables, launch_problem, parse_values, read_final, \
+    run_state, settings_stamp, stale_reason, table_rows, write_manifest
 
 #: the marks in the order the path passes them (the state deck names; the last one after the hold)
 MARKS = tuple(s.name for s in STATES[1:]) + ("moisture_020_held",)
@@ -158,14 +158,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"cellsph-dry: error: the path starts from <out>/fresh and sets {own[0]} itself; do not pass it "
               "with --var", file=sys.stderr)
         return 2
-    problem = mpistack.run_problem(ns.mpi, ns.nprocs)
+    data = REPO_ROOT / "inputs" / "data" / f"cell_nw{ns.nw}.data"
+    problem = launch_problem(ns.mpi, ns.nprocs, data, ns.nw)
     if problem:
         print(f"cellsph-dry: error: {problem}", file=sys.stderr)
-        return 2
-    data = REPO_ROOT / "inputs" / "data" / f"cell_nw{ns.nw}.data"
-    if not data.is_file():
-        print(f"cellsph-dry: error: no data file {data}; make it with cellsph-build-cell -o {data} --nw {ns.nw}",
-              file=sys.stderr)
         return 2
     out = Path(ns.out).resolve()
     variables = {"nw": str(ns.nw), **{k: v for k, v in ns.var}}

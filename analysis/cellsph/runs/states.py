@@ -78,6 +78,17 @@ def parse_values(text: str) -> dict[str, float | str]:
     return out
 
 
+def launch_problem(mpi: str, nprocs: int, data: Path, nw: int) -> str | None:
+    """Why runs on ``nprocs`` ranks of MPI stack ``mpi`` from data file ``data`` cannot start (None: they
+    can): the stack's problem, or a missing data file with the command that makes it."""
+    problem = mpistack.run_problem(mpi, nprocs)
+    if problem:
+        return problem
+    if not data.is_file():
+        return f"no data file {data}; make it with cellsph-build-cell -o {data} --nw {nw}"
+    return None
+
+
 def read_final(path: Path) -> dict[str, float | str]:
     """The ``final.txt`` line a state deck prints: alternating keys and values."""
     return parse_values(path.read_text())
@@ -252,11 +263,6 @@ def main(argv: Sequence[str] | None = None) -> int:
               "do not pass them with --var", file=sys.stderr)
         return 2
 
-    problem = mpistack.run_problem(ns.mpi, ns.nprocs)
-    if problem:
-        print(f"cellsph-run-states: error: {problem}", file=sys.stderr)
-        return 2
-
     names = [s.name for s in STATES]
     wanted = names if ns.states == "all" else [n.strip() for n in ns.states.split(",")]
     bad = [n for n in wanted if n not in names]
@@ -269,9 +275,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     # the decks' data file: the shipped cell of this n_w, or the one passed as --var datafile
     given = dict(ns.var or []).get("datafile")
     data = Path(given) if given else REPO_ROOT / "inputs" / "data" / f"cell_nw{ns.nw}.data"
-    if not data.is_file():
-        print(f"cellsph-run-states: error: no data file {data}; make it with "
-              f"cellsph-build-cell -o {data} --nw {ns.nw}", file=sys.stderr)
+    problem = launch_problem(ns.mpi, ns.nprocs, data, ns.nw)
+    if problem:
+        print(f"cellsph-run-states: error: {problem}", file=sys.stderr)
         return 2
     out = Path(ns.out).resolve()
     out.mkdir(parents=True, exist_ok=True)
