@@ -310,7 +310,8 @@ void FixCellfluidDrying::init()
     hcur = *ph;
   }
   if (hcur > *phmax)
-    error->all(FLERR, "Fix cellfluid/drying: smoothing length h = {} exceeds the pair's hmax = {}", hcur, *phmax);
+    error->all(FLERR, "Fix cellfluid/drying: smoothing length h = {} exceeds the pair's hmax = {} (its neighbour "
+               "bound: hmax, or with hfollow F, F times the h of the run's start)", hcur, *phmax);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -489,7 +490,8 @@ void FixCellfluidDrying::final_integrate()
     hcur = h0 * diam / d0;
     if (hcur > *phmax)
       error->all(FLERR, "Fix cellfluid/drying: smoothing length h = h0 D/D0 = {} exceeds the pair's hmax = {} "
-                 "(D = {}); raise hmax in pair_style sph/cellfluid (the cellsph decks: -var hmaxratio R for hmax = R h0, "
+                 "(D = {}; its neighbour bound: hmax, or with hfollow F, F times the h of the run's start); raise "
+                 "hmax or hfollow in pair_style sph/cellfluid (the cellsph decks: -var hmaxratio R for hmax = R h0, "
                  "or a larger -var hmaxmargin)", hcur, *phmax, diam);
     *ph = hcur;
   }
@@ -593,6 +595,7 @@ double FixCellfluidDrying::compute_vector(int n)
     cache[5] = (all[3] > 0.0) ? all[1] / all[3] : 0.0;
     cache[6] = area_c;
     cache[7] = ramp_m0;
+    cache[8] = phmax ? *phmax : 0.0;
     cache_step = update->ntimestep;
   }
   return cache[n];
@@ -620,4 +623,17 @@ void FixCellfluidDrying::restart(char *buf)
   ramp_start = (bigint) list[4];
   ramp_m0 = list[5];
   restored = 1;
+}
+
+/* ----------------------------------------------------------------------
+   "hrestored" (dim 0, m): the h a restart file gave this fix, until the
+   fix's init hands it to the pair (nullptr otherwise); pair sph/cellfluid
+   'hfollow' sets a resumed run's neighbour bound from it
+------------------------------------------------------------------------- */
+
+void *FixCellfluidDrying::extract(const char *name, int &dim)
+{
+  dim = 0;
+  if (strcmp(name, "hrestored") == 0) return restored ? (void *) &hcur : nullptr;
+  return nullptr;
 }

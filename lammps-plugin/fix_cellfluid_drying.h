@@ -21,7 +21,7 @@ namespace LAMMPS_NS {
 // length h (Eq. 12) that pair sph/cellfluid uses.
 class FixCellfluidDrying : public Fix {
  public:
-  enum { NVALUES = 8 };
+  enum { NVALUES = 9 };
   FixCellfluidDrying(class LAMMPS *, int, char **);
   ~FixCellfluidDrying() override;
   int setmask() override;
@@ -32,6 +32,7 @@ class FixCellfluidDrying : public Fix {
   double compute_vector(int) override;
   void write_restart(FILE *) override;
   void restart(char *) override;
+  void *extract(const char *, int &) override;
 
  private:
   enum { ZFIXED, ZWALL, ZVARIABLE };

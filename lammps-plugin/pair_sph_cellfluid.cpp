@@ -21,7 +21,9 @@
 #include "comm.h"
 #include "error.h"
 #include "force.h"
+#include "fix.h"
 #include "memory.h"
+#include "modify.h"
 #include "neigh_list.h"
 #include "neighbor.h"
 #include "update.h"
@@ -51,7 +53,7 @@ PairSPHCellfluid::PairSPHCellfluid(LAMMPS *lmp) : Pair(lmp)
   writedata = 1;
   comm_forward = 2;    // rho, rmass
   comm_reverse = 1;    // drho
-  h = Z = hmax = 0.0;
+  h = Z = hmax = hcut = hfollow = 0.0;
   hmax_set = 0;
   rho0 = bulk = pturgor = visc = nullptr;
   press = drho = nullptr;
@@ -115,11 +117,17 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
 
-  if (h > hmax)
+  if (h > hcut) {
+    if (hcut < hmax)
+      error->all(FLERR,
+                 "Pair sph/cellfluid: smoothing length h = {} exceeds this run's neighbour bound {} "
+                 "(hfollow {} x the h at the run's start); the support 2h must stay within the "
+                 "neighbour cut-off: raise hfollow or run shorter runs", h, hcut, hfollow);
     error->all(FLERR,
                "Pair sph/cellfluid: smoothing length h = {} exceeds hmax = {}; the support 2h "
                "must stay within the neighbour cut-off 2*hmax: raise hmax in pair_style",
                h, hmax);
+  }
 
   if (moment_flag && !mom) nmax = 0;    // 'moment yes' set after the arrays were sized
   grow_peratom();
@@ -288,20 +296,21 @@ void PairSPHCellfluid::apply_moment(int nall)
 }
 
 /* ----------------------------------------------------------------------
-   pair_style sph/cellfluid h Z [hmax H] [moment yes|no]
+   pair_style sph/cellfluid h Z [hmax H] [hfollow F] [moment yes|no]
 ------------------------------------------------------------------------- */
 
 void PairSPHCellfluid::settings(int narg, char **arg)
 {
   if (narg < 2)
     error->all(FLERR, "Illegal pair_style sph/cellfluid command: expected "
-               "'pair_style sph/cellfluid h Z [hmax H] [moment yes|no]'");
+               "'pair_style sph/cellfluid h Z [hmax H] [hfollow F] [moment yes|no]'");
   h = utils::numeric(FLERR, arg[0], false, lmp);
   Z = utils::numeric(FLERR, arg[1], false, lmp);
   if (!(h > 0.0)) error->all(FLERR, "Pair sph/cellfluid: smoothing length h = {} must be > 0", h);
   if (!(Z > 0.0)) error->all(FLERR, "Pair sph/cellfluid: cell height Z = {} must be > 0", Z);
   hmax = 1.1 * h;
   hmax_set = 0;
+  hfollow = 0.0;
   moment_flag = 0;
   for (int iarg = 2; iarg < narg; iarg += 2) {
     if (iarg + 1 >= narg)
@@ -309,11 +318,16 @@ void PairSPHCellfluid::settings(int narg, char **arg)
     if (strcmp(arg[iarg], "hmax") == 0) {
       hmax = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       hmax_set = 1;
+    } else if (strcmp(arg[iarg], "hfollow") == 0) {
+      hfollow = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (hfollow != 0.0 && !(hfollow >= 1.0))
+        error->all(FLERR, "Pair sph/cellfluid: hfollow = {} must be >= 1 (or 0: off)", hfollow);
     } else if (strcmp(arg[iarg], "moment") == 0) {
       moment_flag = utils::logical(FLERR, arg[iarg + 1], false, lmp);
     } else
-      error->all(FLERR, "Illegal pair_style sph/cellfluid keyword {}: expected hmax or moment", arg[iarg]);
+      error->all(FLERR, "Illegal pair_style sph/cellfluid keyword {}: expected hmax, hfollow or moment", arg[iarg]);
   }
+  hcut = hmax;
   if (hmax_set && !(hmax >= h))
     error->all(FLERR, "Pair sph/cellfluid: hmax = {} must be >= h = {}", hmax, h);
   // reverse communication carries the moment beside the rate
@@ -400,6 +414,31 @@ void PairSPHCellfluid::init_style()
     error->warning(FLERR, "Pair sph/cellfluid is faster with newton_pair on");
   neighbor->add_request(this);
   check_timestep();
+  set_hcut();
+}
+
+/* ----------------------------------------------------------------------
+   'hfollow F': the neighbour bound of a run is F times the h it starts
+   with (never above hmax).  h follows D (Eq. 12), which a run changes by a few
+   per cent at most, while a stage-2 state shrinks h by up to 40 %: a bound
+   set once for the whole state then lists up to 3x the pairs that contribute.
+   A run resumed from a restart file starts with the h fix cellfluid/drying
+   restored, which the fix gives the pair only in its own init, after this one:
+   it is asked for it here, so the resumed run lists the same pairs.
+------------------------------------------------------------------------- */
+
+void PairSPHCellfluid::set_hcut()
+{
+  hcut = hmax;
+  if (!(hfollow > 0.0)) return;
+  double href = h;
+  int dim;
+  for (auto &f : modify->get_fix_by_style("^cellfluid/drying")) {
+    auto *hr = (double *) f->extract("hrestored", dim);
+    if (hr) href = *hr;
+  }
+  hcut = std::min(hmax, hfollow * href);
+  if (hcut < href) hcut = href;    // h > hmax: the ERROR of the first compute names both
 }
 
 /* ----------------------------------------------------------------------
@@ -441,7 +480,7 @@ double PairSPHCellfluid::init_one(int i, int j)
   if (!setflag[i][i] || !setflag[j][j])
     error->all(FLERR, "Pair sph/cellfluid: types {} and {} are not both fluid types (pair_coeff I I ...)", i, j);
   setflag[j][i] = setflag[i][j] = 1;
-  return 2.0 * hmax;
+  return 2.0 * hcut;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -490,6 +529,7 @@ void PairSPHCellfluid::write_restart_settings(FILE *fp)
   fwrite(&hmax, sizeof(double), 1, fp);
   fwrite(&hmax_set, sizeof(int), 1, fp);
   fwrite(&moment_flag, sizeof(int), 1, fp);
+  fwrite(&hfollow, sizeof(double), 1, fp);
 }
 
 void PairSPHCellfluid::read_restart_settings(FILE *fp)
@@ -500,12 +540,15 @@ void PairSPHCellfluid::read_restart_settings(FILE *fp)
     utils::sfread(FLERR, &hmax, sizeof(double), 1, fp, nullptr, error);
     utils::sfread(FLERR, &hmax_set, sizeof(int), 1, fp, nullptr, error);
     utils::sfread(FLERR, &moment_flag, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &hfollow, sizeof(double), 1, fp, nullptr, error);
   }
   MPI_Bcast(&h, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&Z, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&hmax, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&hmax_set, 1, MPI_INT, 0, world);
   MPI_Bcast(&moment_flag, 1, MPI_INT, 0, world);
+  MPI_Bcast(&hfollow, 1, MPI_DOUBLE, 0, world);
+  hcut = hmax;
   comm_reverse = moment_flag ? 2 : 1;
 }
 
@@ -570,7 +613,8 @@ void PairSPHCellfluid::unpack_reverse_comm(int n, int *list, double *buf)
 
 /* ----------------------------------------------------------------------
    "Z", "h" (dim 0, m): read and written by fix cellfluid/drying;
-   "hmax" (dim 0); "pressure", "drho" (dim 1, per atom of the last compute)
+   "hmax" (dim 0, m: this run's neighbour bound, hmax or the hfollow bound);
+   "pressure", "drho" (dim 1, per atom of the last compute)
 ------------------------------------------------------------------------- */
 
 void *PairSPHCellfluid::extract(const char *name, int &dim)
@@ -578,7 +622,7 @@ void *PairSPHCellfluid::extract(const char *name, int &dim)
   dim = 0;
   if (strcmp(name, "Z") == 0) return (void *) &Z;
   if (strcmp(name, "h") == 0) return (void *) &h;
-  if (strcmp(name, "hmax") == 0) return (void *) &hmax;
+  if (strcmp(name, "hmax") == 0) return (void *) &hcut;
   if (strcmp(name, "moment") == 0) return (void *) &moment_mean;
   dim = 1;
   if (strcmp(name, "pressure") == 0) return (void *) press;

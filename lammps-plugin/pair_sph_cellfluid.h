@@ -54,6 +54,8 @@ class PairSPHCellfluid : public Pair {
  protected:
   double h, Z, hmax;     // smoothing length (m), cell height (m), cut-off bound 2*hmax (m)
   int hmax_set;
+  double hfollow;        // > 0: each run's neighbour bound is min(hmax, hfollow * its starting h)
+  double hcut;           // this run's bound (m): the neighbour cut-off is 2*hcut
   double *rho0, *bulk, *pturgor, *visc;    // per type: rho0 (kg/m^3), K (Pa), P_T (Pa), mu (Pa s)
   int rho_index;         // index of the custom double vector 'rho'
   int press_index;       // index of an optional custom vector 'pressure' (-1: none)
@@ -68,6 +70,7 @@ class PairSPHCellfluid : public Pair {
   void grow_peratom();
   void check_timestep();
   void apply_moment(int);
+  void set_hcut();
 };
 
 }    // namespace LAMMPS_NS

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -221,6 +222,7 @@ BAD = [
     ("fix fl all cellfluid/drying transfer 2.5e-6 -200e3 share volume", "share volume"),
     ("fix fl all cellfluid/drying momentum still", "momentum still"),
     ("pair_style sph/cellfluid 6e-6 1e-4 moment maybe", "maybe"),
+    ("pair_style sph/cellfluid 6e-6 1e-4 hfollow 0.9", "hfollow = 0.9"),
     ("fix fl all cellfluid/drying h adapt 0 1.5e-4 geometry g", "h0 = 0"),
     ("fix fl all cellfluid/drying pt 150e3", "pt needs v_name"),
     ("fix fl all cellfluid/drying pt v_nosuch", "pt variable nosuch does not exist"),
@@ -269,6 +271,59 @@ def test_h_beyond_hmax_is_an_error(tmp_path, cell40) -> None:
     cmds = frozen_cell(cell40, 40) + ["fix fl fluid cellfluid/drying geometry geo h adapt ${h0} $(0.5*v_D0)", "run 2"]
     proc = run_lmp(write_deck(tmp_path / "hmax.lmp", cmds), check=False)
     assert proc.returncode != 0 and "exceeds the pair's hmax" in lmp_error(proc)
+
+
+def _moving_wall_cell(lmp_factory, cell40, hfollow: float, speed: float, log: Path):
+    """The frozen cell with its wall ring moving radially at ``speed`` (m/s, > 0 outwards), h adapt, and
+    pair_style sph/cellfluid hmax 1.1 h0 hfollow ``hfollow``; after a ``run 0``; LAMMPS' log in ``log``."""
+    lmp = lmp_factory(("-log", str(log), "-screen", "none", "-nocite"))
+    cmds = [c if not c.startswith("pair_style") else c + f" hfollow {hfollow}" for c in frozen_cell(cell40, 40)]
+    for c in cmds + ["fix mv wall nve", "fix fl fluid cellfluid/drying geometry geo h adapt ${h0} ${D0}", "run 0"]:
+        lmp.command(c)
+    n = lmp.extract_global("nlocal")
+    x = lmp.numpy.extract_atom("x")
+    v = lmp.numpy.extract_atom("v")
+    w = np.array(lmp.numpy.extract_atom("type")[:n]) == 2
+    r = np.hypot(x[:n, 0], x[:n, 1])
+    v[:n, 0][w] = speed * x[:n, 0][w] / r[w]
+    v[:n, 1][w] = speed * x[:n, 1][w] / r[w]
+    return lmp
+
+
+@pytest.mark.parametrize("hfollow", [0.0, 1.02])
+def test_hfollow_bounds_each_run_by_the_h_it_starts_with(lmp_factory, cell40, tmp_path, hfollow: float) -> None:
+    """A shrinking cell (wall ring moving in at 5 m/s, h = h0 D/D0 falling 7 % in 1000 steps): with hfollow F,
+    each run's neighbour cut-off is 2 F h(run start) + skin; with hfollow 0 it stays 2 hmax + skin."""
+    log = tmp_path / "log.lammps"
+    lmp = _moving_wall_cell(lmp_factory, cell40, hfollow, -5.0, log)
+    h0, skin = lmp.extract_variable("h0"), 0.3 * lmp.extract_variable("x0")
+    hs, bounds = [], []
+    for steps in (1000, 1000):
+        hs.append(lmp.extract_fix("fl", 0, 1, 3))      # the h this run starts with
+        lmp.command(f"run {steps}")
+        bounds.append(lmp.extract_pair("hmax"))        # the bound the run had
+    lmp.command("log none")
+    assert hs[1] < 0.95 * hs[0]                        # the cell did shrink
+    for b, h in zip(bounds, hs):
+        assert b == pytest.approx(min(1.1 * h0, hfollow * h) if hfollow else 1.1 * h0, rel=1e-14)
+    # and the neighbour list used it: LAMMPS' report of the last run's cut-off (8 digits)
+    cut = float(re.findall(r"master list distance cutoff = (\S+)", log.read_text())[-1])
+    assert cut == pytest.approx(2.0 * bounds[-1] + skin, rel=1e-7)
+
+
+def test_h_beyond_the_hfollow_bound_is_an_error(tmp_path, cell40) -> None:
+    """A growing cell (wall ring moving out at 5 m/s): h passes 1.02 x the run's start well within hmax; an ERROR
+    names the bound, while the same run with hfollow 0 (bound hmax = 1.1 h0) goes on."""
+    def deck(hfollow: float) -> list[str]:
+        return ([c if not c.startswith("pair_style") else c + f" hfollow {hfollow}" for c in frozen_cell(cell40, 40)]
+                + ["fix mv wall nve", "velocity wall ramp vx -5 5 x $(-v_R0) ${R0} sum yes units box",
+                   "velocity wall ramp vy -5 5 y $(-v_R0) ${R0} sum yes units box",
+                   "fix fl fluid cellfluid/drying geometry geo h adapt ${h0} ${D0}", "run 600"])
+    proc = run_lmp(write_deck(tmp_path / "grow.lmp", deck(1.02)), check=False)
+    err = lmp_error(proc)
+    assert proc.returncode != 0 and "exceeds the pair's hmax" in err and "hfollow" in err, err
+    proc = run_lmp(write_deck(tmp_path / "grow0.lmp", deck(0.0)), check=False)
+    assert proc.returncode == 0, lmp_error(proc)
 
 
 def test_h_follows_diameter(lmp_factory, cell40) -> None:

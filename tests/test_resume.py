@@ -42,6 +42,29 @@ def test_deck_resumed_from_either_restart_repeats_the_whole_run(tmp_path, whole,
         assert (part / f).read_bytes() == (whole / f).read_bytes(), f
 
 
+def _segments(log: Path) -> list[int]:
+    """The steps of every run of a deck's log (LAMMPS' 'Loop time ... for N steps' lines)."""
+    return [int(line.split()[8]) for line in log.read_text().splitlines() if line.startswith("Loop time")]
+
+
+@pytest.mark.parametrize("which", ["a", "b"])
+def test_stage2_run_stopped_by_the_h_guard_resumes_bit_for_bit(tmp_path, which) -> None:
+    """A violent stage-2 start (n_w = 40, a 3000-step ramp): h rebounds by 5 % within a segment; fix hguard
+    (hfollow yes) stops that run short of its neighbour bound, the next run re-bounds, and a run resumed from
+    either restart file before that stop (2000, 4000) repeats all of it, bit for bit."""
+    var = {"rampsteps": 3000}
+    whole, part = tmp_path / "whole", tmp_path / "part"
+    _deck(whole, "moisture_060", maxsteps=8000, **var)
+    runs = _segments(whole / "log.lammps")
+    assert sum(runs) == 8000 and any(n % 2000 for n in runs[:-1]), runs     # some run stopped early
+    _deck(part, "moisture_060", maxsteps=4000, **var)
+    for f in FINAL_FILES:
+        (part / f).unlink()
+    _deck(part, "moisture_060", maxsteps=8000, restart=which, **var)
+    for f in FINAL_FILES:
+        assert (part / f).read_bytes() == (whole / f).read_bytes(), f
+
+
 def _sweep(out: Path, maxsteps: int) -> subprocess.CompletedProcess:
     cmd = [str(BIN / "cellsph-run-states"), "--nw", "40", "--np", "1", "--states", "fresh,moisture_060",
            "--var", "maxsteps", str(maxsteps), "--var", "rampsteps", "3000", "--no-figures", "--out", str(out)]
