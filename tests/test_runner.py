@@ -6,7 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from cellsph.runs.states import read_final
+from cellsph.runs.states import STATES, expected_cost, layout, read_final
 
 BIN = Path(sys.executable).parent
 
@@ -18,7 +18,7 @@ def _run(out: Path, *extra: str) -> subprocess.CompletedProcess:
 
 
 def test_side_by_side_states_equal_sequential_ones(tmp_path) -> None:
-    a, b = _run(tmp_path / "seq"), _run(tmp_path / "par", "--jobs", "2")
+    a, b = _run(tmp_path / "seq", "--jobs", "1"), _run(tmp_path / "par", "--jobs", "2")
     assert a.returncode == 0 and b.returncode == 0, a.stderr + b.stderr
     for state in ("fresh", "moisture_020"):
         fa, fb = read_final(tmp_path / "seq" / state / "final.txt"), read_final(tmp_path / "par" / state / "final.txt")
@@ -31,8 +31,26 @@ def test_side_by_side_states_equal_sequential_ones(tmp_path) -> None:
 
 
 def test_bad_jobs_is_an_error(tmp_path) -> None:
-    proc = _run(tmp_path, "--jobs", "0")
-    assert proc.returncode == 2 and "--jobs 0" in proc.stderr
+    proc = _run(tmp_path, "--jobs", "-1")
+    assert proc.returncode == 2 and "--jobs -1" in proc.stderr
+
+
+def test_auto_layout_fills_the_cores() -> None:
+    """--jobs 0 / --np 0 (the defaults): states side by side up to the cores and the states left, one rank
+    each; one state left gets every core; --chain runs one at a time; a given --np or --jobs is kept."""
+    assert layout(0, 0, 9, cores=2) == (2, 1)
+    assert layout(0, 0, 1, cores=2) == (1, 2)
+    assert layout(0, 0, 9, chain=True, cores=2) == (1, 2)
+    assert layout(0, 2, 9, cores=2) == (1, 2)
+    assert layout(3, 0, 9, cores=8) == (3, 2)
+    assert layout(0, 0, 5, cores=16) == (5, 3)
+
+
+def test_longest_states_start_first() -> None:
+    """Side by side, the stage-2 states (lowest X/X0 first), then turgor_000, then the other stage-1 states."""
+    order = [s.name for s in sorted(STATES, key=expected_cost, reverse=True)]
+    assert order == ["moisture_020", "moisture_040", "moisture_060", "moisture_080", "turgor_000",
+                     "fresh", "turgor_150", "turgor_100", "turgor_050"]
 
 
 def test_results_of_other_settings_are_not_reused(tmp_path) -> None:

@@ -1,8 +1,9 @@
 """Runner of the dryness states (the README's main job), ``cellsph-run-states``.
 
 Runs every dryness state deck ``inputs/<state>.lmp`` (stage 1: turgor 200, 150, 100, 50,
-0 kPa; stage 2: X/X0 = 0.8, 0.6, 0.4, 0.2) on the requested MPI ranks, one after the
-other, each until its steady state (docs/decks.md), with a progress line per state.
+0 kPa; stage 2: X/X0 = 0.8, 0.6, 0.4, 0.2), each until its steady state (docs/decks.md), with a
+progress line per state.  By default as many states run side by side as there are usable cores,
+one MPI rank each, the longest expected first (``--jobs``/``--np`` set them).
 An interrupted sweep resumes: a state with a ``final.txt`` is done and skipped; a state
 with restart files continues from the newest one.  With ``--chain`` each state starts from
 the steady output (``final.data``) of the state before it, in the order above, instead of
@@ -21,6 +22,7 @@ import argparse
 import csv
 import hashlib
 import json
+import os
 import subprocess
 import sys
 import threading
@@ -87,6 +89,37 @@ def launch_problem(mpi: str, nprocs: int, data: Path, nw: int) -> str | None:
     if not data.is_file():
         return f"no data file {data}; make it with cellsph-build-cell -o {data} --nw {nw}"
     return None
+
+
+def usable_cores() -> int:
+    """The cores this process may run on (its CPU affinity where the system tells it)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:
+        return max(1, os.cpu_count() or 1)
+
+
+def layout(jobs: int, nprocs: int, nstates: int, chain: bool = False,
+           cores: int | None = None) -> tuple[int, int]:
+    """(states side by side, ranks per state) for ``nstates`` states to run; 0 means auto: as many
+    states side by side as the cores and the states allow (1 with ``chain``), then the cores shared
+    out between them.  Two 1-rank states side by side beat one 2-rank state after the other on 2 cores
+    (docs/decks.md, 'Using the cores')."""
+    cores = cores or usable_cores()
+    if jobs == 0:
+        jobs = 1 if chain else max(1, min(cores // max(nprocs, 1), nstates))
+    if nprocs == 0:
+        nprocs = max(1, cores // jobs)
+    return jobs, nprocs
+
+
+def expected_cost(state: State) -> float:
+    """A state's expected share of a sweep's time (rank only), from the measured sweeps: the stage-2
+    states run to or near the guard and the lower X/X0 the longer a step, then turgor_000 (guard), then
+    the other stage-1 states.  Side by side, the longest start first, so the last do not run alone."""
+    if state.stage == 2 and state.xfrac is not None:
+        return 2.0 + (1.0 - state.xfrac)
+    return 1.5 if state.turgor == 0.0 else 1.0
 
 
 def read_final(path: Path) -> dict[str, float | str]:
@@ -233,9 +266,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--out", default="results", help="output directory (default %(default)s)")
     ap.add_argument("--nw", type=int, default=100, help="wall particles n_w; inputs/data/cell_nw<N>.data "
                     "must exist (100 and 40 ship; make others with cellsph-build-cell) (default %(default)s)")
-    ap.add_argument("--np", type=int, default=2, dest="nprocs", help="MPI ranks per state (default %(default)s)")
-    ap.add_argument("--jobs", type=int, default=1, help="states run side by side (default %(default)s); whether --np 1 "
-                    "--jobs 2 beats --np 2 on 2 cores is measured in docs/results/report.md, part 1")
+    ap.add_argument("--np", type=int, default=0, dest="nprocs", help="MPI ranks per state (default 0: the usable "
+                    "cores / --jobs)")
+    ap.add_argument("--jobs", type=int, default=0, help="states run side by side (default 0: as many as the usable "
+                    "cores and the states left allow, 1 with --chain); on 2 cores two 1-rank states side by side "
+                    "give 1.28-1.30 times the throughput of one 2-rank state after the other (docs/decks.md, "
+                    "'Using the cores')")
     ap.add_argument("--states", default="all",
                     help="comma-separated state names (default: all nine, fresh first)")
     ap.add_argument("--var", nargs=2, action="append", default=[], metavar=("NAME", "VALUE"),
@@ -251,8 +287,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--quiet", action="store_true", help="no live progress inside a state (on a terminal a bar "
                     "per state; otherwise a line per minute with the step, the steady-state distance and the time left)")
     ns = ap.parse_args(argv)
-    if ns.jobs < 1 or ns.nprocs < 1:
-        print(f"cellsph-run-states: error: --jobs {ns.jobs} and --np {ns.nprocs} must be >= 1", file=sys.stderr)
+    if ns.jobs < 0 or ns.nprocs < 0:
+        print(f"cellsph-run-states: error: --jobs {ns.jobs} and --np {ns.nprocs} must be >= 1 (or 0: auto)",
+              file=sys.stderr)
         return 2
     if ns.chain and ns.jobs > 1:
         print(f"cellsph-run-states: error: --chain runs each state from the one before it: --jobs {ns.jobs} "
@@ -275,7 +312,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     # the decks' data file: the shipped cell of this n_w, or the one passed as --var datafile
     given = dict(ns.var or []).get("datafile")
     data = Path(given) if given else REPO_ROOT / "inputs" / "data" / f"cell_nw{ns.nw}.data"
-    problem = launch_problem(ns.mpi, ns.nprocs, data, ns.nw)
+    jobs, nprocs = layout(ns.jobs, ns.nprocs, len(states), ns.chain)
+    problem = launch_problem(ns.mpi, nprocs, data, ns.nw)
     if problem:
         print(f"cellsph-run-states: error: {problem}", file=sys.stderr)
         return 2
@@ -318,8 +356,23 @@ def main(argv: Sequence[str] | None = None) -> int:
         if not (outdir / "final.txt").is_file():
             todo.append((k, s))
 
+    if todo and (ns.jobs == 0 or ns.nprocs == 0):
+        # auto: laid out for the states left to run (a resumed sweep may have one left, given all the cores)
+        again = layout(ns.jobs, ns.nprocs, len(todo), ns.chain)
+        if again[1] != nprocs:
+            problem = launch_problem(ns.mpi, again[1], data, ns.nw)
+            if problem:
+                print(f"cellsph-run-states: error: {problem}", file=sys.stderr)
+                return 2
+        jobs, nprocs = again
+    if jobs > 1:
+        todo.sort(key=lambda item: expected_cost(item[1]), reverse=True)
+    if todo:
+        print(f"cellsph-run-states: {len(todo)} state(s) to run, {jobs} side by side on {nprocs} rank(s) each",
+              flush=True)
+
     d0 = param("D0")
-    slots = list(range(ns.jobs))            # terminal rows of the progress bars side by side
+    slots = list(range(jobs))               # terminal rows of the progress bars side by side
     lock = threading.Lock()
 
     def one(item: tuple[int, State]) -> str | None:
@@ -337,9 +390,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                 return None
         with lock:
             row = slots.pop(0)
-        print(f"[{k}/{len(states)}] {s.name:13s} running on {ns.nprocs} rank(s) ...", flush=True)
+        print(f"[{k}/{len(states)}] {s.name:13s} running on {nprocs} rank(s) ...", flush=True)
         try:
-            wall, resumed = run_state(s, out, ns.nprocs, svars, ns.mpi,
+            wall, resumed = run_state(s, out, nprocs, svars, ns.mpi,
                                       progress=None if ns.quiet else f"[{k}/{len(states)}] {s.name:13s}", position=row)
         except RuntimeError as exc:
             return str(exc)
@@ -363,7 +416,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 errors.append(e)
                 break
     else:
-        with ThreadPoolExecutor(max_workers=ns.jobs) as pool:
+        with ThreadPoolExecutor(max_workers=jobs) as pool:
             errors = [e for e in pool.map(one, todo) if e]
     if errors:
         for e in errors:
