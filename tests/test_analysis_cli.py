@@ -94,6 +94,22 @@ def test_frames_one_and_two_ranks_identical(tmp_path) -> None:
     assert float(rows[0]["A_A0"]) == pytest.approx((0.998 / 1.002) ** 2, rel=1e-12)
 
 
+def test_frame_times_take_the_runs_time_step(tmp_path) -> None:
+    """time = step x dt: dt from the last 'timestep' command of the log.lammps beside the dump (a stage-1 deck's
+    2e-9 s), Table 1's 1e-9 s without a log, and --dt over both."""
+    d = make_states(tmp_path / "results") / "model_X0.6"
+    args = ("frames", d / "dump.lammpstrj", "--data", d / "cell.data", "-o")
+
+    def times(*extra: str) -> list[float]:
+        cli(*args, tmp_path / "f.csv", *extra)
+        return [float(r["time_s"]) for r in read(tmp_path / "f.csv")]
+
+    assert times() == pytest.approx([0.0, 1e-6, 2e-6], rel=1e-12)
+    (d / "log.lammps").write_text("timestep        ${dt}\ntimestep        1e-9\nrun 0\ntimestep        2e-9\n")
+    assert times() == pytest.approx([0.0, 2e-6, 4e-6], rel=1e-12)
+    assert times("--dt", "5e-10") == pytest.approx([0.0, 5e-7, 1e-6], rel=1e-12)
+
+
 def test_variants_normalised_separately(tmp_path) -> None:
     res = make_states(tmp_path / "results", variants=("model 1", "model 2"))
     cli("table", "--manifest", res / "manifest.csv", "-o", tmp_path / "t.csv", "--figure", tmp_path / "f.png", "-q")

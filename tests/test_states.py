@@ -138,7 +138,8 @@ def test_time_step_past_the_stability_limit_is_warned_at_setup(tmp_path, dt, war
 def test_consistency_error_over_the_window_and_virial_pressure(tmp_path) -> None:
     from cellsph.measure.io import thermo_series
 
-    f = run_state(tmp_path, "fresh", nprocs=1, maxsteps=20000, thermoevery=2000, restartevery=20000)  # check 2000, window 10
+    f = run_state(tmp_path, "fresh", nprocs=1, maxsteps=20000, thermoevery=2000, restartevery=20000,
+                  check=2000)                                                      # window 10: the last 10 rows
     cerr = thermo_series(f["outdir"] / "log.lammps").column("v_cerr")[-10:]        # the window's samples
     assert f["cerrmean"] == pytest.approx(cerr.mean(), rel=1e-7)
     assert f["cerrstd"] == pytest.approx(cerr.std(), rel=1e-6)

@@ -22,7 +22,7 @@ from typing import Sequence
 import numpy as np
 
 from .geometry import GeometryError, minimum_image
-from .io import AnalysisError, Dump, read_data, thermo_series
+from .io import AnalysisError, Dump, log_timestep, read_data, thermo_series
 from .cell import CellTopology, atom_rows, wall_polygon
 from .parallel import rank_size
 from .table import (RunSpec, TABLE_COLUMNS, parse_x, frame_table_columns, measure_dump, normalise_frames,
@@ -32,7 +32,8 @@ PROG = "cellsph-analyse"
 
 
 def _common(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--dt", type=float, default=1e-9, help="time step in s, time = step*dt (default %(default)s)")
+    p.add_argument("--dt", type=float, default=None, help="time step in s, time = step*dt (default: the last "
+                   "'timestep' of the log.lammps beside each dump, else Table 1's 1e-9)")
     p.add_argument("--pressure", metavar="COLUMN",
                    help="per-atom pressure column of the dump (default: the first whose name contains 'press')")
     p.add_argument("--cell", type=int, metavar="MOL",
@@ -203,10 +204,9 @@ def cmd_timeseries(ns: argparse.Namespace) -> int:
         th = thermo_series(ns.log)
         if "Time" in th.columns:
             t = th.column("Time")
-        elif "Step" in th.columns:
-            t = th.column("Step") * ns.dt
         else:
-            t = np.arange(len(th.data)) * ns.dt
+            dt = ns.dt if ns.dt is not None else log_timestep(ns.log)
+            t = th.column("Step") * dt if "Step" in th.columns else np.arange(len(th.data)) * dt
         cols = ns.columns.split(",") if ns.columns else [c for c in th.columns if c not in _SKIP]
         for c in cols:
             if c not in th.columns:

@@ -341,3 +341,27 @@ def thermo_series(path: str | Path) -> ThermoBlock:
             d = d[1:]
         parts.append(d)
     return ThermoBlock(cols, np.vstack(parts))
+
+
+#: Table 1's time step (s): the time step of a dump whose run left no log beside it
+TABLE1_DT = 1e-9
+_TIMESTEP = re.compile(r"^timestep\s+([-+0-9.eE]+)\s*$")
+
+
+def log_timestep(log: str | Path, default: float = TABLE1_DT) -> float:
+    """The last ``timestep`` command echoed in LAMMPS log file ``log`` (s), else ``default``."""
+    found = None
+    if Path(log).is_file():
+        with Path(log).open(errors="replace") as fh:
+            for line in fh:
+                if line.startswith("timestep"):
+                    m = _TIMESTEP.match(line.strip())
+                    if m:
+                        found = float(m.group(1))
+    return default if found is None else found
+
+
+def dump_timestep(dump: str | Path, default: float = TABLE1_DT) -> float:
+    """The time step (s) of the run that wrote ``dump``: the last ``timestep`` of the ``log.lammps``
+    beside it (the stage-1 state decks run at 2e-9 s, the others at 1e-9 s), else ``default``."""
+    return log_timestep(Path(dump).parent / "log.lammps", default)

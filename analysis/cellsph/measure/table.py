@@ -28,7 +28,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .io import AnalysisError, Dump, read_data
+from .io import AnalysisError, Dump, dump_timestep, read_data
 from .cell import FRAME_NAMES, SHAPE, CellTopology, measure_frame
 from .format import fmt
 from .parallel import parallel_map
@@ -75,7 +75,7 @@ class _RunCache:
 
 
 def measure_dump(dump_path: str | Path, data_path: str | Path, frames: Sequence[int] | None = None,
-                 dt: float = 1e-9, pressure: str | None = None, quiet: bool = False,
+                 dt: float | None = None, pressure: str | None = None, quiet: bool = False,
                  cell: int | None = None) -> list[dict]:
     """Rows of :data:`FRAME_COLUMNS` for ``frames`` (default: all) of one dump, over the MPI ranks;
     ``cell`` = molecule ID of the cell to measure (default: the data file holds one cell)."""
@@ -85,10 +85,11 @@ def measure_dump(dump_path: str | Path, data_path: str | Path, frames: Sequence[
         raise AnalysisError(f"dump {dump_path} has {dump.n_atoms} atoms, data file {data_path} has "
                             f"{len(cell.topology.ids)}")
     ks = list(range(len(dump))) if frames is None else [k % len(dump) for k in frames]
+    step_dt = dt if dt is not None else dump_timestep(dump_path)
 
     def one(k: int) -> dict:
         d, c = cache.get(str(dump_path), str(data_path))
-        return measure_frame(c, d.frame(k), dt, str(dump_path))
+        return measure_frame(c, d.frame(k), step_dt, str(dump_path))
 
     return parallel_map(one, ks, quiet=quiet, desc="frames")
 
@@ -162,7 +163,7 @@ def read_manifest(path: str | Path) -> list[RunSpec]:
     return specs
 
 
-def summarise_run(spec: RunSpec, window: int = 1, dt: float = 1e-9, pressure: str | None = None,
+def summarise_run(spec: RunSpec, window: int = 1, dt: float | None = None, pressure: str | None = None,
                   cache: _RunCache | None = None) -> dict:
     """Mean and standard deviation of every frame column over the last ``window`` frames of a run."""
     cache = cache or _RunCache(pressure)
@@ -172,7 +173,8 @@ def summarise_run(spec: RunSpec, window: int = 1, dt: float = 1e-9, pressure: st
                             f"{len(cell.topology.ids)}")
     n = len(dump)
     ks = range(max(0, n - window), n)
-    rows = [measure_frame(cell, dump.frame(k), dt, spec.dump) for k in ks]
+    step_dt = dt if dt is not None else dump_timestep(spec.dump)
+    rows = [measure_frame(cell, dump.frame(k), step_dt, spec.dump) for k in ks]
     out: dict = {"frames": len(rows), "step": rows[-1]["step"]}
     for c in FRAME_NAMES:
         if c in ("step",):
@@ -200,7 +202,7 @@ def _reference_index(specs: list[RunSpec], members: list[int]) -> int:
     return members[0]
 
 
-def states_table(specs: Sequence[RunSpec], window: int = 1, dt: float = 1e-9, pressure: str | None = None,
+def states_table(specs: Sequence[RunSpec], window: int = 1, dt: float | None = None, pressure: str | None = None,
                  quiet: bool = False, cell: int | None = None) -> list[dict]:
     """The normalised table of the dryness states (rows of :data:`TABLE_COLUMNS`), over the MPI ranks.
 

@@ -20,6 +20,7 @@ import re
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
+from typing import Mapping
 
 from .. import REPO_ROOT
 
@@ -65,3 +66,33 @@ def param(name: str, path: Path = PARAMS_FILE) -> float | str:
         return p.value
     except ValueError:
         return p.text
+
+
+#: the decks' run-control step counts and the model time (s) each is derived from (inputs/params.lmp)
+STEP_TIMES = {"maxsteps": "maxtime", "minsteps": "mintime", "check": "checktime"}
+
+_STAGE = re.compile(r"^variable\s+stage\s+index\s+(\d+)", re.MULTILINE)
+
+
+def deck_stage(deck: Path | str) -> int:
+    """The ``stage`` a deck sets before it includes params.lmp (1: a stage-1 state deck), else 0."""
+    m = _STAGE.search(Path(deck).read_text())
+    return int(m.group(1)) if m else 0
+
+
+def deck_dt(variables: Mapping[str, str], stage: int = 0) -> float:
+    """The time step (s) of a deck run with ``-var`` ``variables``: their ``dt``, else ``dtstage1`` for a
+    stage-1 state deck, else Table 1's ``dt`` (the rule of params.lmp)."""
+    if "dt" in variables:
+        return float(variables["dt"])
+    return float(param("dtstage1") if int(float(variables.get("stage", stage))) == 1 else param("dt"))
+
+
+def run_steps(name: str, variables: Mapping[str, str], stage: int = 0) -> int:
+    """``maxsteps``, ``minsteps`` or ``check`` of such a run: the ``-var`` value, else its model time
+    (``maxtime``, ``mintime``, ``checktime``) over the run's time step, rounded as the deck rounds it."""
+    if name in variables:
+        return int(float(variables[name]))
+    t = float(variables.get(STEP_TIMES[name], param(STEP_TIMES[name])))
+    return int(round(t / deck_dt(variables, stage)))
+

@@ -24,7 +24,7 @@ from typing import Iterable, Mapping, Sequence
 
 import numpy as np
 
-from ..model.params import param
+from ..model.params import param, run_steps
 
 
 @dataclass(frozen=True)
@@ -73,15 +73,17 @@ class Criterion:
     check: int          #: steps between samples
 
     @classmethod
-    def from_params(cls, overrides: Mapping[str, object] | None = None) -> "Criterion":
-        """The decks' criterion, with ``-var`` style ``overrides`` (name -> value)."""
+    def from_params(cls, overrides: Mapping[str, object] | None = None, stage: int = 0) -> "Criterion":
+        """The decks' criterion, with ``-var`` style ``overrides`` (name -> value), for a deck of ``stage``
+        (1: a stage-1 state deck, whose step counts follow its time step dtstage1)."""
         o = dict(overrides or {})
 
         def get(name: str) -> float:
             return float(o[name]) if name in o else float(param(name))
 
+        svars = {k: str(v) for k, v in o.items()}
         return cls(tol=get("tol"), k=get("steadyk"), baseline=int(get("baseline")), vtol=get("vtol"),
-                   minsteps=int(get("minsteps")), check=int(get("check")))
+                   minsteps=run_steps("minsteps", svars, stage), check=run_steps("check", svars, stage))
 
     def bounds(self, steps: Sequence[float], mass: Sequence[float], area: Sequence[float]) -> tuple[Drift, Drift]:
         """(:class:`Drift` of the mass, of the area) over the newest ``baseline`` samples."""

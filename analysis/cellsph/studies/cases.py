@@ -9,8 +9,8 @@
 
 Sensitivity protocol (cheaper than the decks' defaults, checked against them in the report):
 six states (fresh, 100 kPa, 0 kPa; X/X0 = 0.6, 0.4, 0.2), steady-state tolerance 1e-2
-instead of the decks' 1e-3 (the drift bound over the baseline, docs/decks.md), stage 1 capped at 3e5 steps, stage 2 ramping the mass over 2e5 steps and
-capped at 3.5e5 steps.  Every run of part 1 and 3 uses one MPI rank (two side by side) except
+instead of the decks' 1e-3 (the drift bound over the baseline, docs/decks.md), stage 1 capped at 0.3 ms, stage 2 ramping the
+mass over 2e5 steps (0.2 ms) and capped at 0.35 ms.  Every run of part 1 and 3 uses one MPI rank (two side by side) except
 the resolution axis' 2-rank runs, which run alone.
 """
 
@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ..model.params import param
+from ..model.params import deck_dt, deck_stage, param, run_steps
 from ..runs.cache import EPS0_DEFAULT, Run, make_run
 
 #: Table 1's resolution n_w
@@ -33,8 +33,8 @@ def times(name: str, factor: float) -> str:
 
 #: output cadence of every study run (not part of a run's key)
 IO = {"dumpevery": "100000", "restartevery": "50000", "thermoevery": "10000"}
-#: Part 1: the guard of the fresh-state runs (the resolution axis' runs at 800 000 steps)
-GUARD = 800000
+#: Part 1: the guard of the fresh-state runs (model time, s: 800 000 steps at 1e-9 s)
+GUARD = 8e-4
 
 
 #: a batch job's wall time: part 1's measured 1-rank cost (about 160 ns per particle-step, n_w = 40..160,
@@ -44,17 +44,22 @@ WALL_MARGIN = 3.0
 
 
 def walltime_hours(run: Run) -> float:
-    """The wall time (h) to request for ``run`` as a batch job: its guard (the decks' default
-    1e6 steps without one) x its particles (n_w + about 0.08 n_w^2 fluid) x the measured cost,
+    """The wall time (h) to request for ``run`` as a batch job: its guard in steps (the decks' default
+    maxtime / dt without one) x its particles (n_w + about 0.08 n_w^2 fluid) x the measured cost,
     with no speed-up assumed for more ranks."""
-    steps = int(run.vars.get("maxsteps", param("maxsteps")))
+    steps = run_steps("maxsteps", run.vars, deck_stage(_deck_path(run.deck)))
     particles = run.nw + 0.08 * run.nw ** 2
     return max(0.25, round(WALL_MARGIN * steps * particles * WALL_NS_PER_PARTICLE_STEP * 1e-9 / 3600, 2))
 
 
+def _deck_path(deck: str):
+    from .. import REPO_ROOT
+    return REPO_ROOT / "inputs" / f"{deck}.lmp"
+
+
 def fresh(nw: int = NW, nprocs: int = 1, eps0: float = EPS0_DEFAULT, **var: object) -> Run:
-    """The fresh state with the decks' steady-state criterion and part 1's guard."""
-    var.setdefault("maxsteps", GUARD)
+    """The fresh state with the decks' steady-state criterion and part 1's guard (model time)."""
+    var.setdefault("maxtime", GUARD)
     return make_run("fresh", nw, nprocs, eps0, IO, **var)
 
 
@@ -77,40 +82,38 @@ TIME_STEPS = (0.5e-9, 1e-9, 2e-9, 4e-9, 8e-9)
 
 
 def part1_points(resolutions=RESOLUTIONS, h0=H0_RATIOS, eps0=EPS0_RATIOS, dts=TIME_STEPS, nw: int = NW,
-                 guard: int = GUARD) -> list[Point]:
+                 guard: float = GUARD) -> list[Point]:
     """Every run of part 1 (the base setting appears on every axis; it is one run)."""
     pts: list[Point] = []
     for n in resolutions:
         for p in (1, 2):
             pts.append(Point(f"n_w ({p} rank{'s' if p > 1 else ''})", n, f"n_w = {n}",
-                             fresh(n, p, maxsteps=guard)))
+                             fresh(n, p, maxtime=guard)))
     # the decks scale the contact strength with the load per fluid particle (contactscale yes:
     # f0 ~ x0^2, Table 1 at n_w = 100); against it, Table 1's f0 at every n_w (contactscale no)
     for n in resolutions:
-        run = fresh(n, 1, maxsteps=guard) if n == nw else fresh(n, 1, maxsteps=guard, contactscale="no")
+        run = fresh(n, 1, maxtime=guard) if n == nw else fresh(n, 1, maxtime=guard, contactscale="no")
         pts.append(Point(FIXED_CONTACT_AXIS, n, f"n_w = {n}, Table 1's f0 (unscaled)", run))
     for p in (1, 2):
         ranks = f" ({p} rank{'s' if p > 1 else ''})"
         for r in h0:
-            run = fresh(nw, p, maxsteps=guard) if r == param("h0ratio") else fresh(nw, p, maxsteps=guard, h0ratio=r)
+            run = fresh(nw, p, maxtime=guard) if r == param("h0ratio") else fresh(nw, p, maxtime=guard, h0ratio=r)
             pts.append(Point("h0/x0" + ranks, r, f"h0/x0 = {r:g}", run))
         for e in eps0:
-            pts.append(Point("eps0/x0" + ranks, e, f"eps0/x0 = {e:g}", fresh(nw, p, eps0=e, maxsteps=guard)))
-    dt0 = param("dt")
+            pts.append(Point("eps0/x0" + ranks, e, f"eps0/x0 = {e:g}", fresh(nw, p, eps0=e, maxtime=guard)))
+    dt0 = deck_dt({}, stage=1)         # the fresh deck's own step (dtstage1)
     for dt in dts:
-        s = dt0 / dt
         if dt == dt0:
-            run = fresh(nw, maxsteps=guard)
-        elif dt > dt0:   # beyond the default step: the hard-case runs (their guard)
+            run = fresh(nw, maxtime=guard)
+        elif dt > dt0:   # beyond the deck's step: the hard-case runs (their guard)
             run = hard_case(f"dt_{dt:.0e}".replace("e-0", "e-")).run()
-        else:             # steady-state window and guard in the same physical time
-            run = fresh(nw, maxsteps=int(guard * s), dt=f"{dt:.0e}", check=int(param("check") * s),
-                        minsteps=int(param("minsteps") * s))
+        else:             # the decks' sampling and guard are model times: the same at any dt
+            run = fresh(nw, maxtime=guard, dt=f"{dt:.0e}")
         pts.append(Point("dt (1 rank)", dt, f"dt = {dt:g} s", run))
         if dt < dt0:     # the stable steps also on 2 ranks (the unstable ones fail the same way)
             pts.append(Point("dt (2 ranks)", dt, f"dt = {dt:g} s", run.with_(nprocs=2)))
         elif dt == dt0:
-            pts.append(Point("dt (2 ranks)", dt, f"dt = {dt:g} s", fresh(nw, 2, maxsteps=guard)))
+            pts.append(Point("dt (2 ranks)", dt, f"dt = {dt:g} s", fresh(nw, 2, maxtime=guard)))
     return pts
 
 
@@ -136,11 +139,11 @@ class Case:
     var: dict[str, str] = field(default_factory=dict)
     xfrac: float | None = None
     nw: int = NW
-    remedy: str = ""          #: the failure mechanism found and what stabilises it
-    guard: int | None = None  #: this case's own guard (steps), else the matrix's
+    remedy: str = ""            #: the failure mechanism found and what stabilises it
+    guard: float | None = None  #: this case's own guard (model time, s), else the matrix's
 
-    def run(self, guard: int = 700000) -> Run:
-        return make_run(self.deck, self.nw, 1, io=IO, maxsteps=self.guard or guard, **self.var)
+    def run(self, guard: float = 7e-4) -> Run:
+        return make_run(self.deck, self.nw, 1, io=IO, maxtime=self.guard or guard, **self.var)
 
 
 # mechanisms and remedies found for the hard cases (docs/results/report.md, part 2)
@@ -156,13 +159,15 @@ _LP_EXPLICIT = ("The explicit Eq. 17 step takes more than a particle's mass in o
     'naming L_p). Remedy built: `transfer Lp Pi implicit` (`-var implicit yes`), backward-Euler Eq. 17 '
     'per particle.')
 _LP_IMPLICIT = ('The remedy of lp_x100 / lp_x200.')
-_STAGE2_SLOW = ('Keeps every invariant; 4e5 of the 7e5 steps are the ramp and the softer or stiffer wall settles slowly: '
-    'the same case with a 1.5e6-step guard (next rows) tells whether a longer run finishes it.')
-_RESOLUTION = ('Stable. The fluid-wall contact (r0 = 1.15 x0, f0 in N m) was tuned at n_w = 100; its equilibrium gap'
-    ' in units of x0 changes with resolution, hence the consistency error.')
-_DT = ("The limit is the wall-fluid contact, not the fluid's sound speed: the fluid starts 0.4 x0 from the "
-    "wall inside r0 = 1.15 x0 and is thrown off it. Keep Table 1's 1e-9 s (a softer contact start would "
-    'allow more).')
+_STAGE2_SLOW = ('Keeps every invariant; 0.4 of the 0.7 ms are the ramp and the softer or stiffer wall settles slowly: '
+    'the same case with a 1.5 ms guard (next rows) tells whether a longer run finishes it.')
+_RESOLUTION = ('The coarsest and finest cells of the study with the decks\' contact (its strengths scaled as x0^2, '
+    'contactscale yes); their consistency errors beside the other resolutions: part 1, n_w axis.')
+_DT = ("The fresh deck runs at dtstage1 = 2e-9 s; pair sph/cellfluid warns above the fluid's acoustic limit "
+    '0.25 h/c (4e-9 s at n_w = 100). The verdict says whether the cell holds at this step.')
+_DT_STAGE2 = ('Stage 2 starts from the built cell at P_T = 0: the first steps stir the fluid to a few m/s, and at '
+    '2e-9 s that start-up is what breaks or inflates the cell (docs/results/timestep.md); the stage-2 decks '
+    "keep Table 1's 1e-9 s.")
 _LONGER = 'Does a longer run reach the steady state? (the verdict says)'
 
 HARD_CASES = (
@@ -192,20 +197,20 @@ HARD_CASES = (
          remedy=_STAGE2_SLOW),
     Case("fa_10", "moisture_040", "X/X0 = 0.4, attraction 10 f0_a", {"f0a": times("f0a", 10)}, 0.4,
          remedy=_STAGE2_SLOW),
-    Case("stiff_8E_long", "moisture_020", "stiff_8E with a 1.5e6-step guard", {"G": times("G", 8)}, 0.2,
-         remedy=_LONGER, guard=1500000),
-    Case("kb_0.01_long", "moisture_040", "kb_0.01 with a 1.5e6-step guard", {"kb": times("kb", 0.01)}, 0.4,
-         remedy=_LONGER, guard=1500000),
-    Case("kb_100_long", "moisture_040", "kb_100 with a 1.5e6-step guard", {"kb": times("kb", 100)}, 0.4,
-         remedy=_LONGER, guard=1500000),
-    Case("fa_10_long", "moisture_040", "fa_10 with a 1.5e6-step guard", {"f0a": times("f0a", 10)}, 0.4,
-         remedy=_LONGER, guard=1500000),
+    Case("stiff_8E_long", "moisture_020", "stiff_8E with a 1.5 ms guard", {"G": times("G", 8)}, 0.2,
+         remedy=_LONGER, guard=1.5e-3),
+    Case("kb_0.01_long", "moisture_040", "kb_0.01 with a 1.5 ms guard", {"kb": times("kb", 0.01)}, 0.4,
+         remedy=_LONGER, guard=1.5e-3),
+    Case("kb_100_long", "moisture_040", "kb_100 with a 1.5 ms guard", {"kb": times("kb", 100)}, 0.4,
+         remedy=_LONGER, guard=1.5e-3),
+    Case("fa_10_long", "moisture_040", "fa_10 with a 1.5 ms guard", {"f0a": times("f0a", 10)}, 0.4,
+         remedy=_LONGER, guard=1.5e-3),
     Case("nw40", "fresh", "fresh cell, n_w = 40", {}, None, 40,
          remedy=_RESOLUTION),
     Case("nw160", "fresh", "fresh cell, n_w = 160", {}, None, 160,
          remedy=_RESOLUTION),
-    Case("dt_2e-9", "fresh", "fresh cell, dt = 2e-9 s", {"dt": "2e-9"},
-         remedy=_DT),
+    Case("dt_2e-9_x060", "moisture_060", "X/X0 = 0.6, dt = 2e-9 s (the ramp's 0.4 ms in 2e5 steps)",
+         {"dt": "2e-9", "rampsteps": "200000"}, 0.6, remedy=_DT_STAGE2),
     Case("dt_4e-9", "fresh", "fresh cell, dt = 4e-9 s (the acoustic limit 0.25 h/c)", {"dt": "4e-9"},
          remedy=_DT),
     Case("dt_8e-9", "fresh", "fresh cell, dt = 8e-9 s (twice the acoustic limit)", {"dt": "8e-9"},
@@ -217,8 +222,8 @@ HARD_CASES = (
 #: (deck, X/X0 or None for stage 1) of the sensitivity protocol
 SENS_STATES = (("fresh", None), ("turgor_100", None), ("turgor_000", None),
                ("moisture_060", 0.6), ("moisture_040", 0.4), ("moisture_020", 0.2))
-SENS_STAGE1 = {"tol": "1e-2", "maxsteps": "300000"}
-SENS_STAGE2 = {"tol": "1e-2", "maxsteps": "350000", "rampsteps": "200000"}
+SENS_STAGE1 = {"tol": "1e-2", "maxtime": "3e-4"}
+SENS_STAGE2 = {"tol": "1e-2", "maxtime": "3.5e-4", "rampsteps": "200000"}
 
 
 @dataclass(frozen=True)
@@ -293,7 +298,7 @@ class Plan:
     part1: tuple[Point, ...]                      #: part 1's points
     bench: tuple[Run, ...]                        #: part 1's timings, alone on the machine
     hard: tuple[Case, ...]                        #: part 2's cases
-    hard_guard: int                               #: part 2's guard (steps), unless a case has its own
+    hard_guard: float                             #: part 2's guard (model time, s), unless a case has its own
     studies: tuple[Study, ...]                    #: part 3's studies
     states: tuple[tuple[str, float | None], ...]  #: part 3's (deck, X/X0) per variant
     stage1: dict[str, str]                        #: part 3's protocol of the stage-1 states

@@ -31,7 +31,7 @@ import numpy as np
 from cellsph.measure.cell import detached_fraction
 from cellsph.measure.io import Dump
 from cellsph.measure.table import measure_dump
-from cellsph.model.params import param
+from cellsph.model.params import deck_dt, param
 
 REPO = Path(__file__).resolve().parents[3]
 
@@ -193,7 +193,7 @@ def write_report(path: Path, variants: list[Variant], fresh: dict, dts: dict, st
                 continue
             s = f"{f['cerr_mean_pct']:+.3f} +- {f['cerr_std_pct']:.3f}" + ("" if f["steady"] else " (guard)")
             cells.append(s)
-            rows_csv.append({"variant": v.name, "kind": "fresh", "nw": n, "dt": param("dt"), **f})
+            rows_csv.append({"variant": v.name, "kind": "fresh", "nw": n, "dt": deck_dt(v.var, stage=1), **f})
         L.append(f"| {v.name} | " + " | ".join(cells) + " |")
     if dtlist:
         L += ["", f"## Larger time steps (fresh cell, n_w = {nw2}): stable and steady?", "",
@@ -227,7 +227,7 @@ def write_report(path: Path, variants: list[Variant], fresh: dict, dts: dict, st
                     f"{f[c]:.0f}" if c in ("sign_changes",) else
                     ("yes" if f[c] else "no") if c == "steady" else f"{f[c]:.3f}" for c in cols]
             L.append(f"| {v.name} | {s} | " + " | ".join(vals) + " |")
-            rows_csv.append({"variant": v.name, "kind": s, "nw": nw2, "dt": param("dt"), **f})
+            rows_csv.append({"variant": v.name, "kind": s, "nw": nw2, "dt": deck_dt(v.var), **f})
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(L) + "\n")
     keys = sorted({k for r in rows_csv for k in r}, key=lambda k: (k not in ("variant", "kind", "nw", "dt"), k))

@@ -206,7 +206,7 @@ def _end(fr: Fresh) -> str:
 def _base_setting() -> str:
     t = parameters()
     return (f"n_w = {t['nw'].text}, h0/x0 = {t['h0ratio'].text}, eps0/x0 = {t['eps0ratio'].text}, "
-            f"dt = {t['dt'].text} s")
+            f"dt = {t['dtstage1'].text} s, the stage-1 decks' step")
 
 
 def write(r: Part1, figdir: Path, stem: str) -> list[str]:

@@ -26,7 +26,7 @@ class Verdict:
 
 @dataclass(frozen=True)
 class Part2:
-    guard: int
+    guard: float          #: the guard (model time, s)
     verdicts: list[Verdict]
 
     @property
@@ -42,7 +42,7 @@ class Part2:
         return [v.case.name for v in self.verdicts if v.verdict == SLOW]
 
 
-def judge(cache: Cache, c: S.Case, guard: int) -> Verdict:
+def judge(cache: Cache, c: S.Case, guard: float) -> Verdict:
     """The checks of one case: a clean LAMMPS exit, finite values, no fluid outside the wall, no wall
     self-crossing, the stage-2 mass within 1 % of its target, the steady state before the guard."""
     from ..measure.table import measure_dump
@@ -80,7 +80,7 @@ def compute(cache: Cache, plan: S.Plan) -> Part2:
 
 def write(r: Part2) -> list[str]:
     lines = ["## 2. Stability on hard cases", "",
-             f"Each case: one deck with overrides, 1 rank, guard {r.guard} steps, checked for a clean LAMMPS "
+             f"Each case: one deck with overrides, 1 rank, guard {r.guard * 1e3:g} ms of model time, checked for a clean LAMMPS "
              "exit, finite values, no fluid particle outside the wall polygon, no wall self-crossing, fluid mass "
              "within 1 % of its target (stage 2) and the steady state before the guard.", ""]
     rows = [[v.case.name, v.case.what, v.verdict, v.why.replace("|", "/"), v.case.remedy] for v in r.verdicts]

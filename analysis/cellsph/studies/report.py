@@ -30,11 +30,12 @@ def plan(parts: Sequence[int], tiny: bool = False) -> S.Plan:
     """The runs of the requested parts (and, for tiny, the miniature settings)."""
     if tiny:
         guard = 3000
+        dt1 = S.deck_dt({}, stage=1)
         p1 = S.part1_points(resolutions=(40,), h0=(S.param("h0ratio"), 1.45), eps0=(S.EPS0_DEFAULT, 0.5),
-                            dts=(S.param("dt"),), nw=40, guard=guard)
+                            dts=(dt1,), nw=40, guard=guard * dt1)
         hard = (S.Case("tiny_lp_x100", "fresh", "n_w = 40, L_p x 100 (explicit)", {"Lp": S.times("Lp", 100)}, None, 40),
                 S.Case("tiny_jump", "moisture_020", "n_w = 40, X/X0 = 0.2 at once", {"rampsteps": "1"}, 0.2, 40))
-        hard_guard = guard
+        hard_guard = guard * dt1
         states = (("fresh", None), ("moisture_020", 0.2))
         stage1 = {"tol": "1e-4", "maxsteps": str(guard), "minsteps": "1000", "check": "500"}
         stage2 = {"tol": "1e-4", "maxsteps": str(guard), "rampsteps": "2000", "minsteps": "1000", "check": "500"}
@@ -44,7 +45,7 @@ def plan(parts: Sequence[int], tiny: bool = False) -> S.Plan:
                                                 next(u for u in st.variants if not u.base)]),
                                 st.paper) for st in S.STUDIES[:-1])
     else:
-        p1, hard, hard_guard = tuple(S.part1_points()), S.HARD_CASES, 700000
+        p1, hard, hard_guard = tuple(S.part1_points()), S.HARD_CASES, 7e-4
         states, stage1, stage2, studies = S.SENS_STATES, S.SENS_STAGE1, S.SENS_STAGE2, S.STUDIES
     runs: list[Run] = []
     bench = tuple(S.bench(n, p, 2000 if tiny else S.BENCH_STEPS) for n in ((40,) if tiny else S.RESOLUTIONS)
