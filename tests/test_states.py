@@ -135,6 +135,20 @@ def test_time_step_past_the_stability_limit_is_warned_at_setup(tmp_path, dt, war
         assert len(lines) == 1                              # once, not once per run segment
 
 
+@pytest.mark.parametrize("state,dt,steps", [("turgor_150", 2e-9, 3000), ("moisture_080", 1e-9, 6000)])
+def test_guard_is_a_model_time_over_the_decks_step(tmp_path, state: str, dt: float, steps: int) -> None:
+    """maxtime 6 us: 3000 steps of a stage-1 deck (dtstage1 = 2e-9 s), 6000 of a stage-2 deck (1e-9 s); the
+    Python rule (cellsph.model.params.run_steps) gives the same counts, and the checks come every 2 us."""
+    from cellsph.model.params import deck_dt, deck_stage, run_steps
+
+    f = run_state(tmp_path, state, nprocs=1, maxtime=6e-6, restartevery=3000)
+    stage = deck_stage(INPUTS / f"{state}.lmp")
+    assert f["step"] == steps == run_steps("maxsteps", {"maxtime": "6e-6"}, stage)
+    assert deck_dt({}, stage) == dt and float(f["time"]) == pytest.approx(6e-6, rel=1e-12)
+    checks = [int(l.split()[3]) for l in (f["outdir"] / "steady.txt").read_text().splitlines() if l.startswith("steady")]
+    assert checks[1] - checks[0] == run_steps("check", {}, stage) == round(2e-6 / dt)
+
+
 def test_consistency_error_over_the_window_and_virial_pressure(tmp_path) -> None:
     from cellsph.measure.io import thermo_series
 
