@@ -106,7 +106,8 @@ def main(argv: list[str] | None = None) -> int:
     wall = sum(float(r["wall_time_s"]) for r in rows.values() if r["wall_time_s"])
     lines = ["# Dryness states: validation", "",
              f"Made by `scripts/validate_states.py` from `{res}` (n_w = {ns.nw}); "
-             f"sum of the states' wall times on 2 ranks: {wall:.0f} s.", "",
+             f"sum of the states' wall times: {wall:.0f} s (as `cellsph-run-states` laid them out: by default side "
+             "by side on one rank each).", "",
              "| check | result | measured |", "|---|---|---|"]
     lines += [f"| {n} | {'PASS' if ok else 'FAIL'} | {v} |" for n, ok, v in checks]
     lines += ["", "## The table (`states.csv`)", "", "| " + " | ".join(

@@ -265,8 +265,8 @@ def _contact_lines(c: ContactScaling | None) -> list[str]:
 def _noise_lines(same: list[dict[str, float]]) -> list[str]:
     if not same:
         return []
-    return ["", "**Timing noise:** runs that computed the same cell (identical results, e.g. eps0/x0 = 0.1 and "
-            "0.2 build the same n_w = 100 cell) took " + "; ".join(
+    return ["", "**Timing noise:** runs that computed the same cell (identical results, the same run key "
+            "reached by two axes) took " + "; ".join(
                 " and ".join(f"{t:.1f} s" for t in g.values())
                 + f" ({next(iter(g)).split('-')[2].replace('np', '')} rank(s))" for g in same)
             + ": wall times differ by this much between machine loads."]
