@@ -119,6 +119,26 @@ def test_cache_reuses_runs_and_reruns_stale_ones(tmp_path) -> None:
     assert (cache.dir(run) / "final.txt").read_text() == first   # deterministic rerun
 
 
+def test_quiet_cache_shows_no_progress(tmp_path, monkeypatch) -> None:
+    """Cache(progress=False) (cellsph-report --quiet) starts no live progress; with progress, the run's key labels it."""
+    import cellsph.runs.launch as launch
+
+    labels = []
+    real = launch.SteadyProgress
+
+    class Spy(real):
+        def __init__(self, outdir, label, *args, **kw):
+            labels.append(label)
+            super().__init__(outdir, label, *args, **kw)
+
+    monkeypatch.setattr(launch, "SteadyProgress", Spy)
+    run = make_run("fresh", 40, 1, io={"dumpevery": "2000", "restartevery": "2000"}, maxsteps=2000, check=1000)
+    run_all(Cache(tmp_path / "q"), [run], jobs=1)
+    assert labels == []
+    run_all(Cache(tmp_path / "p", progress=True), [run], jobs=1)
+    assert labels == [run.key]
+
+
 def test_failed_run_is_recorded_with_its_error(tmp_path) -> None:
     run = make_run("fresh", 40, 1, maxsteps=100, kb="-1")
     cache = Cache(tmp_path)
@@ -145,6 +165,14 @@ def test_tiny_report_runs_every_study(tmp_path) -> None:
         assert (doc.parent / f"results_{name}.png").stat().st_size > 5000
     again = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert again.returncode == 0 and ", 0 to compute" in again.stdout
+    assert "Not in this call" not in text
+    # a report of some parts says which it leaves out, from the same cache
+    part = subprocess.run(cmd[:-1] + [str(doc.with_name("part2.md")), "--parts", "2"], capture_output=True,
+                          text=True, timeout=600)
+    assert part.returncode == 0, part.stderr[-3000:]
+    text2 = doc.with_name("part2.md").read_text()
+    assert "## 2. Stability on hard cases" in text2 and "## 1. Speed" not in text2
+    assert "Not in this call: parts 1 (speed against error), 3 (the paper's sensitivity studies)" in text2
 
 
 def test_report_rejects_bad_arguments(tmp_path) -> None:

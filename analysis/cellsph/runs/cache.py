@@ -291,7 +291,7 @@ class Cache:
             if not batch:
                 fcntl.flock(mlock, fcntl.LOCK_EX if run.alone or run.nprocs > 1 else fcntl.LOCK_SH)
             worker = multiprocessing.current_process()._identity      # (k,) in a pool's k-th worker
-            res = run_deck(run.deck, d, var, run.nprocs, progress=self.progress and run.key,
+            res = run_deck(run.deck, d, var, run.nprocs, progress=run.key if self.progress else None,
                            position=worker[0] - 1 if worker else 0)
         wall = res.wall_s
         old = self.meta(run) if resuming and not inherited else inherited

@@ -72,5 +72,11 @@ def write_report(cache: Cache, plan: Plan, parts: Sequence[int], output: Path, t
             f"runs side by side, 2-rank runs and timings alone). This call computed for {t_run:.0f} s."
             + (f" **{missing} runs are missing**: run `cellsph-report` to make them." if missing else ""), "",
             "Headlines: " + "; ".join(heads) + ".", ""]
+    left = [p for p in (1, 2, 3) if p not in parts]
+    if left:
+        names = {1: "1 (speed against error)", 2: "2 (hard cases)", 3: "3 (the paper's sensitivity studies)"}
+        head += [f"Not in this call: part{'s' if len(left) > 1 else ''} " + ", ".join(names[p] for p in left)
+                 + f" (`cellsph-report --parts {','.join(map(str, left))}` runs and writes "
+                 f"{'them' if len(left) > 1 else 'it'}).", ""]
     output.write_text("\n".join(head + body) + "\n")
     return missing
