@@ -153,8 +153,8 @@ _JUMP = ('Setting rho = X rho0 at once gives P = K (X^7 - 1), about -20 MPa: the
 _RAMP = ('With the ramp the wall holds and the fluid stays inside at the target mass; the fluid detaches from '
     'the wall and is left under strong suction, so the cell stops contracting (stronger attraction would '
     'keep it attached).')
-_LP = ('Stable; the extra L_p drives particle jitter (r.m.s. speed above the 2e-2 m/s criterion) and a '
-    'larger consistency error. For speed use `-var implicit yes`.')
+_LP = ('Stable: a larger L_p relaxes the pressures faster and raises the consistency error (the figures); '
+    'beyond the explicit step\'s limit, `-var implicit yes` (below).')
 _LP_EXPLICIT = ("The explicit Eq. 17 step takes more than a particle's mass in one step (the fix stops with an error "
     'naming L_p). Remedy built: `transfer Lp Pi implicit` (`-var implicit yes`), backward-Euler Eq. 17 '
     'per particle.')
@@ -178,7 +178,10 @@ HARD_CASES = (
     Case("ramp_x010", "moisture_020", "X/X0 = 0.1 by the decks' 0.4 ms mass ramp", {"xfrac": "0.1"}, 0.1,
          remedy=_RAMP),
     *(Case(f"lp_x{k}", "fresh", f"fresh cell, L_p x {k}", {"Lp": times("Lp", k)}, remedy=_LP)
-      for k in (2, 5, 10, 20, 50)),
+      for k in (2, 5, 10, 20)),
+    # at the stage-1 decks' 2e-9 s the explicit step's limit is below 50 x Table 1 (about 120 x at 1e-9 s)
+    Case("lp_x50", "fresh", "fresh cell, L_p x 50 (explicit Eq. 17)", {"Lp": times("Lp", 50)},
+         remedy=_LP_EXPLICIT),
     Case("lp_x100", "fresh", "fresh cell, L_p x 100 (explicit Eq. 17)", {"Lp": times("Lp", 100)},
          remedy=_LP_EXPLICIT),
     Case("lp_x200", "fresh", "fresh cell, L_p x 200 (explicit Eq. 17)", {"Lp": times("Lp", 200)},

@@ -55,6 +55,7 @@ class FrontPoint:
     error: float       #: |consistency error| (%)
     label: str
     steady: bool
+    crossing: str = ""  #: where its axis' signed error changes sign next to it ("" if not)
 
 
 Axes = dict[str, list[tuple[S.Point, Fresh]]]
@@ -172,6 +173,20 @@ def throughput(cache: Cache, plan: S.Plan, sp: Spans) -> Throughput:
     return Throughput(plan.bench[0].vars["maxsteps"], rows, prof)
 
 
+def sign_changes(axes: Axes) -> dict[str, str]:
+    """Run key -> the axis and the two values between which that axis' signed consistency error changes
+    sign, for the runs on either side: a small |error| there is a trend passing through zero."""
+    out: dict[str, str] = {}
+    for axis, items in axes.items():
+        ok = sorted(((pt.value, pt.run.key, fr.get("cerr")) for pt, fr in items if fr.ok), key=lambda t: t[0])
+        for (v1, k1, e1), (v2, k2, e2) in zip(ok, ok[1:]):
+            if e1 * e2 < 0:
+                text = f"the {axis} axis, whose error changes sign between {v1:g} and {v2:g}"
+                out.setdefault(k1, text)
+                out.setdefault(k2, text)
+    return out
+
+
 def compute(cache: Cache, plan: S.Plan, sp: Spans) -> Part1:
     missing, seen, pts = 0, set(), []
     base_runs = {S.fresh(nprocs=1), S.fresh(nprocs=2)}
@@ -182,13 +197,15 @@ def compute(cache: Cache, plan: S.Plan, sp: Spans) -> Part1:
             missing += 1
             continue
         axes.setdefault(pt.axis, []).append((pt, fr))
+    crossings = sign_changes(axes)
     for items in axes.values():
         for pt, fr in items:
             if fr.ok and pt.run.key not in seen:
                 seen.add(pt.run.key)
                 label = "base" if pt.run in base_runs else pt.label
                 pts.append(FrontPoint(fr.wall, abs(fr.get("cerr")),
-                                      f"{label}, {pt.run.nprocs} rank{'s' * (pt.run.nprocs > 1)}", fr.steady))
+                                      f"{label}, {pt.run.nprocs} rank{'s' * (pt.run.nprocs > 1)}", fr.steady,
+                                      crossings.get(pt.run.key, "")))
     shared = {pt.run.key: shared_fraction(pt.run.key, sp) for items in axes.values() for pt, _ in items}
     return Part1(axes, shared, pts, pareto_front(pts), sorted(q for q in pts if q.error <= PAPER_ERROR_PCT),
                  min(pts, key=lambda q: (q.error, q.wall)) if pts else None,
@@ -234,10 +251,10 @@ def write(r: Part1, figdir: Path, stem: str) -> list[str]:
     if r.within:
         q = r.within[0]
         lines.append(f"**Cheapest setting within the paper's {PAPER_ERROR_PCT} %:** {q.label}, "
-                     f"|error| {q.error:.3f} % in {q.wall:.1f} s.")
+                     f"|error| {q.error:.3f} % in {q.wall:.1f} s{_crossing(q)}.")
     elif r.best:
         lines.append(f"**No setting reaches the paper's {PAPER_ERROR_PCT} %.** The smallest error is "
-                     f"{r.best.error:.3f} % ({r.best.label}, {r.best.wall:.1f} s).")
+                     f"{r.best.error:.3f} % ({r.best.label}, {r.best.wall:.1f} s){_crossing(r.best)}.")
     if r.front:
         lines.append("**Fastest to steady state for a given error (the Pareto front, fastest first):** "
                      + "; ".join(f"{q.label}: {q.error:.3g} % in {q.wall:.1f} s" for q in r.front) + ".")
@@ -247,6 +264,10 @@ def write(r: Part1, figdir: Path, stem: str) -> list[str]:
     lines += [f"![Pareto front; error and wall time against resolution]({png.name})", ""]
     lines += _throughput_lines(r.throughput)
     return lines
+
+
+def _crossing(q: FrontPoint) -> str:
+    return f", on {q.crossing}: a trend passing through zero, not a converged error" if q.crossing else ""
 
 
 def _contact_lines(c: ContactScaling | None) -> list[str]:

@@ -49,7 +49,8 @@ def write_report(cache: Cache, plan: Plan, parts: Sequence[int], output: Path, t
         body += part1.write(r1, output.parent, stem)
         missing += r1.missing
         if r1.best:
-            heads.append(f"best consistency error {r1.best.error:.3f} % ({r1.best.label}, {r1.best.wall:.1f} s)")
+            heads.append(f"best consistency error {r1.best.error:.3f} % ({r1.best.label}, {r1.best.wall:.1f} s"
+                         + (f"; on {r1.best.crossing}" if r1.best.crossing else "") + ")")
     if 2 in parts:
         r2 = part2.compute(cache, plan)
         body += part2.write(r2)
