@@ -388,9 +388,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                 return why
             if (out / s.name / "final.txt").is_file():
                 return None
-        with lock:
+        with lock:    # side by side, one line at a time
             row = slots.pop(0)
-        print(f"[{k}/{len(states)}] {s.name:13s} running on {nprocs} rank(s) ...", flush=True)
+            print(f"[{k}/{len(states)}] {s.name:13s} running on {nprocs} rank(s) ...", flush=True)
         try:
             wall, resumed = run_state(s, out, nprocs, svars, ns.mpi,
                                       progress=None if ns.quiet else f"[{k}/{len(states)}] {s.name:13s}", position=row)
@@ -400,10 +400,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             with lock:
                 slots.append(row)
         f = read_final(out / s.name / "final.txt")
-        print(f"[{k}/{len(states)}] {s.name:13s} {'resumed, ' if resumed else ''}{int(f['step'])} steps, "
-              f"{'steady' if f['steady'] else 'NOT steady (maxsteps)'}, {wall:.1f} s: D/D0_init "
-              f"{f['D'] / d0:.4f}, R {f['R']:.4f}, P {f['Pmean'] / 1e3:.2f} kPa, mass {f['mass']:.4e} kg",
-              flush=True)
+        with lock:
+            print(f"[{k}/{len(states)}] {s.name:13s} {'resumed, ' if resumed else ''}{int(f['step'])} steps, "
+                  f"{'steady' if f['steady'] else 'NOT steady (maxsteps)'}, {wall:.1f} s: D/D0_init "
+                  f"{f['D'] / d0:.4f}, R {f['R']:.4f}, P {f['Pmean'] / 1e3:.2f} kPa, mass {f['mass']:.4e} kg",
+                  flush=True)
         return None
 
     # the states are independent (each starts from the built cell): --jobs of them side by side;
