@@ -74,9 +74,15 @@ STEP_TIMES = {"maxsteps": "maxtime", "minsteps": "mintime", "check": "checktime"
 _STAGE = re.compile(r"^variable\s+stage\s+index\s+(\d+)", re.MULTILINE)
 
 
+def deck_path(deck: Path | str) -> Path:
+    """A deck's file: ``deck`` itself if it names a ``.lmp`` file, else ``inputs/<deck>.lmp``."""
+    return Path(deck) if str(deck).endswith(".lmp") else REPO_ROOT / "inputs" / f"{deck}.lmp"
+
+
 def deck_stage(deck: Path | str) -> int:
-    """The ``stage`` a deck sets before it includes params.lmp (1: a stage-1 state deck), else 0."""
-    m = _STAGE.search(Path(deck).read_text())
+    """The ``stage`` a deck (a file, or a name in inputs/) sets before it includes params.lmp (1: a
+    stage-1 state deck), else 0."""
+    m = _STAGE.search(deck_path(deck).read_text())
     return int(m.group(1)) if m else 0
 
 

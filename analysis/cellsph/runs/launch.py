@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Mapping, TextIO
 
 from .. import REPO_ROOT, mpistack
-from ..model.params import deck_stage, param, run_steps
+from ..model.params import deck_path, deck_stage, param, run_steps
 from .steady import parse_check
 
 RESTART_FILES = ("restart.a", "restart.b")
@@ -289,7 +289,7 @@ def run_deck(deck: str | Path, outdir: Path, variables: Mapping[str, str], nproc
     ``progress``: a label to show live progress under (None: silent).  The run succeeded when
     ``error`` is None: LAMMPS exited 0 and the deck wrote ``outdir/final.txt``."""
     outdir.mkdir(parents=True, exist_ok=True)
-    path = Path(deck) if str(deck).endswith(".lmp") else REPO_ROOT / "inputs" / f"{deck}.lmp"
+    path = deck_path(deck)
     var = {**variables, "outdir": str(outdir)}
     restart = newest_restart(outdir)
     step = None

@@ -47,14 +47,9 @@ def walltime_hours(run: Run) -> float:
     """The wall time (h) to request for ``run`` as a batch job: its guard in steps (the decks' default
     maxtime / dt without one) x its particles (n_w + about 0.08 n_w^2 fluid) x the measured cost,
     with no speed-up assumed for more ranks."""
-    steps = run_steps("maxsteps", run.vars, deck_stage(_deck_path(run.deck)))
+    steps = run_steps("maxsteps", run.vars, deck_stage(run.deck))
     particles = run.nw + 0.08 * run.nw ** 2
     return max(0.25, round(WALL_MARGIN * steps * particles * WALL_NS_PER_PARTICLE_STEP * 1e-9 / 3600, 2))
-
-
-def _deck_path(deck: str):
-    from .. import REPO_ROOT
-    return REPO_ROOT / "inputs" / f"{deck}.lmp"
 
 
 def fresh(nw: int = NW, nprocs: int = 1, eps0: float = EPS0_DEFAULT, **var: object) -> Run:
