@@ -23,7 +23,7 @@ from pathlib import Path
 
 from cellsph.measure.io import Dump
 from cellsph.measure.cell import detached_fraction
-from cellsph.measure.table import measure_dump
+from cellsph.measure.table import measure_dump, wall_history
 from cellsph.model.params import param
 from cellsph.model.wall import young_laplace_stretch
 
@@ -117,12 +117,37 @@ def main(argv: list[str] | None = None) -> int:
         lines.append("| " + " | ".join([s] + [f"{float(r[k]):.4f}" for k in ("X/X0", "A/A0", "D/D0", "P/P0", "R/R0", "EL/EL0", "C/C0")]
                                        + [f"{float(r['Pmean_Pa']):.0f}", r["consistency_error_pct"] and f"{float(r['consistency_error_pct']):+.3f}",
                                           r["steps"], r["wall_time_s"]]) + " |")
+    lines += stage2_in_time(res, stage2, data, 2.6 * x0, float(fin["A"]))
     Path(ns.output).write_text("\n".join(lines) + "\n")
     for n, ok, v in checks:
         print(f"{'PASS' if ok else 'FAIL'}  {n}: {v}")
     failed = sum(not ok for _, ok, _ in checks)
     print(f"{len(checks) - failed} passed, {failed} failed; report {ns.output}")
     return failed
+
+
+def stage2_in_time(res: Path, states: list[str], data: Path, reach: float, a_fresh: float) -> list[str]:
+    """The table of each stage-2 state's bends and detachment at the end of its mass ramp and at its
+    end, from the frames of its trajectory dump."""
+    ramp = int(param("rampsteps"))
+    out = ["", "## Stage 2 in time", "",
+           f"From each state's trajectory dump (`dump.lammpstrj`): curvature sign changes of the wall (bends) and the "
+           f"share of wall particles with no fluid within the attraction's reach 2 h0 (detached), in the first frame "
+           f"at or after the end of the mass ramp (step {ramp}) and in the last frame.", "",
+           "| state | bends at the ramp's end | most bends (step) | bends at the end | detached at the ramp's end | "
+           "detached at the end | A/A0 at the ramp's end | A/A0 at the end | last frame |", "|" + "---|" * 9]
+    for s in states:
+        dump = res / s / "dump.lammpstrj"
+        if not dump.exists():
+            continue
+        hist = wall_history(dump, data, reach)
+        end_ramp = next((h for h in hist if h["step"] >= ramp), hist[-1])
+        most = max(hist, key=lambda h: h["bends"])
+        last = hist[-1]
+        out.append(f"| {s} | {end_ramp['bends']} | {most['bends']} ({most['step']}) | {last['bends']} | "
+                   f"{100 * end_ramp['detached']:.0f} % | {100 * last['detached']:.0f} % | "
+                   f"{end_ramp['A_m2'] / a_fresh:.3f} | {last['A_m2'] / a_fresh:.3f} | {last['step']} |")
+    return out
 
 
 if __name__ == "__main__":

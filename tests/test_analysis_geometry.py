@@ -204,3 +204,26 @@ def test_two_cells_by_molecule(tmp_path) -> None:
     assert r1["n_outside"] == 0 and r2["n_outside"] == 0
     with pytest.raises(AnalysisError, match="closes after 40 of 100 atoms.*choose one with --cell"):
         measure_dump(dump, data, quiet=True)
+
+
+def test_wall_history_bends_and_detachment(tmp_path) -> None:
+    """wall_history per frame: the built cell (round, every wall particle next to fluid), then a
+    six-lobed wall (12 curvature sign changes) around fluid gathered into a 10 um blob, farther
+    than the reach from every wall particle."""
+    from cellsph.measure.table import wall_history
+    cell = build_cell(CellSpec(n_w=60))
+    data = write_data(cell, tmp_path / "c.data")
+    nw = cell.n_wall
+    xy0 = cell.xy.copy()
+    xy1 = cell.xy.copy()
+    phi = np.arctan2(xy0[:nw, 1], xy0[:nw, 0])
+    r = np.hypot(xy0[:nw, 0], xy0[:nw, 1]) * (1 + 0.12 * np.cos(6 * phi))
+    xy1[:nw] = np.column_stack([r * np.cos(phi), r * np.sin(phi)])
+    xy1[nw:] *= 10e-6 / np.max(np.hypot(xy0[nw:, 0], xy0[nw:, 1]))
+    dump = write_dump(tmp_path / "d.lammpstrj", [(0, xy0), (400000, xy1)], cell)
+    x0 = 2 * CellSpec(n_w=60).r0 * math.sin(math.pi / 60)
+    h = wall_history(dump, data, 2.6 * x0)
+    assert [row["step"] for row in h] == [0, 400000]
+    assert [row["bends"] for row in h] == [0, 12]
+    assert [row["detached"] for row in h] == [0.0, 1.0]
+    assert h[0]["A_m2"] == pytest.approx(0.5 * 60 * CellSpec(n_w=60).r0**2 * math.sin(2 * math.pi / 60), rel=1e-12)

@@ -29,7 +29,7 @@ from typing import Sequence
 import numpy as np
 
 from .io import AnalysisError, Dump, dump_timestep, read_data
-from .cell import FRAME_NAMES, SHAPE, CellTopology, measure_frame
+from .cell import FRAME_NAMES, SHAPE, CellTopology, detached_fraction, measure_frame
 from .format import fmt
 from .parallel import parallel_map
 
@@ -92,6 +92,20 @@ def measure_dump(dump_path: str | Path, data_path: str | Path, frames: Sequence[
         return measure_frame(c, d.frame(k), step_dt, str(dump_path))
 
     return parallel_map(one, ks, quiet=quiet, desc="frames")
+
+
+def wall_history(dump_path: str | Path, data_path: str | Path, reach: float, quiet: bool = True) -> list[dict]:
+    """Per frame of one dump: ``step``, the wall's curvature sign changes (``bends``), the fraction of
+    wall particles with no fluid within ``reach`` (m; ``detached``) and the area (``A_m2``): how a
+    stage-2 cell's bends and its hold on the fluid evolve during and after the mass removal."""
+    rows = measure_dump(dump_path, data_path, quiet=quiet)
+    dump = Dump(str(dump_path))
+    out = []
+    for k, r in enumerate(rows):
+        frame = dump.frame(k)
+        out.append({"step": int(r["step"]), "bends": int(r["curv_sign_changes"]),
+                    "detached": detached_fraction(frame, reach), "A_m2": float(r["A_m2"])})
+    return out
 
 
 def normalise_frames(rows: list[dict], reference: int = 0) -> list[dict]:
