@@ -131,22 +131,25 @@ def stage2_in_time(res: Path, states: list[str], data: Path, reach: float, a_fre
     end, from the frames of its trajectory dump."""
     ramp = int(param("rampsteps"))
     out = ["", "## Stage 2 in time", "",
-           f"From each state's trajectory dump (`dump.lammpstrj`): curvature sign changes of the wall (bends) and the "
-           f"share of wall particles with no fluid within the attraction's reach 2 h0 (detached), in the first frame "
-           f"at or after the end of the mass ramp (step {ramp}) and in the last frame.", "",
+           f"From each state's trajectory dump (`dump.lammpstrj`): curvature sign changes of the wall (bends), the "
+           f"share of wall particles with no fluid within the attraction's reach 2 h0 (detached) and the wall's bending "
+           f"energy (Eq. 7's, k_b = {param('kb'):g} N m/rad, about the round ring; pJ), in the first frame at or after "
+           f"the end of the mass ramp (step {ramp}) and in the last frame.", "",
            "| state | bends at the ramp's end | most bends (step) | bends at the end | detached at the ramp's end | "
-           "detached at the end | A/A0 at the ramp's end | A/A0 at the end | last frame |", "|" + "---|" * 9]
+           "detached at the end | A/A0 at the ramp's end | A/A0 at the end | bending energy at the ramp's end (pJ) | "
+           "bending energy at the end (pJ) | last frame |", "|" + "---|" * 11]
     for s in states:
         dump = res / s / "dump.lammpstrj"
         if not dump.exists():
             continue
-        hist = wall_history(dump, data, reach)
+        hist = wall_history(dump, data, reach, param("kb"))
         end_ramp = next((h for h in hist if h["step"] >= ramp), hist[-1])
         most = max(hist, key=lambda h: h["bends"])
         last = hist[-1]
         out.append(f"| {s} | {end_ramp['bends']} | {most['bends']} ({most['step']}) | {last['bends']} | "
                    f"{100 * end_ramp['detached']:.0f} % | {100 * last['detached']:.0f} % | "
-                   f"{end_ramp['A_m2'] / a_fresh:.3f} | {last['A_m2'] / a_fresh:.3f} | {last['step']} |")
+                   f"{end_ramp['A_m2'] / a_fresh:.3f} | {last['A_m2'] / a_fresh:.3f} | "
+                   f"{1e12 * end_ramp['bend_J']:.2f} | {1e12 * last['bend_J']:.2f} | {last['step']} |")
     return out
 
 

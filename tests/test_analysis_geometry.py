@@ -222,8 +222,22 @@ def test_wall_history_bends_and_detachment(tmp_path) -> None:
     xy1[nw:] *= 10e-6 / np.max(np.hypot(xy0[nw:, 0], xy0[nw:, 1]))
     dump = write_dump(tmp_path / "d.lammpstrj", [(0, xy0), (400000, xy1)], cell)
     x0 = 2 * CellSpec(n_w=60).r0 * math.sin(math.pi / 60)
-    h = wall_history(dump, data, 2.6 * x0)
+    h = wall_history(dump, data, 2.6 * x0, 1e-11)
     assert [row["step"] for row in h] == [0, 400000]
     assert [row["bends"] for row in h] == [0, 12]
     assert [row["detached"] for row in h] == [0.0, 1.0]
     assert h[0]["A_m2"] == pytest.approx(0.5 * 60 * CellSpec(n_w=60).r0**2 * math.sin(2 * math.pi / 60), rel=1e-12)
+    assert h[0]["bend_J"] == pytest.approx(0.0, abs=1e-24)      # the built ring is the reference
+    assert h[1]["bend_J"] > 1e-11
+
+
+def test_bending_energy_of_regular_rings() -> None:
+    """Every joint of a regular n-gon turns by 2 pi/n: about a reference 2 pi/m each stores
+    -2 kb ln cos(pi/n - pi/m), in either orientation of the ring."""
+    from cellsph.measure.geometry import bending_energy
+    kb = 1e-11
+    for n, m in ((40, 40), (40, 60), (60, 40), (12, 100)):
+        poly = regular(n, 70e-6)
+        want = -2 * kb * n * math.log(math.cos(math.pi / n - math.pi / m))
+        assert bending_energy(poly, kb, 2 * math.pi / m) == pytest.approx(want, rel=1e-10, abs=1e-30)
+        assert bending_energy(poly[::-1], kb, 2 * math.pi / m) == pytest.approx(want, rel=1e-10, abs=1e-30)

@@ -249,6 +249,15 @@ def turning_angles(poly: np.ndarray) -> np.ndarray:
     return theta
 
 
+def bending_energy(poly: np.ndarray, kb: float, theta_ref: float) -> float:
+    """The wall's bending energy (J) as ``angle_style cellwall/bending`` stores it: the sum over the
+    ring's joints of -2 kb ln cos((theta - theta_ref)/2), theta the signed turning angle
+    (counter-clockwise), kb in N m/rad, theta_ref in rad (2 pi / n for the built round ring)."""
+    d = turning_angles(poly) - theta_ref
+    d = (d + math.pi) % (2.0 * math.pi) - math.pi
+    return float(np.sum(-2.0 * kb * np.log(np.cos(0.5 * d))))
+
+
 def curvature(poly: np.ndarray, tol: float = 1e-9) -> Curvature:
     """Curvature statistics of a closed ring; turning angles with |angle| <= ``tol`` (rad) count as
     straight and do not break a run of equal signs."""
