@@ -125,3 +125,33 @@ def test_cli_writes_the_report(tmp_path) -> None:
     assert cap == pytest.approx(DEFAULT_CAPACITY, rel=1e-5)     # coarser grid, same refinement
     assert float(rows[0]["wrinkles"]) == pytest.approx(math.sqrt(cap / 0.56 + 1.0))
     assert P.main(["--out", str(out), "--variants", "none"]) == 2
+
+
+def test_startup_push_against_a_hand_calculation(tmp_path) -> None:
+    """One fluid particle a distance d below the middle of three bonded wall atoms: the middle atom
+    and the two element midpoints repel it (within r0), the outer atoms attract it (r0 < r < 2 h0);
+    the tangential parts cancel, so the net force is the sum of the normal components."""
+    nw = 100
+    x0 = P.wall_spacing(nw)
+    c = P.deck_contact(x0)
+    k = P.contact_scale(nw)
+    d = 0.6 * x0
+    atoms = [(1, 2, -x0, 0.0), (2, 2, 0.0, 0.0), (3, 2, x0, 0.0), (4, 1, 0.0, -d)]
+    text = ["test cell", "", "4 atoms", "2 atom types", "2 bonds", "1 bond types", "",
+            "-1e-4 1e-4 xlo xhi", "-1e-4 1e-4 ylo yhi", "-5e-5 5e-5 zlo zhi", "", "Atoms # bond", ""]
+    text += [f"{i} 1 {t} {x!r} {y!r} 0.0" for i, t, x, y in atoms]
+    text += ["", "Bonds", "", "1 1 1 2", "2 1 2 3", ""]
+    data = tmp_path / "three.data"
+    data.write_text("\n".join(text) + "\n")
+
+    def law(r: float, f0: float, a: float) -> float:     # |F| > 0 repulsive, Eq. 6
+        return f0 * ((a / r) ** 8 - (a / r) ** 4) / r
+
+    r_mid, r_side = math.hypot(d, 0.5 * x0), math.hypot(d, x0)
+    assert d < c.r0 and r_mid < c.r0 and c.r0 < r_side < c.cut     # the cases the sum below assumes
+    want = (law(d, k * c.f0_rep, c.r0) + 2 * law(r_mid, k * c.f0_rep, c.r0) * d / r_mid
+            + 2 * law(r_side, k * c.f0_att, c.r0) * d / r_side)
+    p = P.startup_push(data, nw)
+    assert p.force == pytest.approx(abs(want), rel=1e-12)
+    assert p.nearest == pytest.approx(0.6, rel=1e-12)         # the middle atom (the midpoints: 0.78 x0)
+    assert p.load_ratio == pytest.approx(abs(want) / (200e3 * x0 * 100e-6), rel=1e-12)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +18,7 @@ from ..model.params import param, parameters
 from ..runs.cache import Cache
 from . import cases as S
 from .common import Fresh, Spans, md_table, num, shared_fraction
+from .peel import StartupPush, startup_push, wall_spacing
 
 PAPER_ERROR_PCT = 0.07       #: the paper's consistency error at n_w = 100 (Section 5.1)
 
@@ -116,6 +117,7 @@ class Part1:
     noise: list[dict[str, float]]  #: groups of runs with identical results: key -> wall time
     throughput: Throughput
     missing: int
+    pushes: list[tuple[float, "StartupPush", bool]] = field(default_factory=list)  #: eps0/x0, push, ran stably
 
 
 def pareto_front(pts: list[FrontPoint]) -> list[FrontPoint]:
@@ -207,9 +209,13 @@ def compute(cache: Cache, plan: S.Plan, sp: Spans) -> Part1:
                                       f"{label}, {pt.run.nprocs} rank{'s' * (pt.run.nprocs > 1)}", fr.steady,
                                       crossings.get(pt.run.key, "")))
     shared = {pt.run.key: shared_fraction(pt.run.key, sp) for items in axes.values() for pt, _ in items}
+    # the contact's push on each built cell of the eps0 axis (one rank: the same cells as on two)
+    pushes = [(float(pt.value), startup_push(fr.res.data, pt.run.nw), fr.ok)
+              for pt, fr in axes.get("eps0/x0 (1 rank)", [])]
     return Part1(axes, shared, pts, pareto_front(pts), sorted(q for q in pts if q.error <= PAPER_ERROR_PCT),
                  min(pts, key=lambda q: (q.error, q.wall)) if pts else None,
-                 contact_scaling(axes), repeatability(axes), throughput(cache, plan, sp), missing)
+                 contact_scaling(axes), repeatability(axes), throughput(cache, plan, sp), missing,
+                 sorted(pushes, key=lambda t: -t[0]))
 
 
 # ---------------------------------------------------------------- writing
@@ -258,12 +264,27 @@ def write(r: Part1, figdir: Path, stem: str) -> list[str]:
     if r.front:
         lines.append("**Fastest to steady state for a given error (the Pareto front, fastest first):** "
                      + "; ".join(f"{q.label}: {q.error:.3g} % in {q.wall:.1f} s" for q in r.front) + ".")
-    lines += _contact_lines(r.contact) + _noise_lines(r.noise)
+    lines += _contact_lines(r.contact) + _push_lines(r.pushes) + _noise_lines(r.noise)
     lines.append("")
     png = figure(r, figdir / f"{stem}_speed.png")
     lines += [f"![Pareto front; error and wall time against resolution]({png.name})", ""]
     lines += _throughput_lines(r.throughput)
     return lines
+
+
+def _push_lines(pushes: list[tuple[float, StartupPush, bool]]) -> list[str]:
+    if not pushes:
+        return []
+    load = param("PT") * wall_spacing(S.NW) * param("Z0")
+    parts = [f"eps0/x0 = {e:g}: {p.force:.2g} N ({p.load_ratio:.2g} x, nearest {p.nearest:.2f} x0; "
+             f"{'runs' if ok else 'breaks'})" for e, p, ok in pushes]
+    return ["", f"**The contact's push on the built cell (eps0/x0 axis):** the largest net fluid-wall force on one "
+            f"fluid particle before the first step (the decks' contact: wall atoms and element midpoints repel within "
+            f"r0 = {param('r0fwratio'):g} x0, wall atoms attract out to 2 h0), against the turgor load of one wall "
+            f"particle, P_T x0 Z0 = {load:.2g} N: " + "; ".join(parts) + ". The repulsion grows as (r0/r)^8 inside "
+            "the contact's one distance r0, so a fluid built closer to the wall than the contact holds it starts "
+            "with a push many orders above the load. In the paper the contact distance is each pair's own start "
+            "distance (Section 2.2), under which any built gap starts without a push."]
 
 
 def _crossing(q: FrontPoint) -> str:

@@ -112,6 +112,51 @@ def deck_contact(x0: float, ref: str = "none", virtual: str = "yes") -> Contact:
     return Contact(param("f0rf"), param("f0a"), r0, 2.0 * param("h0ratio") * x0, r0, ref, virtual)
 
 
+def contact_scale(nw: int) -> float:
+    """The decks' factor on f0_rf and f0_a (``contactscale yes``: (x0 / x0 at n_w = 100)^2, else 1)."""
+    if str(param("contactscale")) != "yes":
+        return 1.0
+    return (math.sin(math.pi / nw) / math.sin(math.pi / 100)) ** 2
+
+
+@dataclass(frozen=True)
+class StartupPush:
+    """The decks' contact on the built cell, before the first step."""
+
+    force: float          #: the largest net contact force on one fluid particle (N)
+    nearest: float        #: that particle's distance to its nearest wall atom or element midpoint (x0)
+    load_ratio: float     #: force / (P_T x0 Z0), the turgor load one wall particle carries
+
+
+def startup_push(data: Path, nw: int) -> StartupPush:
+    """The net fluid-wall force on each fluid particle of the built cell in ``data`` (the decks'
+    contact: repulsion of wall atoms and of the element midpoints within r0, attraction of wall atoms
+    from r0 to 2 h0), the largest of them, and its size against a wall particle's turgor load."""
+    from ..measure.io import read_data
+    top = read_data(str(data))
+    x0 = wall_spacing(nw)
+    c = deck_contact(x0)
+    k = contact_scale(nw)
+    fl, wl = top.types == 1, top.types == 2
+    f_xy = top.xy[fl]
+    pos = {int(i): top.xy[n] for n, i in enumerate(top.ids)}
+    walls = top.xy[wl]
+    mids = np.array([0.5 * (pos[int(a)] + pos[int(b)]) for a, b in top.bonds])
+    net = np.zeros_like(f_xy)
+    nearest = np.full(len(f_xy), np.inf)
+    for src, attract in ((walls, True), (mids, False)):
+        d = f_xy[:, None, :] - src[None, :, :]
+        r = np.hypot(d[..., 0], d[..., 1])
+        nearest = np.minimum(nearest, r.min(axis=1))
+        a = np.full_like(r, c.r0)
+        mag = _law(r, k * c.f0_rep, k * c.f0_att, a, a, c.cut, np.full(r.shape, attract))
+        net += np.sum((mag / r)[..., None] * d, axis=1)
+    f = np.hypot(net[:, 0], net[:, 1])
+    i = int(np.argmax(f))
+    load = param("PT") * x0 * param("Z0")
+    return StartupPush(float(f[i]), float(nearest[i] / x0), float(f[i] / load))
+
+
 @dataclass(frozen=True)
 class Strip:
     """The peel test's geometry: a periodic straight wall strip on a fluid slab."""
