@@ -325,7 +325,9 @@ def write(r: Part3, figdir: Path, stem: str) -> list[str]:
              f"stage 2 mass ramp over {int(s2['rampsteps']):.1e} steps and guard {_guard(s2)}. "
              "Descriptors normalised by the variant's own fresh state; X/X0 of stage 1 = steady mass / fresh mass. "
              "Detached = wall particles with no fluid within the attraction's reach 2 h0. Max curvature in units "
-             "of 1/R0.", ""]
+             "of 1/R0. Curvature sign changes are those of each run's last frame: the bends that form while the "
+             "mass is taken out are shed during the hold at constant area (docs/results/states.md, 'Stage 2 in "
+             "time'), so the counts compare the variants at one time after the ramp, not at a steady state.", ""]
     lines += _protocol_lines(r.protocol)
     for sr in r.studies:
         st, tab, snaps = sr.study, sr.tab, sr.snaps
