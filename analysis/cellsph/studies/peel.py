@@ -133,11 +133,12 @@ def startup_push(data: Path, nw: int) -> StartupPush:
     contact: repulsion of wall atoms and of the element midpoints within r0, attraction of wall atoms
     from r0 to 2 h0), the largest of them, and its size against a wall particle's turgor load."""
     from ..measure.io import read_data
+    from ..model.builder import FLUID_TYPE, WALL_TYPE
     top = read_data(str(data))
     x0 = wall_spacing(nw)
     c = deck_contact(x0)
     k = contact_scale(nw)
-    fl, wl = top.types == 1, top.types == 2
+    fl, wl = top.types == FLUID_TYPE, top.types == WALL_TYPE
     f_xy = top.xy[fl]
     pos = {int(i): top.xy[n] for n, i in enumerate(top.ids)}
     walls = top.xy[wl]
