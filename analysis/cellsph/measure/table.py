@@ -30,7 +30,7 @@ import numpy as np
 
 from .io import AnalysisError, Dump, dump_timestep, read_data
 from .cell import FRAME_NAMES, SHAPE, CellTopology, detached_fraction, measure_frame, wall_polygon
-from .geometry import bending_energy
+from .geometry import bending_energy, curvature, polygon_shape
 from .format import fmt
 from .parallel import parallel_map
 
@@ -95,21 +95,20 @@ def measure_dump(dump_path: str | Path, data_path: str | Path, frames: Sequence[
     return parallel_map(one, ks, quiet=quiet, desc="frames")
 
 
-def wall_history(dump_path: str | Path, data_path: str | Path, reach: float, kb: float,
-                 quiet: bool = True) -> list[dict]:
+def wall_history(dump_path: str | Path, data_path: str | Path, reach: float, kb: float) -> list[dict]:
     """Per frame of one dump: ``step``, the wall's curvature sign changes (``bends``), the fraction of
     wall particles with no fluid within ``reach`` (m; ``detached``), the area (``A_m2``) and the
     bending energy for stiffness ``kb`` (N m/rad) about the round ring's joints (``bend_J``): how a
-    stage-2 cell's bends and its hold on the fluid evolve during and after the mass removal."""
-    rows = measure_dump(dump_path, data_path, quiet=quiet)
+    stage-2 cell's bends and its hold on the fluid evolve during and after the mass removal.
+    One pass over the frames, each wall polygon built once."""
     dump = Dump(str(dump_path))
     top = CellTopology.from_topology(read_data(str(data_path)))
     out = []
-    for k, r in enumerate(rows):
+    for k in range(len(dump)):
         frame = dump.frame(k)
         poly = wall_polygon(top, frame, str(dump_path))
-        out.append({"step": int(r["step"]), "bends": int(r["curv_sign_changes"]),
-                    "detached": detached_fraction(frame, reach), "A_m2": float(r["A_m2"]),
+        out.append({"step": int(frame.step), "bends": curvature(poly).sign_changes,
+                    "detached": detached_fraction(frame, reach), "A_m2": polygon_shape(poly).area,
                     "bend_J": bending_energy(poly, kb, 2.0 * math.pi / len(poly))})
     return out
 
