@@ -32,6 +32,7 @@ class ComputeCellGeometry : public Compute {
   ~ComputeCellGeometry() override;
   void init() override;
   void compute_vector() override;
+  void compute_array() override;
 
   // wall vertices of the last compute_vector() call, in ring order, unwrapped
   // so that consecutive vertices are minimum images of each other
@@ -50,6 +51,15 @@ class ComputeCellGeometry : public Compute {
   std::vector<int> counts, displs;    // per-rank sizes of the position gather
   std::vector<double> sendbuf, recvbuf;
 
+  // 'permolecule yes': one row per molecule ID, from local bonds and per-molecule sums
+  int permol;
+  int nmol;
+  double **marray;
+  std::vector<double> msum, mall;
+  std::vector<int> edges_from;
+  void size_molecules();
+
+  static void shape(const double *s, double ox, double oy, double *v);
   void rebuild_ring();
   void gather_ring();
   double fluid_mass();

@@ -360,46 +360,61 @@ def _type_mass(cell: Cell, t: int) -> float:
 def data_text(cell: Cell) -> str:
     """The LAMMPS data file of ``cell`` as text."""
     s = cell.spec
+    title = (f"# cellsph cell: n_w={cell.n_wall} n_f={cell.n_fluid} D0={s.d0!r} x0={s.x0!r} "
+             f"eps0/x0={s.eps_ratio!r} fraction={s.fraction!r} Z0={s.z0!r} rho0={s.rho0!r} density={s.density} "
+             f"jitter={s.jitter!r} seed={s.seed}"
+             # the defaults' title is that of the files written before layout and volumes existed
+             + ("" if (s.layout, s.volumes) == ("grid", "uniform") else f" layout={s.layout} volumes={s.volumes}"))
     n = len(cell.types)
-    half = s.d0  # box half-width: room for the wall to move
+    return lammps_data(title, cell.xy, cell.types, np.ones(n, int), cell.mass, cell.rho,
+                       cell.bonds, np.ones(len(cell.bonds), int), 1, cell.angles,
+                       (-s.d0, s.d0, -s.d0, s.d0),     # room for the wall to move
+                       s.z0, {t: _type_mass(cell, t) for t in (FLUID_TYPE, WALL_TYPE)})
+
+
+def lammps_data(title: str, xy: np.ndarray, types: np.ndarray, molecule: np.ndarray, mass: np.ndarray,
+                rho: np.ndarray, bonds: np.ndarray, bond_types: np.ndarray, n_bond_types: int,
+                angles: np.ndarray, box: tuple[float, float, float, float], z0: float,
+                type_masses: dict[int, float]) -> str:
+    """A data file of ``atom_style angle`` (atom IDs 1..N in array order; one angle type) with the
+    per-atom mass and density in a ``CellProperties`` section; ``box`` = (xlo, xhi, ylo, yhi), the
+    height ``z0`` centred on z = 0; ``type_masses`` the ``Masses`` section (the styles use rmass)."""
+    n = len(types)
+    xlo, xhi, ylo, yhi = box
     out = [
-        f"# cellsph cell: n_w={cell.n_wall} n_f={cell.n_fluid} D0={s.d0!r} x0={s.x0!r} "
-        f"eps0/x0={s.eps_ratio!r} fraction={s.fraction!r} Z0={s.z0!r} rho0={s.rho0!r} density={s.density} "
-        f"jitter={s.jitter!r} seed={s.seed}"
-        # the defaults' title is that of the files written before layout and volumes existed
-        + ("" if (s.layout, s.volumes) == ("grid", "uniform") else f" layout={s.layout} volumes={s.volumes}"),
+        title,
         "",
         f"{n} atoms",
         "2 atom types",
-        f"{len(cell.bonds)} bonds",
-        "1 bond types",
-        f"{len(cell.angles)} angles",
+        f"{len(bonds)} bonds",
+        f"{n_bond_types} bond types",
+        f"{len(angles)} angles",
         "1 angle types",
         "",
-        f"{-half!r} {half!r} xlo xhi",
-        f"{-half!r} {half!r} ylo yhi",
-        f"{-0.5 * s.z0!r} {0.5 * s.z0!r} zlo zhi",
+        f"{xlo!r} {xhi!r} xlo xhi",
+        f"{ylo!r} {yhi!r} ylo yhi",
+        f"{-0.5 * z0!r} {0.5 * z0!r} zlo zhi",
         "",
         "Masses",
         "",
         # initial per-particle masses (the mean where they differ); styles use rmass
-        f"{FLUID_TYPE} {_f(_type_mass(cell, FLUID_TYPE))}",
-        f"{WALL_TYPE} {_f(_type_mass(cell, WALL_TYPE))}",
+        f"{FLUID_TYPE} {_f(type_masses[FLUID_TYPE])}",
+        f"{WALL_TYPE} {_f(type_masses[WALL_TYPE])}",
         "",
         "Atoms # angle",
         "",
     ]
     for i in range(n):
-        out.append(f"{i + 1} 1 {cell.types[i]} {_f(cell.xy[i, 0])} {_f(cell.xy[i, 1])} 0.0")
+        out.append(f"{i + 1} {molecule[i]} {types[i]} {_f(xy[i, 0])} {_f(xy[i, 1])} 0.0")
     out += ["", "Bonds", ""]
-    for k, (a, b) in enumerate(cell.bonds):
-        out.append(f"{k + 1} 1 {a} {b}")
+    for k, ((a, b), t) in enumerate(zip(bonds, bond_types)):
+        out.append(f"{k + 1} {t} {a} {b}")
     out += ["", "Angles", ""]
-    for k, (a, b, c) in enumerate(cell.angles):
+    for k, (a, b, c) in enumerate(angles):
         out.append(f"{k + 1} 1 {a} {b} {c}")
     out += ["", "CellProperties", ""]
     for i in range(n):
-        out.append(f"{i + 1} {_f(cell.mass[i])} {_f(cell.rho[i])}")
+        out.append(f"{i + 1} {_f(mass[i])} {_f(rho[i])}")
     return "\n".join(out) + "\n"
 
 
