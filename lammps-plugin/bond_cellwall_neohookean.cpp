@@ -15,6 +15,7 @@
 #include "neighbor.h"
 #include "utils.h"
 
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
 #include <cstring>
@@ -125,6 +126,8 @@ void BondCellwallNeohookean::compute(int eflag, int vflag)
   // a bond is listed by the owner of each atom, so each listing weighs 1/2 per owned atom
   double sum[5] = {0.0, 0.0, 0.0, 0.0, 0.0};    // alpha*lam, lam, F_e, Z0*alpha*lam, count
   double ext[2] = {-DBL_MAX, -DBL_MAX};         // max lam, -min lam
+  // 'permolecule yes': alpha*lam and the count of every molecule (by its first atom's molecule ID)
+  if (permol) molsum.assign((size_t) 2 * (nmol + 1), 0.0);
 
   for (int n = 0; n < nbondlist; n++) {
     const int i1 = bondlist[n][0];
@@ -193,6 +196,13 @@ void BondCellwallNeohookean::compute(int eflag, int vflag)
     sum[2] += w * fe;
     sum[3] += w * Z0[type] * alpha * lam;
     sum[4] += w;
+    if (permol) {
+      const tagint m = atom->molecule[i1];
+      if (m >= 1 && m <= nmol) {
+        molsum[2 * m] += w * alpha * lam;
+        molsum[2 * m + 1] += w;
+      }
+    }
     if (lam > ext[0]) ext[0] = lam;
     if (-lam > ext[1]) ext[1] = -lam;
   }
@@ -210,6 +220,12 @@ void BondCellwallNeohookean::compute(int eflag, int vflag)
     stat[S_MIN_STRETCH] = -allext[1];
   }
   stat[S_NBONDS] = nb;
+  if (permol) {
+    molall.resize(molsum.size());
+    MPI_Allreduce(molsum.data(), molall.data(), (int) molsum.size(), MPI_DOUBLE, MPI_SUM, world);
+    for (int m = 1; m <= nmol; m++)
+      if (molall[2 * m + 1] > 0.0) hsmol[m] = molall[2 * m] / molall[2 * m + 1];
+  }
 }
 
 /* ---------------------------------------------------------------------- */
@@ -229,12 +245,13 @@ void BondCellwallNeohookean::allocate()
 }
 
 /* ----------------------------------------------------------------------
-   bond_style cellwall/neohookean [damp axial|full]
+   bond_style cellwall/neohookean [damp axial|full] [permolecule yes|no]
 ------------------------------------------------------------------------- */
 
 void BondCellwallNeohookean::settings(int narg, char **arg)
 {
   damp = DAMP_AXIAL;
+  permol = 0;
   int iarg = 0;
   while (iarg < narg) {
     if (strcmp(arg[iarg], "damp") == 0) {
@@ -247,9 +264,14 @@ void BondCellwallNeohookean::settings(int narg, char **arg)
       else
         error->all(FLERR, "Bond cellwall/neohookean: damp {} is not axial or full", arg[iarg + 1]);
       iarg += 2;
+    } else if (strcmp(arg[iarg], "permolecule") == 0) {
+      if (iarg + 1 >= narg)
+        error->all(FLERR, "Bond cellwall/neohookean: keyword permolecule needs a value (yes or no)");
+      permol = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+      iarg += 2;
     } else {
-      error->all(FLERR, "Bond cellwall/neohookean: unknown keyword {} (expected 'damp axial|full')",
-                 arg[iarg]);
+      error->all(FLERR, "Bond cellwall/neohookean: unknown keyword {} (expected 'damp axial|full' or "
+                 "'permolecule yes|no')", arg[iarg]);
     }
   }
 }
@@ -309,6 +331,18 @@ void BondCellwallNeohookean::init_style()
     if (setflag[i] && gamma[i] > 0.0) damped = true;
   if (damped && !comm->ghost_velocity)
     error->all(FLERR, "Bond cellwall/neohookean with gamma > 0 requires 'comm_modify vel yes'");
+  if (permol) {
+    if (!atom->molecule_flag)
+      error->all(FLERR, "Bond cellwall/neohookean permolecule yes needs an atom style with molecule IDs");
+    tagint mymax = 0, maxmol = 0;
+    for (int i = 0; i < atom->nlocal; i++) mymax = std::max(mymax, atom->molecule[i]);
+    MPI_Allreduce(&mymax, &maxmol, 1, MPI_LMP_TAGINT, MPI_MAX, world);
+    if (maxmol < 1 || maxmol > MAXSMALLINT)
+      error->all(FLERR, "Bond cellwall/neohookean permolecule yes: largest molecule ID {} must lie in 1..{}",
+                 maxmol, MAXSMALLINT);
+    nmol = (int) maxmol;
+    hsmol.assign(nmol + 1, 1.0);
+  }
 }
 
 double BondCellwallNeohookean::equilibrium_distance(int i)
@@ -364,7 +398,8 @@ void BondCellwallNeohookean::read_restart(FILE *fp)
 void BondCellwallNeohookean::write_restart_settings(FILE *fp)
 {
   fwrite(&RESTART_SETTINGS_TAG, sizeof(double), 1, fp);
-  fwrite(&damp, sizeof(int), 1, fp);
+  const int d = damp + 16 * permol;    // 'permolecule yes' as a flag in the same int
+  fwrite(&d, sizeof(int), 1, fp);
 }
 
 void BondCellwallNeohookean::read_restart_settings(FILE *fp)
@@ -382,6 +417,8 @@ void BondCellwallNeohookean::read_restart_settings(FILE *fp)
   }
   MPI_Bcast(&first, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&d, 1, MPI_INT, 0, world);
+  permol = (d >= 16) ? 1 : 0;
+  d -= 16 * permol;
   if (d != DAMP_AXIAL && d != DAMP_FULL)
     error->all(FLERR, "Bond cellwall/neohookean: restart file has unknown damp setting {}", d);
   damp = d;
@@ -424,6 +461,13 @@ void *BondCellwallNeohookean::extract(const char *str, int &dim)
   if (strcmp(str, "min_stretch") == 0) return (void *) &stat[S_MIN_STRETCH];
   if (strcmp(str, "max_stretch") == 0) return (void *) &stat[S_MAX_STRETCH];
   if (strcmp(str, "nbonds") == 0) return (void *) &stat[S_NBONDS];
+  // 'permolecule yes': the number of molecule IDs (int) and each one's height stretch (dim 1,
+  // index = molecule ID, 1 where the molecule has no bond of this style)
+  if (strcmp(str, "nmol") == 0) return permol ? (void *) &nmol : nullptr;
+  if (strcmp(str, "height_stretch_mol") == 0) {
+    dim = 1;
+    return permol ? (void *) hsmol.data() : nullptr;
+  }
   dim = 1;
   if (strcmp(str, "G") == 0) return (void *) G;
   if (strcmp(str, "Z0") == 0) return (void *) Z0;

@@ -13,6 +13,8 @@ BondStyle(cellwall/neohookean,BondCellwallNeohookean);
 
 #include "bond.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 // Neo-Hookean wall element of Karunasena et al. (2014), Eq. 2-4: tension
@@ -56,6 +58,9 @@ class BondCellwallNeohookean : public Bond {
   double stat[NSTATS];
   int damp;            // DAMP_AXIAL or DAMP_FULL
   double legacy_G1;    // G[1] of a restart file without settings (read_restart_settings), else 0
+  int permol = 0;      // 1: also the height stretch of every molecule ('permolecule yes')
+  int nmol = 0;
+  std::vector<double> hsmol, molsum, molall;
   void allocate();
 };
 

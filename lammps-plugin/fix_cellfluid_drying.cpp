@@ -57,7 +57,7 @@ int FixCellfluidDrying::one_of(int narg, char **arg, int iarg, const char *what,
 
 FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), pivarname(nullptr), ptvarname(nullptr), zvarname(nullptr), geomid(nullptr), geom(nullptr), pair(nullptr),
-    pz(nullptr), ph(nullptr), phmax(nullptr), bond_hs(nullptr)
+    pz(nullptr), ph(nullptr), phmax(nullptr), bond_hs(nullptr), bond_hsmol(nullptr), pzmol(nullptr), phmol(nullptr)
 {
   transfer = 0;
   implicit = 0;
@@ -72,19 +72,19 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
   h0 = d0 = 0.0;
   mref = 0.0;
   mref_given = 0;
-  zcur = hcur = 0.0;
   restored = 0;
-  nfluid = 0.0;
   dm_local = 0.0;
-  area_c = 0.0;
   cache_step = -1;
   geom_every = 1;
   geom_last = -1;
-  geo_area = geo_perim = geo_diam = 0.0;
   ramp = 0;
-  ramp_frac = ramp_m0 = 0.0;
+  ramp_frac = 0.0;
   ramp_n = 0;
   ramp_start = -1;
+  cells = 0;
+  ncell = 0;
+  acache_step = -1;
+  hrestored = 0.0;
 
   int iarg = 3;
   while (iarg < narg) {
@@ -199,6 +199,8 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
   if ((transfer || hadapt) && !geomid)
     error->all(FLERR, "Fix cellfluid/drying: mass transfer and h adapt need 'geometry ID' of a compute cell/geometry");
 
+  size_cells(1);
+
   vector_flag = 1;
   size_vector = NVALUES;
   global_freq = 1;
@@ -287,31 +289,112 @@ void FixCellfluidDrying::init()
       error->all(FLERR, "Fix cellfluid/drying: compute {} is a {}, not a cell/geometry", geomid, geom->style);
   }
 
+  // a tissue: the geometry compute has one row per cell (permolecule yes), and the pair one h
+  // and Z per cell; every per-cell quantity below is then indexed by molecule ID - 1
+  const int pair_cells = *(int *) pair->extract("permolecule", dim);
+  const int geom_cells = geom ? geom->array_flag : 0;
+  if (geom && geom_cells != pair_cells)
+    error->all(FLERR, "Fix cellfluid/drying: compute {} {} one row per cell but pair sph/cellfluid has permolecule {}: "
+               "both or neither (a tissue needs 'permolecule yes' in both)", geomid,
+               geom_cells ? "has" : "does not have", pair_cells ? "yes" : "no");
+  const int nc = pair_cells ? *(int *) pair->extract("nmol", dim) : 1;
+  if (geom_cells && geom->size_array_rows != nc)
+    error->all(FLERR, "Fix cellfluid/drying: compute {} has {} cells and pair sph/cellfluid {}: every molecule ID "
+               "must be a cell with wall atoms", geomid, geom->size_array_rows, nc);
+  if (cells != pair_cells || ncell != nc) {
+    if (restored && (cells != pair_cells || ncell != nc))
+      error->all(FLERR, "Fix cellfluid/drying: the restart file holds {} cell(s), the run has {}", ncell, nc);
+    cells = pair_cells;
+    size_cells(nc);
+  }
+  if (cells) {
+    phmol = (double *) pair->extract("hmol", dim);
+    pzmol = (double *) pair->extract("Zmol", dim);
+  }
+  // a tissue's per-cell values: f_ID[m][k], row = molecule ID (docs/styles/fix_cellfluid_drying.md)
+  array_flag = cells;
+  size_array_rows = cells ? ncell : 0;
+  size_array_cols = 6;
+  extarray = 0;
+
   bond_hs = nullptr;
+  bond_hsmol = nullptr;
   if (zmode == ZWALL) {
-    if (!force->bond)
+    Bond *wallbond = force->bond_match("cellwall/neohookean");
+    if (!wallbond)
       error->all(FLERR, "Fix cellfluid/drying z wall needs a bond style that provides 'height_stretch' "
-                 "(bond_style cellwall/neohookean); use 'z fixed' for a fluid alone");
-    bond_hs = (double *) force->bond->extract("height_stretch", dim);
-    if (!bond_hs || dim != 0)
-      error->all(FLERR, "Fix cellfluid/drying z wall: bond style {} does not provide 'height_stretch' "
-                 "(needs cellwall/neohookean)", force->bond_style);
+                 "(bond_style cellwall/neohookean, alone or in hybrid); use 'z fixed' for a fluid alone");
+    if (cells) {
+      bond_hsmol = (double *) wallbond->extract("height_stretch_mol", dim);
+      const int *bn = (const int *) wallbond->extract("nmol", dim);
+      if (!bond_hsmol || !bn || *bn != ncell)
+        error->all(FLERR, "Fix cellfluid/drying z wall in a tissue needs bond_style cellwall/neohookean permolecule yes "
+                   "(one height stretch per cell)");
+    } else {
+      bond_hs = (double *) wallbond->extract("height_stretch", dim);
+      if (!bond_hs || dim != 0)
+        error->all(FLERR, "Fix cellfluid/drying z wall: bond style {} does not provide 'height_stretch' "
+                   "(needs cellwall/neohookean)", force->bond_style);
+    }
   }
   if (zmode == ZVARIABLE) zvar = equal_variable(zvarname, "z");
   if (pivarname) pivar = equal_variable(pivarname, "transfer Pi");
   if (ptvarname) ptvar = equal_variable(ptvarname, "pt");
 
   if (restored) {
-    *pz = zcur;
-    *ph = hcur;
+    push_state();
     restored = 0;
+  } else if (cells) {
+    for (int c = 0; c < ncell; c++) {
+      zc[c] = pzmol[c + 1];
+      hc[c] = phmol[c + 1];
+    }
   } else {
-    zcur = *pz;
-    hcur = *ph;
+    zc[0] = *pz;
+    hc[0] = *ph;
   }
-  if (hcur > *phmax)
+  const double hbig = *std::max_element(hc.begin(), hc.end());
+  if (hbig > *phmax)
     error->all(FLERR, "Fix cellfluid/drying: smoothing length h = {} exceeds the pair's hmax = {} (its neighbour "
-               "bound: hmax, or with hfollow F, F times the h of the run's start)", hcur, *phmax);
+               "bound: hmax, or with hfollow F, F times the h of the run's start)", hbig, *phmax);
+}
+
+/* ----------------------------------------------------------------------
+   per-cell state: one entry for a single cell, one per molecule ID in a
+   tissue ('permolecule yes'); new cells take the pair's h and Z
+------------------------------------------------------------------------- */
+
+void FixCellfluidDrying::size_cells(int nc)
+{
+  ncell = nc;
+  zc.assign(nc, 0.0);
+  hc.assign(nc, 0.0);
+  mrefc.assign(nc, mref_given ? mref : 0.0);
+  areac.assign(nc, 0.0);
+  rampm0c.assign(nc, 0.0);
+  nfc.assign(nc, 0.0);
+  geo.assign((size_t) 3 * nc, 0.0);
+  ramp_start = -1;
+}
+
+/* ----------------------------------------------------------------------
+   the state into the pair: Z and h of the one cell, or every cell's and
+   the largest h (the pair's bound checks and neighbour cut-off use it)
+------------------------------------------------------------------------- */
+
+void FixCellfluidDrying::push_state()
+{
+  if (cells) {
+    for (int c = 0; c < ncell; c++) {
+      pzmol[c + 1] = zc[c];
+      phmol[c + 1] = hc[c];
+    }
+    *pz = zc[0];
+    *ph = *std::max_element(hc.begin(), hc.end());
+  } else {
+    *pz = zc[0];
+    *ph = hc[0];
+  }
 }
 
 /* ---------------------------------------------------------------------- */
@@ -331,12 +414,30 @@ void FixCellfluidDrying::setup(int)
     error->all(FLERR, "Fix cellfluid/drying: group {} holds atoms of type {}, which is not a fluid type of pair sph/cellfluid",
                group->names[igroup], badall);
 
-  nfluid = (double) group->count(igroup);
-  if (nfluid <= 0.0) error->all(FLERR, "Fix cellfluid/drying: group {} has no atoms", group->names[igroup]);
-  if (!(mref > 0.0)) mref = group->mass(igroup);
+  // fluid atoms and mass of every cell
+  std::vector<double> loc((size_t) 2 * ncell, 0.0), all((size_t) 2 * ncell, 0.0);
+  for (int i = 0; i < atom->nlocal; i++)
+    if (atom->mask[i] & groupbit) {
+      const int c = cell_of(i);
+      loc[2 * c] += 1.0;
+      loc[2 * c + 1] += atom->rmass[i];
+    }
+  MPI_Allreduce(loc.data(), all.data(), 2 * ncell, MPI_DOUBLE, MPI_SUM, world);
+  for (int c = 0; c < ncell; c++) {
+    nfc[c] = all[2 * c];
+    if (nfc[c] <= 0.0) {
+      if (cells)
+        error->all(FLERR, "Fix cellfluid/drying: cell {} (molecule ID) has no atoms of group {}", c + 1, group->names[igroup]);
+      error->all(FLERR, "Fix cellfluid/drying: group {} has no atoms", group->names[igroup]);
+    }
+  }
+  // (one cell: the group's mass as group->mass() sums it, the same bits as before the cells)
+  if (!cells) all[1] = group->mass(igroup);
+  for (int c = 0; c < ncell; c++)
+    if (!(mrefc[c] > 0.0)) mrefc[c] = all[2 * c + 1];
   if (ramp && ramp_start < 0) {    // a restarted ramp keeps its start
     ramp_start = update->ntimestep;
-    ramp_m0 = group->mass(igroup);
+    for (int c = 0; c < ncell; c++) rampm0c[c] = all[2 * c + 1];
   }
   cache_step = -1;
   geom_last = -1;    // every run evaluates the geometry at its first step
@@ -352,19 +453,20 @@ double *FixCellfluidDrying::rho_vector()
   return atom->dvector[atom->find_custom("rho", flag, cols)];
 }
 
-void FixCellfluidDrying::update_geometry(double &area, double &perimeter, double &diameter)
+void FixCellfluidDrying::update_geometry()
 {
   const bigint now = update->ntimestep;
   if (geom_last < 0 || now - geom_last >= geom_every) {
-    if (geom->invoked_vector != now) geom->compute_vector();
-    geo_area = geom->vector[0];
-    geo_perim = geom->vector[1];
-    geo_diam = geom->vector[2];
+    if (cells) {
+      if (geom->invoked_array != now) geom->compute_array();
+      for (int c = 0; c < ncell; c++)
+        for (int k = 0; k < 3; k++) geo[3 * c + k] = geom->array[c][k];
+    } else {
+      if (geom->invoked_vector != now) geom->compute_vector();
+      for (int k = 0; k < 3; k++) geo[k] = geom->vector[k];
+    }
     geom_last = now;
   }
-  area = geo_area;
-  perimeter = geo_perim;
-  diameter = geo_diam;
 }
 
 /* ----------------------------------------------------------------------
@@ -399,46 +501,55 @@ void FixCellfluidDrying::final_integrate()
   for (int i = 0; i < nlocal; i++)
     if (mask[i] & groupbit) rho[i] += dtf * drho[i];
 
-  double area = 0.0, perim = 0.0, diam = 0.0;
-  if (transfer || hadapt) update_geometry(area, perim, diam);
+  // area, perimeter and diameter of every cell (geo[3c + 0, 1, 2])
+  if (transfer || hadapt) update_geometry();
 
-  // momentum keep: the fluid's momentum before the mass changes
+  // momentum keep: each cell's fluid momentum before the masses change
   double **v = atom->v;
-  double pold[2] = {0.0, 0.0};
-  if (keep_momentum && (transfer || ramp))
+  const bool keep = keep_momentum && (transfer || ramp);
+  if (keep) {
+    cbuf.assign((size_t) 3 * ncell, 0.0);
     for (int i = 0; i < nlocal; i++)
       if (mask[i] & groupbit) {
-        pold[0] += rmass[i] * v[i][0];
-        pold[1] += rmass[i] * v[i][1];
+        const int c = cell_of(i);
+        cbuf[3 * c] -= rmass[i] * v[i][0];
+        cbuf[3 * c + 1] -= rmass[i] * v[i][1];
       }
+  }
 
   dm_local = 0.0;
   update_osmotic();    // Pi of this step
   if (transfer) {
-    area_c = perim * zcur + 2.0 * area;
-    const double coef = -dtv * area_c * lp / nfluid;
+    coefc.resize(ncell);
+    for (int c = 0; c < ncell; c++) {
+      areac[c] = geo[3 * c + 1] * zc[c] + 2.0 * geo[3 * c];
+      coefc[c] = -dtv * areac[c] * lp / nfc[c];
+    }
     int dimp;
     const double *prho0 = (const double *) pair->extract("rho0", dimp);
     const double *pbulk = (const double *) pair->extract("K", dimp);
     const double *ppt = (const double *) pair->extract("P_T", dimp);
     const int *type = atom->type;
     const double *press = (const double *) pair->extract("pressure", dimp);
-    // share mass: the particles' Eq. 17 rates summed, then given out in proportion to the
+    // share mass: the particles' Eq. 17 rates summed per cell, then given out in proportion to the
     // masses; each particle's own rate would lock the continuity's local errors into the masses
-    double scale = 0.0;
     if (share_mass) {
-      double loc[2] = {0.0, 0.0}, all[2];
+      std::vector<double> loc((size_t) 2 * ncell, 0.0), all((size_t) 2 * ncell);
       for (int i = 0; i < nlocal; i++) {
         if (!(mask[i] & groupbit)) continue;
-        loc[0] += particle_transfer(i, coef, rho, rmass, press, prho0, pbulk, ppt, type);
-        loc[1] += rmass[i];
+        const int c = cell_of(i);
+        loc[2 * c] += particle_transfer(i, coefc[c], rho, rmass, press, prho0, pbulk, ppt, type);
+        loc[2 * c + 1] += rmass[i];
       }
-      MPI_Allreduce(loc, all, 2, MPI_DOUBLE, MPI_SUM, world);
-      scale = all[0] / all[1];
+      MPI_Allreduce(loc.data(), all.data(), 2 * ncell, MPI_DOUBLE, MPI_SUM, world);
+      sharec.resize(ncell);
+      for (int c = 0; c < ncell; c++) sharec[c] = all[2 * c] / all[2 * c + 1];
     }
     for (int i = 0; i < nlocal; i++) {
       if (!(mask[i] & groupbit)) continue;
-      const double dm = share_mass ? scale * rmass[i] : particle_transfer(i, coef, rho, rmass, press, prho0, pbulk, ppt, type);
+      const int c = cell_of(i);
+      const double dm = share_mass ? sharec[c] * rmass[i]
+                                   : particle_transfer(i, coefc[c], rho, rmass, press, prho0, pbulk, ppt, type);
       const double mnew = rmass[i] + dm;
       if (!(mnew > 0.0))
         error->one(FLERR, "Fix cellfluid/drying: mass transfer empties fluid atom {} (mass {} kg, "
@@ -455,46 +566,55 @@ void FixCellfluidDrying::final_integrate()
   // Eq. 17 at fixed velocities changes the momentum by sum dm_i v_i: while the start-up moves
   // the fluid fast that gives the whole cell a drift (0.08 m/s at dt = 2e-9 s, which carries it
   // out of the box).  With 'momentum keep' that change is taken back by one velocity shift of
-  // the fluid: the mass crossing the wall carries no net momentum.
-  if (keep_momentum && (transfer || ramp)) {
-    double loc[3] = {-pold[0], -pold[1], 0.0}, all[3];
+  // each cell's fluid: the mass crossing the wall carries no net momentum.
+  if (keep) {
     for (int i = 0; i < nlocal; i++)
       if (mask[i] & groupbit) {
-        loc[0] += rmass[i] * v[i][0];
-        loc[1] += rmass[i] * v[i][1];
-        loc[2] += rmass[i];
+        const int c = cell_of(i);
+        cbuf[3 * c] += rmass[i] * v[i][0];
+        cbuf[3 * c + 1] += rmass[i] * v[i][1];
+        cbuf[3 * c + 2] += rmass[i];
       }
-    MPI_Allreduce(loc, all, 3, MPI_DOUBLE, MPI_SUM, world);
-    if (all[2] > 0.0) {
-      const double dvx = all[0] / all[2], dvy = all[1] / all[2];
-      for (int i = 0; i < nlocal; i++)
-        if (mask[i] & groupbit) {
-          v[i][0] -= dvx;
-          v[i][1] -= dvy;
+    std::vector<double> all((size_t) 3 * ncell);
+    MPI_Allreduce(cbuf.data(), all.data(), 3 * ncell, MPI_DOUBLE, MPI_SUM, world);
+    for (int i = 0; i < nlocal; i++)
+      if (mask[i] & groupbit) {
+        const int c = cell_of(i);
+        if (all[3 * c + 2] > 0.0) {
+          v[i][0] -= all[3 * c] / all[3 * c + 2];
+          v[i][1] -= all[3 * c + 1] / all[3 * c + 2];
         }
-    }
+      }
   }
 
   if (zmode != ZFIXED) {
-    const double znew = (zmode == ZWALL) ? zref * (*bond_hs) : input->variable->compute_equal(zvar);
-    if (!(znew > 0.0)) error->all(FLERR, "Fix cellfluid/drying: new cell height Z = {} must be > 0", znew);
-    // a taller cell at fixed area and mass has a lower density
-    const double ratio = zcur / znew;
+    const double zv = (zmode == ZVARIABLE) ? input->variable->compute_equal(zvar) : 0.0;
+    ratioc.resize(ncell);
+    for (int c = 0; c < ncell; c++) {
+      const double znew = (zmode == ZWALL) ? zref * (cells ? bond_hsmol[c + 1] : *bond_hs) : zv;
+      if (!(znew > 0.0)) {
+        if (cells) error->all(FLERR, "Fix cellfluid/drying: new height Z = {} of cell {} must be > 0", znew, c + 1);
+        error->all(FLERR, "Fix cellfluid/drying: new cell height Z = {} must be > 0", znew);
+      }
+      // a taller cell at fixed area and mass has a lower density
+      ratioc[c] = zc[c] / znew;
+      zc[c] = znew;
+    }
     for (int i = 0; i < nlocal; i++)
-      if (mask[i] & groupbit) rho[i] *= ratio;
-    zcur = znew;
-    *pz = zcur;
+      if (mask[i] & groupbit) rho[i] *= ratioc[cell_of(i)];
   }
 
-  if (hadapt) {
-    hcur = h0 * diam / d0;
-    if (hcur > *phmax)
-      error->all(FLERR, "Fix cellfluid/drying: smoothing length h = h0 D/D0 = {} exceeds the pair's hmax = {} "
-                 "(D = {}; its neighbour bound: hmax, or with hfollow F, F times the h of the run's start); raise "
-                 "hmax or hfollow in pair_style sph/cellfluid (the cellsph decks: -var hmaxratio R for hmax = R h0, "
-                 "or a larger -var hmaxmargin)", hcur, *phmax, diam);
-    *ph = hcur;
-  }
+  if (hadapt)
+    for (int c = 0; c < ncell; c++) {
+      hc[c] = h0 * geo[3 * c + 2] / d0;
+      if (hc[c] > *phmax)
+        error->all(FLERR, "Fix cellfluid/drying: smoothing length h = h0 D/D0 = {} exceeds the pair's hmax = {} "
+                   "(D = {}{}; its neighbour bound: hmax, or with hfollow F, F times the h of the run's start); raise "
+                   "hmax or hfollow in pair_style sph/cellfluid (the cellsph decks: -var hmaxratio R for hmax = R h0, "
+                   "or a larger -var hmaxmargin)", hc[c], *phmax, geo[3 * c + 2],
+                   cells ? fmt::format(" of cell {}", c + 1) : std::string());
+    }
+  if (zmode != ZFIXED || hadapt) push_state();
   // the pair's P_T of the next step's pressures
   update_turgor();
 }
@@ -547,18 +667,22 @@ void FixCellfluidDrying::apply_ramp(double *rho, double *rmass)
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
   const double s = std::min(1.0, (double) (update->ntimestep - ramp_start) / (double) ramp_n);
-  // to X mref when mref is given (a cell that starts from another state's mass still ends on X M0),
-  // else to X times the start mass
-  const double target = mref_given ? ramp_m0 + s * (ramp_frac * mref - ramp_m0)
-                                   : ramp_m0 * (1.0 + s * (ramp_frac - 1.0));
-  double loc = 0.0, total = 0.0;
+  std::vector<double> loc(ncell, 0.0), total(ncell);
   for (int i = 0; i < nlocal; i++)
-    if (mask[i] & groupbit) loc += rmass[i];
-  MPI_Allreduce(&loc, &total, 1, MPI_DOUBLE, MPI_SUM, world);
-  const double scale = target / total;
+    if (mask[i] & groupbit) loc[cell_of(i)] += rmass[i];
+  MPI_Allreduce(loc.data(), total.data(), ncell, MPI_DOUBLE, MPI_SUM, world);
+  // to X mref when mref is given (a cell that starts from another state's mass still ends on X M0),
+  // else to X times the start mass; every cell its own
+  scalec.resize(ncell);
+  for (int c = 0; c < ncell; c++) {
+    const double target = mref_given ? rampm0c[c] + s * (ramp_frac * mrefc[c] - rampm0c[c])
+                                     : rampm0c[c] * (1.0 + s * (ramp_frac - 1.0));
+    scalec[c] = target / total[c];
+  }
   double dm = 0.0;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
+    const double scale = scalec[cell_of(i)];
     dm += rmass[i] * (scale - 1.0);
     rmass[i] *= scale;
     rho[i] *= scale;
@@ -587,41 +711,100 @@ double FixCellfluidDrying::compute_vector(int n)
       loc[3] += 1.0;
     }
     MPI_Allreduce(loc, all, 4, MPI_DOUBLE, MPI_SUM, world);
+    // a tissue: totals of masses and areas, the mean Z, the largest h
+    double mr = 0.0, ac = 0.0, m0 = 0.0, zm = 0.0;
+    for (int c = 0; c < ncell; c++) {
+      mr += mrefc[c];
+      ac += areac[c];
+      m0 += rampm0c[c];
+      zm += zc[c];
+    }
     cache[0] = all[0];
-    cache[1] = (mref > 0.0) ? all[0] / mref : 0.0;
-    cache[2] = zcur;
-    cache[3] = hcur;
+    cache[1] = (mr > 0.0) ? all[0] / mr : 0.0;
+    cache[2] = cells ? zm / ncell : zc[0];
+    cache[3] = *std::max_element(hc.begin(), hc.end());
     cache[4] = all[2] / dtv;
     cache[5] = (all[3] > 0.0) ? all[1] / all[3] : 0.0;
-    cache[6] = area_c;
-    cache[7] = ramp_m0;
+    cache[6] = ac;
+    cache[7] = m0;
     cache[8] = phmax ? *phmax : 0.0;
     cache_step = update->ntimestep;
   }
   return cache[n];
 }
 
+/* ----------------------------------------------------------------------
+   a tissue, row = molecule ID: 1 fluid mass (kg), 2 X/X0, 3 Z (m), 4 h (m),
+   5 A_c (m^2), 6 fluid atoms
+------------------------------------------------------------------------- */
+
+double FixCellfluidDrying::compute_array(int i, int j)
+{
+  if (acache_step != update->ntimestep) {
+    std::vector<double> loc(ncell, 0.0);
+    cmass.assign(ncell, 0.0);
+    for (int k = 0; k < atom->nlocal; k++)
+      if (atom->mask[k] & groupbit) loc[cell_of(k)] += atom->rmass[k];
+    MPI_Allreduce(loc.data(), cmass.data(), ncell, MPI_DOUBLE, MPI_SUM, world);
+    acache_step = update->ntimestep;
+  }
+  if (i < 0 || i >= ncell) return 0.0;
+  switch (j) {
+    case 0: return cmass[i];
+    case 1: return (mrefc[i] > 0.0) ? cmass[i] / mrefc[i] : 0.0;
+    case 2: return zc[i];
+    case 3: return hc[i];
+    case 4: return areac[i];
+    case 5: return nfc[i];
+  }
+  return 0.0;
+}
+
 /* ---------------------------------------------------------------------- */
 
 void FixCellfluidDrying::write_restart(FILE *fp)
 {
-  const double list[6] = {zcur, hcur, mref, area_c, (double) ramp_start, ramp_m0};
-  const int size = 6 * sizeof(double);
+  // one cell: {Z, h, mref, A_c, ramp start, ramp start mass}; a tissue: {-ncell, ramp start}, then
+  // {Z, h, mref, A_c, ramp start mass} of every cell
+  std::vector<double> list;
+  if (!cells) {
+    list = {zc[0], hc[0], mrefc[0], areac[0], (double) ramp_start, rampm0c[0]};
+  } else {
+    list = {-(double) ncell, (double) ramp_start};
+    for (int c = 0; c < ncell; c++) list.insert(list.end(), {zc[c], hc[c], mrefc[c], areac[c], rampm0c[c]});
+  }
+  const int size = (int) (list.size() * sizeof(double));
   if (comm->me == 0) {
     fwrite(&size, sizeof(int), 1, fp);
-    fwrite(list, sizeof(double), 6, fp);
+    fwrite(list.data(), sizeof(double), list.size(), fp);
   }
 }
 
 void FixCellfluidDrying::restart(char *buf)
 {
   const double *list = (const double *) buf;
-  zcur = list[0];
-  hcur = list[1];
-  if (!(mref > 0.0)) mref = list[2];    // an explicit mref keyword wins
-  area_c = list[3];
-  ramp_start = (bigint) list[4];
-  ramp_m0 = list[5];
+  if (list[0] >= 0.0) {
+    cells = 0;
+    size_cells(1);
+    zc[0] = list[0];
+    hc[0] = list[1];
+    if (!mref_given) mrefc[0] = list[2];    // an explicit mref keyword wins
+    areac[0] = list[3];
+    ramp_start = (bigint) list[4];
+    rampm0c[0] = list[5];
+  } else {
+    cells = 1;
+    size_cells((int) -list[0]);
+    ramp_start = (bigint) list[1];
+    for (int c = 0; c < ncell; c++) {
+      const double *e = list + 2 + 5 * c;
+      zc[c] = e[0];
+      hc[c] = e[1];
+      if (!mref_given) mrefc[c] = e[2];
+      areac[c] = e[3];
+      rampm0c[c] = e[4];
+    }
+  }
   restored = 1;
 }
 
@@ -634,6 +817,10 @@ void FixCellfluidDrying::restart(char *buf)
 void *FixCellfluidDrying::extract(const char *name, int &dim)
 {
   dim = 0;
-  if (strcmp(name, "hrestored") == 0) return restored ? (void *) &hcur : nullptr;
+  if (strcmp(name, "hrestored") == 0) {
+    if (!restored) return nullptr;
+    hrestored = *std::max_element(hc.begin(), hc.end());
+    return (void *) &hrestored;
+  }
   return nullptr;
 }

@@ -11,7 +11,10 @@ FixStyle(cellfluid/drying,FixCellfluidDrying);
 #ifndef CELLSPH_FIX_CELLFLUID_DRYING_H
 #define CELLSPH_FIX_CELLFLUID_DRYING_H
 
+#include "atom.h"
 #include "fix.h"
+
+#include <vector>
 
 namespace LAMMPS_NS {
 
@@ -30,6 +33,7 @@ class FixCellfluidDrying : public Fix {
   void initial_integrate(int) override;
   void final_integrate() override;
   double compute_vector(int) override;
+  double compute_array(int, int) override;
   void write_restart(FILE *) override;
   void restart(char *) override;
   void *extract(const char *, int &) override;
@@ -58,21 +62,37 @@ class FixCellfluidDrying : public Fix {
   double geo_area, geo_perim, geo_diam;
   double mref;           // reference mass of X/X0 (kg); <= 0: total at the first setup
   int mref_given;        // 1: mref set by the keyword (the ramp then ends on X mref)
-  double zcur, hcur;     // state mirrored into the pair
-  int restored;          // 1 after restart(): push zcur, hcur into the pair at init
+  int restored;          // 1 after restart(): push Z and h into the pair at init
   // mass ramp (stage-2 start): total mass goes linearly from ramp_m0 to
   // ramp_frac*ramp_m0 over ramp_n steps from step ramp_start, by uniform scaling
   int ramp;
-  double ramp_frac, ramp_m0;
+  double ramp_frac;
   bigint ramp_n, ramp_start;
   double dtv, dtf;
-  double nfluid;
   double dm_local;       // mass gained on this rank in the last step (kg)
-  double area_c;         // A_c of the last step (m^2)
+
+  // Per cell: one entry for a single cell; in a tissue (geometry compute and pair with
+  // 'permolecule yes') one per molecule ID, entry c for molecule c + 1.
+  int cells;             // 1: a tissue
+  int ncell;
+  std::vector<double> zc, hc;      // Z and h (m), mirrored into the pair
+  std::vector<double> mrefc;       // reference mass of X/X0 (kg)
+  std::vector<double> areac;       // A_c of the last step (m^2)
+  std::vector<double> rampm0c;     // the ramp's start mass (kg)
+  std::vector<double> nfc;         // fluid atoms
+  std::vector<double> geo;         // area, perimeter, diameter of the last evaluation
+  std::vector<double> coefc, sharec, scalec, ratioc, cbuf, cmass;    // per-step scratch
+  bigint acache_step;
+  double hrestored;
+  int cell_of(int i) const { return cells ? (int) atom->molecule[i] - 1 : 0; }
+  void size_cells(int);
+  void push_state();
 
   class Pair *pair;
   double *pz, *ph, *phmax;
   double *bond_hs;       // bond style's "height_stretch"
+  double *bond_hsmol;    // and per molecule ID, "height_stretch_mol" (a tissue)
+  double *pzmol, *phmol; // the pair's Z and h per molecule ID (a tissue)
 
   bigint cache_step;
   double cache[NVALUES];
@@ -83,7 +103,7 @@ class FixCellfluidDrying : public Fix {
                            const double *, const double *, const int *) const;
   int one_of(int, char **, int, const char *, const char *, const char *);
   double implicit_ratio(double a, double rho, double rho0, double bulk, double pturgor) const;
-  void update_geometry(double &area, double &perimeter, double &diameter);
+  void update_geometry();
   int equal_variable(const char *name, const char *what);
   void update_osmotic();
   void update_turgor();

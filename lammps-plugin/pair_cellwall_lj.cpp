@@ -161,6 +161,8 @@ void PairCellwallLJ::compute(int eflag, int vflag)
   if (virtual_flag) find_partners();
   if (ref_mode && !ref_ready) record_partners();
   const tagint *tag = atom->tag;
+  // 'permolecule yes': atoms of unlike types (fluid and wall) meet only within one molecule (cell)
+  const tagint *molecule = permol ? atom->molecule : nullptr;
   // the load split is read only through compute pair, which asks for the energy on its steps:
   // on the other steps it is not summed
   load_now = load_type && eflag_global;
@@ -201,6 +203,7 @@ void PairCellwallLJ::compute(int eflag, int vflag)
       const double factor_lj = special_lj[sbmask(j)];
       j &= NEIGHMASK;
       const int jtype = type[j];
+      if (permol && itype != jtype && molecule[i] != molecule[j]) continue;
       const double delx = xtmp - x[j][0];
       const double dely = ytmp - x[j][1];
       const double delz = ztmp - x[j][2];
@@ -312,6 +315,8 @@ void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double
       const int p = vpidx[(size_t) w * vmaxp + (size_t) (m - vstart[tw])];
       if (p < 0) continue;    // not within the ghost cut-off: its midpoint is out of range
       if (type[p] != type[w]) continue;
+      // 'permolecule yes': a bond between two cells (the middle lamella) is no wall element
+      if (permol && atom->molecule[p] != atom->molecule[w]) continue;
       const double ex = x[p][0] - x[w][0], ey = x[p][1] - x[w][1], ez = x[p][2] - x[w][2];
       const double mx = x[w][0] + 0.5 * ex, my = x[w][1] + 0.5 * ey, mz = x[w][2] + 0.5 * ez;
       const double dx = x[o][0] - mx, dy = x[o][1] - my, dz = x[o][2] - mz;
@@ -422,11 +427,12 @@ void PairCellwallLJ::reset_settings()
   refcut_global = refmin = 0.0;
   ref_virtual = 0;
   refmax = 64;
+  permol = 0;
 }
 
 /* ----------------------------------------------------------------------
    pair_style cellwall/lj cutoff [virtual yes|no|attract] [load T geoID]
-              [ref none|attract|repel|both] [refcut D] [refmax N]
+              [ref none|attract|repel|both] [refcut D] [refmax N] [permolecule yes|no]
 ------------------------------------------------------------------------- */
 
 void PairCellwallLJ::settings(int narg, char **arg)
@@ -434,7 +440,7 @@ void PairCellwallLJ::settings(int narg, char **arg)
   if (narg < 1)
     error->all(FLERR, "Illegal pair_style cellwall/lj command: expected 'pair_style cellwall/lj "
                "cutoff [virtual yes|no|attract] [load T geoID] [ref none|attract|repel|both] "
-               "[refcut D] [refmax N]'");
+               "[refcut D] [refmax N] [permolecule yes|no]'");
   cut_global = utils::numeric(FLERR, arg[0], false, lmp);
   if (!(cut_global > 0.0))
     error->all(FLERR, "Pair cellwall/lj: cutoff = {} must be > 0", cut_global);
@@ -484,6 +490,10 @@ void PairCellwallLJ::settings(int narg, char **arg)
       if (iarg + 2 > narg) error->all(FLERR, "Pair cellwall/lj: missing value after 'refmax'");
       refmax = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
       if (refmax < 1) error->all(FLERR, "Pair cellwall/lj: refmax = {} must be >= 1", refmax);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "permolecule") == 0) {
+      if (iarg + 2 > narg) error->all(FLERR, "Pair cellwall/lj: missing value after 'permolecule'");
+      permol = utils::logical(FLERR, arg[iarg + 1], false, lmp);
       iarg += 2;
     } else if (strcmp(arg[iarg], "load") == 0) {
       if (iarg + 3 > narg) error->all(FLERR, "Pair cellwall/lj: 'load' needs a wall atom type and a compute ID");
@@ -549,6 +559,8 @@ void PairCellwallLJ::coeff(int narg, char **arg)
 
 void PairCellwallLJ::init_style()
 {
+  if (permol && !atom->molecule_flag)
+    error->all(FLERR, "Pair cellwall/lj permolecule yes needs an atom style with molecule IDs");
   neighbor->add_request(this);
   fix_ref = nullptr;
   ref_ready = 0;
@@ -685,6 +697,7 @@ void PairCellwallLJ::record_partners()
       j &= NEIGHMASK;
       const int jtype = type[j];
       if (jtype == itype) continue;
+      if (permol && atom->molecule[i] != atom->molecule[j]) continue;
       const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
       const double rsq = dx * dx + dy * dy + dz * dz;
       if (rsq == 0.0) continue;
@@ -789,6 +802,7 @@ void PairCellwallLJ::write_restart_settings(FILE *fp)
   fwrite(&hcut_h0, sizeof(double), 1, fp);
   fwrite(&refmin, sizeof(double), 1, fp);
   fwrite(&ref_virtual, sizeof(int), 1, fp);
+  fwrite(&permol, sizeof(int), 1, fp);
 }
 
 void PairCellwallLJ::read_restart_settings(FILE *fp)
@@ -803,6 +817,7 @@ void PairCellwallLJ::read_restart_settings(FILE *fp)
     utils::sfread(FLERR, &hcut_h0, sizeof(double), 1, fp, nullptr, error);
     utils::sfread(FLERR, &refmin, sizeof(double), 1, fp, nullptr, error);
     utils::sfread(FLERR, &ref_virtual, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &permol, sizeof(int), 1, fp, nullptr, error);
   }
   MPI_Bcast(&cut_global, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&virtual_flag, 1, MPI_INT, 0, world);
@@ -813,6 +828,7 @@ void PairCellwallLJ::read_restart_settings(FILE *fp)
   MPI_Bcast(&hcut_h0, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&refmin, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&ref_virtual, 1, MPI_INT, 0, world);
+  MPI_Bcast(&permol, 1, MPI_INT, 0, world);
 }
 
 void PairCellwallLJ::write_data(FILE *fp)

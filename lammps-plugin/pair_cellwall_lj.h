@@ -57,6 +57,7 @@ class PairCellwallLJ : public Pair {
   double refcut_global;    // 0: each pair's attraction cut-off (or r0 if it does not attract)
   double refmin;           // the repulsion's reference is at least this (m; 0: no floor)
   int ref_virtual;         // 1: the virtual midpoints' repulsion has per-(atom, element) references too
+  int permol;              // 1: fluid and wall atoms meet only within one molecule; elements only within one
   int refmax;              // partners per atom
   int ref_ready;           // partners of every atom recorded in this run
   class FixCellwallRef *fix_ref;

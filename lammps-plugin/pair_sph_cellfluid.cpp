@@ -70,6 +70,10 @@ PairSPHCellfluid::PairSPHCellfluid(LAMMPS *lmp) : Pair(lmp)
   pvector[1] = 1.0;
   rho_index = press_index = -1;
   dt_warned = 0.0;
+  permol = 0;
+  nmol = 0;
+  hmol = zmol = nullptr;
+  cellc = nullptr;
 }
 
 PairSPHCellfluid::~PairSPHCellfluid()
@@ -79,6 +83,9 @@ PairSPHCellfluid::~PairSPHCellfluid()
   memory->destroy(pa);
   memory->destroy(mom);
   memory->destroy(fbuf);
+  memory->destroy(hmol);
+  memory->destroy(zmol);
+  memory->destroy(cellc);
   delete[] pvector;
   if (allocated) {
     memory->destroy(setflag);
@@ -117,6 +124,7 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
 
+  // with 'permolecule yes' h is the largest of the cells' smoothing lengths (set by the fix)
   if (h > hcut) {
     if (hcut < hmax)
       error->all(FLERR,
@@ -131,6 +139,27 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
 
   if (moment_flag && !mom) nmax = 0;    // 'moment yes' set after the arrays were sized
   grow_peratom();
+  if (permol) eval<1>();
+  else eval<0>();
+
+  // optional per-atom output: 'fix ... property/atom d_pressure'
+  if (press_index >= 0) {
+    double *pout = atom->dvector[press_index];
+    for (int ii = 0; ii < list->inum; ii++) pout[list->ilist[ii]] = press[list->ilist[ii]];
+  }
+
+  if (vflag_fdotr) virial_fdotr_compute();
+}
+
+/* ----------------------------------------------------------------------
+   the pair sums.  CELLS = 0: one cell, h and Z of the pair.  CELLS = 1
+   ('permolecule yes'): each molecule its own h and Z (hmol, zmol), and
+   only pairs within one molecule interact (the fluids of two cells are
+   parted by their walls, yet closer than the kernel's support)
+------------------------------------------------------------------------- */
+
+template <int CELLS> void PairSPHCellfluid::eval()
+{
   double *rho = atom->dvector[rho_index];
   double *rmass = atom->rmass;
   double **x = atom->x;
@@ -139,6 +168,7 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
   // them is known only once every pair has been visited
   double **f = moment_flag ? fbuf : atom->f;
   const int *type = atom->type;
+  const tagint *molecule = CELLS ? atom->molecule : nullptr;
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
   const int newton_pair = force->newton_pair;
@@ -147,6 +177,14 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
   comm->forward_comm(this);
 
   const double zinv = 1.0 / Z;
+  if (CELLS)
+    for (int m = 0; m <= nmol; m++) {    // 0: atoms without a cell (not fluid)
+      const double hm = hmol[m];
+      cellc[m][0] = 1.0 / zmol[m];
+      cellc[m][1] = 1.0 / hm;
+      cellc[m][2] = 4.0 * hm * hm;
+      cellc[m][3] = KERNEL_NORM / (hm * hm * hm * hm);
+    }
   // Eq. 13 once per atom (local and ghost); zero the rate
   for (int i = 0; i < nall; i++) {
     const int t = type[i];
@@ -156,7 +194,7 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
     const double rinv = (rho[i] > 0.0) ? 1.0 / rho[i] : 0.0;    // checked below for local atoms
     pa[i][0] = press[i] * rinv * rinv;
     pa[i][1] = rinv;
-    pa[i][2] = rmass[i] * rinv * zinv;
+    pa[i][2] = rmass[i] * rinv * (CELLS ? cellc[cell_of(molecule[i])][0] : zinv);
   }
   // a fluid atom without mass or density would give a silent NaN
   for (int ii = 0; ii < list->inum; ii++) {
@@ -164,11 +202,14 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
     if (!(rho[i] > 0.0) || !(rmass[i] > 0.0))
       error->one(FLERR, "Pair sph/cellfluid: fluid atom {} has mass {} kg and density {} kg/m^3; both must be > 0",
                  atom->tag[i], rmass[i], rho[i]);
+    if (CELLS && (molecule[i] < 1 || molecule[i] > nmol))
+      error->one(FLERR, "Pair sph/cellfluid permolecule yes: fluid atom {} has molecule ID {}, outside 1..{}",
+                 atom->tag[i], molecule[i], nmol);
   }
 
-  const double hinv = 1.0 / h;
-  const double support2 = 4.0 * h * h;
-  const double wnorm = KERNEL_NORM * hinv * hinv * hinv * hinv;    // (1/r) dW/dr prefactor
+  const double hinv0 = 1.0 / h;
+  const double support0 = 4.0 * h * h;
+  const double wnorm0 = KERNEL_NORM * hinv0 * hinv0 * hinv0 * hinv0;    // (1/r) dW/dr prefactor
 
   const int inum = list->inum;
   const int *ilist = list->ilist;
@@ -184,12 +225,19 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
     const double pi_r2 = pa[i][0], rinvi = pa[i][1];
     const double mui = visc[itype];
     const double vi = pa[i][2];    // 2-D volume m/(rho Z), for the moment
+    const tagint moli = CELLS ? molecule[i] : 0;
+    const double *cc = CELLS ? cellc[moli] : nullptr;
+    const double zinvi = CELLS ? cc[0] : zinv;
+    const double hinv = CELLS ? cc[1] : hinv0;
+    const double support2 = CELLS ? cc[2] : support0;
+    const double wnorm = CELLS ? cc[3] : wnorm0;
     double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0, momi = 0.0;
 
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
+      if (CELLS && molecule[j] != moli) continue;
       const double delx = xi - x[j][0];
       const double dely = yi - x[j][1];
       const double delz = zi - x[j][2];
@@ -204,7 +252,7 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
       const double *paj = pa[j];
 
       const double dvx = vxi - v[j][0], dvy = vyi - v[j][1], dvz = vzi - v[j][2];
-      const double mmw = mi * mj * wfac * zinv;
+      const double mmw = mi * mj * wfac * zinvi;
       const double fp = -mmw * (pi_r2 + paj[0]);
       const double fv = mmw * (mui + visc[jtype]) * (rinvi * paj[1]);
       const double fx = fp * delx + fv * dvx;
@@ -241,15 +289,12 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
     apply_moment(nall);
     gfac *= moment_factor;
   }
-  for (int ii = 0; ii < inum; ii++) drho[ilist[ii]] *= gfac;
-
-  // optional per-atom output: 'fix ... property/atom d_pressure'
-  if (press_index >= 0) {
-    double *pout = atom->dvector[press_index];
-    for (int ii = 0; ii < inum; ii++) pout[ilist[ii]] = press[ilist[ii]];
+  if (CELLS) {
+    const double c = moment_flag ? moment_factor : 1.0;
+    for (int ii = 0; ii < inum; ii++) drho[ilist[ii]] *= cellc[molecule[ilist[ii]]][0] * c;
+  } else {
+    for (int ii = 0; ii < inum; ii++) drho[ilist[ii]] *= gfac;
   }
-
-  if (vflag_fdotr) virial_fdotr_compute();
 }
 
 /* ----------------------------------------------------------------------
@@ -296,14 +341,14 @@ void PairSPHCellfluid::apply_moment(int nall)
 }
 
 /* ----------------------------------------------------------------------
-   pair_style sph/cellfluid h Z [hmax H] [hfollow F] [moment yes|no]
+   pair_style sph/cellfluid h Z [hmax H] [hfollow F] [moment yes|no] [permolecule yes|no]
 ------------------------------------------------------------------------- */
 
 void PairSPHCellfluid::settings(int narg, char **arg)
 {
   if (narg < 2)
     error->all(FLERR, "Illegal pair_style sph/cellfluid command: expected "
-               "'pair_style sph/cellfluid h Z [hmax H] [hfollow F] [moment yes|no]'");
+               "'pair_style sph/cellfluid h Z [hmax H] [hfollow F] [moment yes|no] [permolecule yes|no]'");
   h = utils::numeric(FLERR, arg[0], false, lmp);
   Z = utils::numeric(FLERR, arg[1], false, lmp);
   if (!(h > 0.0)) error->all(FLERR, "Pair sph/cellfluid: smoothing length h = {} must be > 0", h);
@@ -312,6 +357,7 @@ void PairSPHCellfluid::settings(int narg, char **arg)
   hmax_set = 0;
   hfollow = 0.0;
   moment_flag = 0;
+  permol = 0;
   for (int iarg = 2; iarg < narg; iarg += 2) {
     if (iarg + 1 >= narg)
       error->all(FLERR, "Illegal pair_style sph/cellfluid command: keyword {} needs a value", arg[iarg]);
@@ -324,8 +370,11 @@ void PairSPHCellfluid::settings(int narg, char **arg)
         error->all(FLERR, "Pair sph/cellfluid: hfollow = {} must be >= 1 (or 0: off)", hfollow);
     } else if (strcmp(arg[iarg], "moment") == 0) {
       moment_flag = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+    } else if (strcmp(arg[iarg], "permolecule") == 0) {
+      permol = utils::logical(FLERR, arg[iarg + 1], false, lmp);
     } else
-      error->all(FLERR, "Illegal pair_style sph/cellfluid keyword {}: expected hmax, hfollow or moment", arg[iarg]);
+      error->all(FLERR, "Illegal pair_style sph/cellfluid keyword {}: expected hmax, hfollow, moment or permolecule",
+                 arg[iarg]);
   }
   hcut = hmax;
   if (hmax_set && !(hmax >= h))
@@ -413,8 +462,37 @@ void PairSPHCellfluid::init_style()
   if (!force->newton_pair && comm->me == 0)
     error->warning(FLERR, "Pair sph/cellfluid is faster with newton_pair on");
   neighbor->add_request(this);
+  if (permol) size_cells();
   check_timestep();
   set_hcut();
+}
+
+/* ----------------------------------------------------------------------
+   'permolecule yes': h and Z of every molecule ID 1..nmol (the largest ID
+   of any atom), each h and Z of the pair until fix cellfluid/drying sets them
+------------------------------------------------------------------------- */
+
+void PairSPHCellfluid::size_cells()
+{
+  if (!atom->molecule_flag)
+    error->all(FLERR, "Pair sph/cellfluid permolecule yes needs an atom style with molecule IDs");
+  tagint mymax = 0, maxmol = 0;
+  for (int i = 0; i < atom->nlocal; i++) mymax = std::max(mymax, atom->molecule[i]);
+  MPI_Allreduce(&mymax, &maxmol, 1, MPI_LMP_TAGINT, MPI_MAX, world);
+  if (maxmol < 1) error->all(FLERR, "Pair sph/cellfluid permolecule yes: no atom has a molecule ID >= 1");
+  if (maxmol > MAXSMALLINT) error->all(FLERR, "Pair sph/cellfluid permolecule yes: molecule ID {} is too large", maxmol);
+  if ((int) maxmol == nmol && hmol) return;
+  nmol = (int) maxmol;
+  memory->destroy(hmol);
+  memory->destroy(zmol);
+  memory->destroy(cellc);
+  memory->create(hmol, nmol + 1, "sph/cellfluid:hmol");
+  memory->create(zmol, nmol + 1, "sph/cellfluid:zmol");
+  memory->create(cellc, nmol + 1, 4, "sph/cellfluid:cellc");
+  for (int m = 0; m <= nmol; m++) {
+    hmol[m] = h;
+    zmol[m] = Z;
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -530,6 +608,7 @@ void PairSPHCellfluid::write_restart_settings(FILE *fp)
   fwrite(&hmax_set, sizeof(int), 1, fp);
   fwrite(&moment_flag, sizeof(int), 1, fp);
   fwrite(&hfollow, sizeof(double), 1, fp);
+  fwrite(&permol, sizeof(int), 1, fp);
 }
 
 void PairSPHCellfluid::read_restart_settings(FILE *fp)
@@ -541,6 +620,7 @@ void PairSPHCellfluid::read_restart_settings(FILE *fp)
     utils::sfread(FLERR, &hmax_set, sizeof(int), 1, fp, nullptr, error);
     utils::sfread(FLERR, &moment_flag, sizeof(int), 1, fp, nullptr, error);
     utils::sfread(FLERR, &hfollow, sizeof(double), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &permol, sizeof(int), 1, fp, nullptr, error);
   }
   MPI_Bcast(&h, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&Z, 1, MPI_DOUBLE, 0, world);
@@ -548,6 +628,7 @@ void PairSPHCellfluid::read_restart_settings(FILE *fp)
   MPI_Bcast(&hmax_set, 1, MPI_INT, 0, world);
   MPI_Bcast(&moment_flag, 1, MPI_INT, 0, world);
   MPI_Bcast(&hfollow, 1, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&permol, 1, MPI_INT, 0, world);
   hcut = hmax;
   comm_reverse = moment_flag ? 2 : 1;
 }
@@ -612,7 +693,9 @@ void PairSPHCellfluid::unpack_reverse_comm(int n, int *list, double *buf)
 }
 
 /* ----------------------------------------------------------------------
-   "Z", "h" (dim 0, m): read and written by fix cellfluid/drying;
+   "Z", "h" (dim 0, m): read and written by fix cellfluid/drying (with
+   'permolecule yes' h is the largest of the cells', written by the fix);
+   "permolecule", "nmol" (dim 0, int); "hmol", "Zmol" (dim 1, by molecule ID);
    "hmax" (dim 0, m: this run's neighbour bound, hmax or the hfollow bound);
    "pressure", "drho" (dim 1, per atom of the last compute)
 ------------------------------------------------------------------------- */
@@ -624,7 +707,12 @@ void *PairSPHCellfluid::extract(const char *name, int &dim)
   if (strcmp(name, "h") == 0) return (void *) &h;
   if (strcmp(name, "hmax") == 0) return (void *) &hcut;
   if (strcmp(name, "moment") == 0) return (void *) &moment_mean;
+  if (strcmp(name, "permolecule") == 0) return (void *) &permol;
+  if (strcmp(name, "nmol") == 0) return permol ? (void *) &nmol : nullptr;
   dim = 1;
+  // 'permolecule yes': h and Z by molecule ID (index 1..nmol), read and written by the fix
+  if (strcmp(name, "hmol") == 0) return (void *) hmol;
+  if (strcmp(name, "Zmol") == 0) return (void *) zmol;
   if (strcmp(name, "pressure") == 0) return (void *) press;
   if (strcmp(name, "drho") == 0) return (void *) drho;
   if (strcmp(name, "rho0") == 0) return (void *) rho0;

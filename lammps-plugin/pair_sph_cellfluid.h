@@ -65,6 +65,13 @@ class PairSPHCellfluid : public Pair {
   double moment_factor;   // 1/moment_mean, or 1
 
   double dt_warned;      // time step of the last stability warning (0: none yet)
+  // 'permolecule yes': one h and Z per molecule ID (1..nmol), pairs only within a molecule
+  int permol, nmol;
+  double *hmol, *zmol;   // by molecule ID (m); set by fix cellfluid/drying
+  double **cellc;        // per molecule and step: 1/Z, 1/h, (2h)^2, the (1/r) dW/dr prefactor
+  int cell_of(tagint m) const { return (m >= 1 && m <= nmol) ? (int) m : 0; }
+  void size_cells();
+  template <int CELLS> void eval();
 
   void allocate();
   void grow_peratom();
