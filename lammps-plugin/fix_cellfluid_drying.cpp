@@ -200,6 +200,17 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
     error->all(FLERR, "Fix cellfluid/drying: mass transfer and h adapt need 'geometry ID' of a compute cell/geometry");
 
   size_cells(1);
+  // a tissue's per-cell array is known here already (for f_ID[*] in later commands): the geometry
+  // compute, defined before this fix, has one row per cell; init() checks it against the pair
+  if (geomid) {
+    Compute *gc = modify->get_compute_by_id(geomid);
+    if (gc && gc->array_flag) {
+      array_flag = 1;
+      size_array_rows = gc->size_array_rows;
+      size_array_cols = 6;
+      extarray = 0;
+    }
+  }
 
   vector_flag = 1;
   size_vector = NVALUES;

@@ -179,11 +179,12 @@ template <int CELLS> void PairSPHCellfluid::eval()
   const double zinv = 1.0 / Z;
   if (CELLS)
     for (int m = 0; m <= nmol; m++) {    // 0: atoms without a cell (not fluid)
-      const double hm = hmol[m];
+      // the same arithmetic as the single cell's constants below, so a one-cell tissue has its bits
+      const double hm = hmol[m], hinvm = 1.0 / hm;
       cellc[m][0] = 1.0 / zmol[m];
-      cellc[m][1] = 1.0 / hm;
+      cellc[m][1] = hinvm;
       cellc[m][2] = 4.0 * hm * hm;
-      cellc[m][3] = KERNEL_NORM / (hm * hm * hm * hm);
+      cellc[m][3] = KERNEL_NORM * hinvm * hinvm * hinvm * hinvm;
     }
   // Eq. 13 once per atom (local and ghost); zero the rate
   for (int i = 0; i < nall; i++) {
