@@ -37,6 +37,7 @@ from typing import Sequence
 import numpy as np
 
 from .builder import FLUID_TYPE, WALL_TYPE, Cell, CellSpec, build_cell, lammps_data
+from .params import param
 
 RING_BOND = 1       #: bond type of the wall springs
 LAMELLA_BOND = 2    #: bond type of the middle lamella
@@ -47,9 +48,10 @@ class TissueSpec:
     """A hexagonal tissue; SI units."""
 
     cell: CellSpec = field(default_factory=CellSpec)   #: every cell's spec (its seed: the centre cell's)
-    rings: int = 1              #: hexagonal rings of cells around the centre cell (0: one cell)
-    gap_ratio: float = 1.0      #: gap between neighbouring wall lines at their closest, / x0
-    lamella_ratio: float = 1.5  #: facing wall particles within this distance / x0 get a lamella bond
+    # the defaults are inputs/params.lmp's (rings, gapratio, lamellaratio)
+    rings: int = int(param("rings"))                   #: hexagonal rings of cells around the centre cell (0: one cell)
+    gap_ratio: float = param("gapratio")               #: gap between neighbouring wall lines at their closest, / x0
+    lamella_ratio: float = param("lamellaratio")       #: facing wall particles within this distance / x0 get a lamella bond
 
     @property
     def n_cells(self) -> int:
@@ -197,11 +199,13 @@ def parser() -> argparse.ArgumentParser:
     d = TissueSpec()
     ap.add_argument("--rings", type=int, default=d.rings,
                     help="hexagonal rings of cells around the centre cell: 0, 1, 2, 3 = 1, 7, 19, 37 cells "
-                         "(default %(default)s)")
+                         "(default: rings of inputs/params.lmp, %(default)s)")
     ap.add_argument("--gap", type=float, default=d.gap_ratio,
-                    help="gap between neighbouring wall lines at their closest, / x0, > 0 (default %(default)s)")
+                    help="gap between neighbouring wall lines at their closest, / x0, > 0 (default: gapratio of "
+                         "inputs/params.lmp, %(default)s)")
     ap.add_argument("--lamella", type=float, default=d.lamella_ratio,
-                    help="facing wall particles within this distance / x0 are joined (default %(default)s)")
+                    help="facing wall particles within this distance / x0 are joined (default: lamellaratio of "
+                         "inputs/params.lmp, %(default)s)")
     return ap
 
 

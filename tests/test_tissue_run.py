@@ -1,0 +1,155 @@
+"""Tissue runs (the state decks with -var cells yes): the one-cell tissue is the single cell, 1 and 2
+ranks agree, a resumed run repeats the whole one, every cell keeps its fluid and its mass target, the
+lamella spring's force is its energy's derivative."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cellsph.model import tissue as T
+from cellsph.model.builder import CellSpec
+from helpers import INPUTS, run_state
+
+NW = 40
+
+
+@pytest.fixture(scope="module")
+def tissue7(tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("tissue") / "t7.data"
+    return T.write_data(T.build_tissue(T.TissueSpec(cell=CellSpec(n_w=NW, jitter=0.01), rings=1)), path)
+
+
+def _state_commands(datafile: Path, cells: str) -> list[str]:
+    """params + setup + the forces and fixes of the fresh state (cold start), in-process."""
+    return [f"variable cells index {cells}", f"variable nw index {NW}", f"variable datafile string {datafile}",
+            "variable PT index 200e3", "variable Pi index -200e3", "variable transfer index yes",
+            "variable start index cold", f"include {INPUTS / 'params.lmp'}", f"include {INPUTS / 'cell_setup.lmp'}",
+            f"include {INPUTS / 'cell_forces.lmp'}"]
+
+
+def _forces(lmp) -> np.ndarray:
+    ids = np.asarray(lmp.numpy.extract_atom("id")).ravel()
+    f = np.asarray(lmp.numpy.extract_atom("f"))[:, :2]
+    return f[np.argsort(ids)].copy()
+
+
+def test_one_cell_tissue_equals_the_single_cell(tmp_path: Path, lmp_factory) -> None:
+    """The same cell as a one-cell tissue (every style per molecule, hybrid bonds with the lamella type)
+    and as the single cell: the same forces at the start and after 200 steps of the coupled model."""
+    one = T.write_data(T.build_tissue(T.TissueSpec(cell=CellSpec(n_w=NW, jitter=0.01), rings=0)),
+                       tmp_path / "one.data")
+    res = {}
+    for cells, data in (("no", INPUTS / "data" / f"cell_nw{NW}.data"), ("yes", one)):
+        lmp = lmp_factory()
+        for c in _state_commands(data, cells):
+            lmp.command(c)
+        lmp.command("run 0")
+        f0 = _forces(lmp)
+        lmp.command("run 200")
+        res[cells] = (f0, _forces(lmp), lmp.extract_fix("fl", 0, 1, 3))
+    scale0 = np.abs(res["no"][0]).max()
+    assert np.abs(res["yes"][0] - res["no"][0]).max() <= 1e-12 * scale0
+    scale = np.abs(res["no"][1]).max()
+    assert np.abs(res["yes"][1] - res["no"][1]).max() <= 1e-10 * scale
+    assert res["yes"][2] == pytest.approx(res["no"][2], rel=1e-12)     # h
+
+
+def _cells(out: Path) -> np.ndarray:
+    return np.loadtxt(out / "final_cells.txt", comments="#")
+
+
+def test_seven_cells_one_and_two_ranks_agree(tmp_path: Path, tissue7: Path) -> None:
+    r1 = run_state(tmp_path, "fresh", 1, cells="yes", datafile=tissue7, maxsteps=400, restartevery=400)
+    r2 = run_state(tmp_path, "fresh", 2, cells="yes", datafile=tissue7, maxsteps=400, restartevery=400)
+    c1, c2 = _cells(r1["outdir"]), _cells(r2["outdir"])
+    assert c1.shape == (7, 20)
+    # per-cell sums over the two ranks' parts: round-off, grown by 400 steps of the coupled dynamics
+    assert np.allclose(c2, c1, rtol=1e-9, atol=1e-9 * np.abs(c1).max(axis=0))
+    assert r2["A"] == pytest.approx(r1["A"], rel=1e-10)
+
+
+def test_tissue_restart_repeats_the_whole_run(tmp_path: Path, tissue7: Path) -> None:
+    from helpers import whole_and_resumed
+    whole, part, resumed = whole_and_resumed(tmp_path, cells="yes", datafile=tissue7)
+    assert part["step"] == 2000 and resumed["step"] == whole["step"] == 4000
+    for k in ("A", "mass", "Pmean", "Z", "h", "vrms", "Amin", "Amax", "Rmin"):
+        assert resumed[k] == whole[k], k
+    assert np.array_equal(_cells(resumed["outdir"]), _cells(whole["outdir"]))
+
+
+def _polygon_contains(poly: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Even-odd rule: which of pts lie inside the closed polygon (rows in ring order)."""
+    x, y = pts[:, 0][:, None], pts[:, 1][:, None]
+    x1, y1 = poly[:, 0][None], poly[:, 1][None]
+    x2, y2 = np.roll(poly[:, 0], -1)[None], np.roll(poly[:, 1], -1)[None]
+    cross = ((y1 > y) != (y2 > y)) & (x < x1 + (y - y1) * (x2 - x1) / (y2 - y1 + (y2 == y1)))
+    return (np.count_nonzero(cross, axis=1) % 2) == 1
+
+
+def _final_atoms(out: Path) -> np.ndarray:
+    lines = (out / "final.lammpstrj").read_text().splitlines()
+    i = next(k for k, l in enumerate(lines) if l.startswith("ITEM: ATOMS"))
+    return np.array([list(map(float, l.split())) for l in lines[i + 1:]])
+
+
+def test_stage2_tissue_keeps_each_cells_fluid_on_target(tmp_path: Path, tissue7: Path) -> None:
+    """X/X0 = 0.6 with a short ramp: every cell's fluid mass on 0.6 M0 (the ramp per cell), every fluid
+    particle inside its own cell's wall and in no other, and no wall particle inside another cell."""
+    r = run_state(tmp_path, "moisture_060", 2, cells="yes", datafile=tissue7, rampsteps=3000, maxsteps=4000,
+                  restartevery=4000)
+    cells = _cells(r["outdir"])
+    m0 = CellSpec(n_w=NW).m0
+    assert np.allclose(cells[:, 14], 0.6 * m0, rtol=1e-12)         # fluid mass of every cell (fix)
+    assert np.allclose(cells[:, 11], 0.6 * m0, rtol=1e-12)         # and as the compute sums it
+    assert r["massdev"] < 1e-10
+    atoms = _final_atoms(r["outdir"])
+    atoms = atoms[np.argsort(atoms[:, 0])]
+    walls = {}
+    n_atoms = len(atoms) // 7
+    for k in range(7):
+        mine = atoms[k * n_atoms:(k + 1) * n_atoms]
+        walls[k + 1] = mine[mine[:, 2] == T.WALL_TYPE][:, 3:5]     # ring order = ID order (builder)
+    for k in range(1, 8):
+        fluid = atoms[(atoms[:, 1] == k) & (atoms[:, 2] == T.FLUID_TYPE)][:, 3:5]
+        assert np.all(_polygon_contains(walls[k], fluid)), f"fluid left cell {k}"
+        for j in range(1, 8):
+            if j != k:
+                assert not np.any(_polygon_contains(walls[j], fluid)), f"fluid of cell {k} inside cell {j}"
+                assert not np.any(_polygon_contains(walls[j], walls[k])), f"wall {k} crosses into cell {j}"
+
+
+def test_lamella_force_is_minus_the_energy_derivative(lmp_factory) -> None:
+    """Bond type 2 as the tissue decks set it (harmonic, K = Kml, r0 = gap): at three lengths the
+    force on an atom is -dE/dr by central differences, and E = K (r - r0)^2 by hand."""
+    lmp = lmp_factory()
+    for c in [f"variable nw index {NW}", f"include {INPUTS / 'params.lmp'}", "units si", "dimension 2",
+              "boundary f f p", "atom_style bond", "region box block -1e-4 1e-4 -1e-4 1e-4 -1e-5 1e-5",
+              "create_box 1 box bond/types 2 extra/bond/per/atom 1", "mass 1 1e-12",
+              "create_atoms 1 single 0 0 0", "create_atoms 1 single 1e-5 0 0",
+              "create_bonds single/bond 2 1 2", "pair_style zero 1e-5", "pair_coeff * *",
+              "bond_style harmonic", "bond_coeff 1 1 1e-5", "bond_coeff 2 $(v_Kml) $(v_gapratio*v_x0)",
+              "compute eb all pe bond", "thermo_style custom step c_eb", "run 0"]:
+        lmp.command(c)
+    kml = lmp.extract_variable("Kml")
+    x0 = 2 * 75e-6 * math.sin(math.pi / NW)
+    r0 = float(lmp.extract_variable("gapratio")) * x0
+    assert kml == pytest.approx(0.1 * 18e6 * 100e-6 * 6e-6 / x0, rel=1e-12)
+
+    def energy_force(r: float) -> tuple[float, float]:
+        lmp.command(f"set atom 2 x {r!r}")
+        lmp.command("run 0")
+        f = np.asarray(lmp.numpy.extract_atom("f"))
+        ids = np.asarray(lmp.numpy.extract_atom("id")).ravel()
+        return lmp.extract_compute("eb", 0, 0), float(f[ids == 2][0, 0])
+
+    for r in (0.8 * r0, 1.1 * r0, 1.4 * r0):
+        e, fx = energy_force(r)
+        assert e == pytest.approx(kml * (r - r0) ** 2, rel=1e-10)
+        d = 1e-6 * r0
+        ep, _ = energy_force(r + d)
+        em, _ = energy_force(r - d)
+        assert fx == pytest.approx(-(ep - em) / (2 * d), rel=1e-6)
