@@ -19,6 +19,16 @@ LMP = BIN / "lmp"
 MPIEXEC = BIN / "mpiexec"
 
 
+#: deck lines that switch every force off (a deck that only measures), in the decks' layout
+ZERO_FORCES = """pair_style      zero ${h0}
+pair_coeff      * *
+bond_style      zero
+bond_coeff      *
+angle_style     zero
+angle_coeff     *
+"""
+
+
 def run_lmp(deck: str | Path, variables: dict[str, object] | None = None, nprocs: int = 1,
             cwd: Path | None = None, check: bool = True, timeout: float = 300) -> subprocess.CompletedProcess:
     """Run a deck with the venv's ``lmp`` (on ``nprocs`` ranks through ``mpiexec``)."""

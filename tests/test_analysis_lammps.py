@@ -13,7 +13,7 @@ from analysis_synth import ellipse_cell
 from cellsph.model.builder import CellSpec, build_cell, write_data
 from cellsph.measure.io import Dump, read_data, read_log, thermo_series
 from cellsph.measure.cell import CellTopology, measure_frame
-from helpers import INPUTS, LMP, REPO, run_lmp
+from helpers import INPUTS, LMP, REPO, run_lmp, ZERO_FORCES
 
 NAMES = ["A_m2", "P_m", "D_m", "R", "EL", "C", "xc_m", "yc_m", "n_wall", "n_fluid", "fluid_mass_kg",
          "major_m", "minor_m"]
@@ -21,13 +21,7 @@ NAMES = ["A_m2", "P_m", "D_m", "R", "EL", "C", "xc_m", "yc_m", "n_wall", "n_flui
 DECK = """\
 include         {inputs}/params.lmp
 include         {inputs}/cell_setup.lmp
-pair_style      zero ${{h0}}
-pair_coeff      * *
-bond_style      zero
-bond_coeff      *
-angle_style     zero
-angle_coeff     *
-timestep        ${{dt}}
+{zero}timestep        ${{dt}}
 variable        press atom 2e5+1e9*x
 dump            d all custom 1 ${{dumpfile}} id mol type x y z vx vy vz mass d_rho v_press
 dump_modify     d format float %.17g
@@ -42,7 +36,7 @@ write_data      ${{out}}.data
 def _deck(tmp_path: Path) -> Path:
     fmt = " ".join(f"$(c_geo[{k}]:%.17g)" for k in range(1, 14))
     deck = tmp_path / "dump.lmp"
-    deck.write_text(DECK.format(inputs=INPUTS, fmt=fmt))
+    deck.write_text(DECK.format(inputs=INPUTS, fmt=fmt, zero=ZERO_FORCES))
     return deck
 
 

@@ -13,7 +13,7 @@ import pytest
 from cellsph.model import tissue as T
 from cellsph.model.builder import CellSpec, build_cell
 from cellsph.model.builder import write_data as write_cell
-from helpers import BIN, INPUTS, lmp_error, run_lmp
+from helpers import BIN, INPUTS, ZERO_FORCES, lmp_error, run_lmp
 
 NAMES = ["A", "P", "D", "R", "EL", "C", "xc", "yc", "nwall", "nfluid", "mfluid", "major", "minor"]
 
@@ -122,13 +122,7 @@ include         {inputs}/params.lmp
 # the deformed tissues' lamellae (kept, to be left out of the rings) span up to about D0
 comm_modify     cutoff $(2.0*v_D0)
 compute         cells wall cell/geometry fluid permolecule yes
-pair_style      zero ${{h0}}
-pair_coeff      * *
-bond_style      zero
-bond_coeff      *
-angle_style     zero
-angle_coeff     *
-fix             cellsout all ave/time 1 1 1 c_cells[*] mode vector file ${{out}} format " %.17g"
+{zero}fix             cellsout all ave/time 1 1 1 c_cells[*] mode vector file ${{out}} format " %.17g"
 run             0
 """
 
@@ -136,7 +130,7 @@ run             0
 def _deck(tmp_path: Path, setup: str | None = None) -> Path:
     setup = setup or f"include         {INPUTS}/cell_setup.lmp"
     deck = tmp_path / "cells.lmp"
-    deck.write_text(DECK.format(inputs=INPUTS, setup=setup))
+    deck.write_text(DECK.format(inputs=INPUTS, setup=setup, zero=ZERO_FORCES))
     return deck
 
 

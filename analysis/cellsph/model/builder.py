@@ -480,12 +480,17 @@ def parser() -> argparse.ArgumentParser:
     return ap
 
 
+def spec_from_args(ns: argparse.Namespace) -> CellSpec:
+    """The CellSpec of the options of :func:`parser` (also the tissue builder's cells)."""
+    return CellSpec(n_w=ns.nw, d0=ns.d0, eps_ratio=ns.eps, fraction=ns.fraction, z0=ns.z0,
+                    rho0=ns.rho0, wall_mass_ratio=ns.wall_mass_ratio, density=ns.density,
+                    jitter=ns.jitter, seed=ns.seed, layout=ns.layout, volumes=ns.volumes)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Command-line entry point ``cellsph-build-cell``."""
     ns = parser().parse_args(argv)
-    spec = CellSpec(n_w=ns.nw, d0=ns.d0, eps_ratio=ns.eps, fraction=ns.fraction, z0=ns.z0,
-                    rho0=ns.rho0, wall_mass_ratio=ns.wall_mass_ratio, density=ns.density,
-                    jitter=ns.jitter, seed=ns.seed, layout=ns.layout, volumes=ns.volumes)
+    spec = spec_from_args(ns)
     try:
         cell = build_cell(spec)
     except ValueError as exc:

@@ -211,10 +211,9 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Command-line entry point ``cellsph-build-tissue``."""
+    from .builder import spec_from_args
     ns = parser().parse_args(argv)
-    cell = CellSpec(n_w=ns.nw, d0=ns.d0, eps_ratio=ns.eps, fraction=ns.fraction, z0=ns.z0,
-                    rho0=ns.rho0, wall_mass_ratio=ns.wall_mass_ratio, density=ns.density,
-                    jitter=ns.jitter, seed=ns.seed, layout=ns.layout, volumes=ns.volumes)
+    cell = spec_from_args(ns)
     spec = TissueSpec(cell=cell, rings=ns.rings, gap_ratio=ns.gap, lamella_ratio=ns.lamella)
     try:
         tissue = build_tissue(spec)
