@@ -142,12 +142,14 @@ void BondCellwallNeohookean::compute(int eflag, int vflag)
       error->one(FLERR, "Bond cellwall/neohookean: atoms {} and {} coincide", atom->tag[i1],
                  atom->tag[i2]);
     const double r = std::sqrt(rsq);
-    const double lam = r / L0[type];
+    // wall contraction (fix cellfluid/drying shrink): the rest length of this cell's elements is s L0
+    const double s = shrink_on ? rest_scale_of(i1) : 1.0;
+    const double lam = shrink_on ? r / (s * L0[type]) : r / L0[type];
     double alpha;
     const double fe = tension(type, lam, &alpha);
 
     double ebond = 0.0;
-    if (eflag) ebond = energy_of(type, lam);
+    if (eflag) ebond = shrink_on ? s * energy_of(type, lam) : energy_of(type, lam);
 
     double fx, fy, fz, fbond = 0.0;
     if (damp == DAMP_AXIAL) {
@@ -343,6 +345,20 @@ void BondCellwallNeohookean::init_style()
     nmol = (int) maxmol;
     hsmol.assign(nmol + 1, 1.0);
   }
+  const size_t nscale = permol ? (size_t) nmol + 1 : 1;
+  if (rest_scale.size() != nscale) rest_scale.assign(nscale, 1.0);
+}
+
+/* ----------------------------------------------------------------------
+   the rest-length scale of the element stored on atom i: its molecule's
+   ('permolecule yes'), else the one cell's
+------------------------------------------------------------------------- */
+
+double BondCellwallNeohookean::rest_scale_of(int i) const
+{
+  if (!permol) return rest_scale[0];
+  const tagint m = atom->molecule[i];
+  return (m >= 1 && m <= nmol) ? rest_scale[m] : 1.0;
 }
 
 double BondCellwallNeohookean::equilibrium_distance(int i)
@@ -437,16 +453,17 @@ void BondCellwallNeohookean::write_data(FILE *fp)
    elastic part only (single() has no velocities to damp)
 ------------------------------------------------------------------------- */
 
-double BondCellwallNeohookean::single(int type, double rsq, int /*i*/, int /*j*/, double &fforce)
+double BondCellwallNeohookean::single(int type, double rsq, int i, int /*j*/, double &fforce)
 {
   const double r = std::sqrt(rsq);
   if (r == 0.0) {
     fforce = 0.0;
     return 0.0;
   }
-  const double lam = r / L0[type];
+  const double sc = shrink_on ? rest_scale_of(i) : 1.0;
+  const double lam = r / (sc * L0[type]);
   fforce = -tension(type, lam) / r;
-  return energy_of(type, lam);
+  return sc * energy_of(type, lam);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -464,6 +481,14 @@ void *BondCellwallNeohookean::extract(const char *str, int &dim)
   // 'permolecule yes': the number of molecule IDs (int) and each one's height stretch (dim 1,
   // index = molecule ID, 1 where the molecule has no bond of this style)
   if (strcmp(str, "nmol") == 0) return permol ? (void *) &nmol : nullptr;
+  // wall contraction: the fix sets 'rest_scale_on' (int) to 1 and writes 'rest_scale' (dim 1: index 0
+  // for one cell, molecule ID 1..nmol with 'permolecule yes'): the elements' rest length is s L0
+  if (strcmp(str, "rest_scale_on") == 0) return (void *) &shrink_on;
+  if (strcmp(str, "rest_scale") == 0) {
+    dim = 1;
+    if (rest_scale.empty()) rest_scale.assign(permol ? (size_t) nmol + 1 : 1, 1.0);
+    return (void *) rest_scale.data();
+  }
   if (strcmp(str, "height_stretch_mol") == 0) {
     dim = 1;
     return permol ? (void *) hsmol.data() : nullptr;

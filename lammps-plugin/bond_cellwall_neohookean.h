@@ -61,6 +61,9 @@ class BondCellwallNeohookean : public Bond {
   int permol = 0;      // 1: also the height stretch of every molecule ('permolecule yes')
   int nmol = 0;
   std::vector<double> hsmol, molsum, molall;
+  int shrink_on = 0;   // 1: the rest length of each element is rest_scale L0 (set by fix cellfluid/drying)
+  std::vector<double> rest_scale;
+  double rest_scale_of(int i) const;
   void allocate();
 };
 

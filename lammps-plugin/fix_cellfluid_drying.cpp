@@ -84,6 +84,8 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
   cells = 0;
   ncell = 0;
   acache_step = -1;
+  shrink = 0.0;
+  prest = nullptr;
   hrestored = 0.0;
 
   int iarg = 3;
@@ -185,6 +187,12 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
       iarg += 2;
     } else if (key == "momentum") {
       keep_momentum = one_of(narg, arg, iarg, "momentum", "free", "keep");
+      iarg += 2;
+    } else if (key == "shrink") {
+      if (iarg + 1 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying shrink", error);
+      shrink = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(shrink >= 0.0 && shrink < 1.0))
+        error->all(FLERR, "Fix cellfluid/drying: wall contraction shrink = {} must lie in [0, 1)", shrink);
       iarg += 2;
     } else if (key == "mref") {
       if (iarg + 1 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying mref", error);
@@ -348,6 +356,21 @@ void FixCellfluidDrying::init()
                    "(needs cellwall/neohookean)", force->bond_style);
     }
   }
+  prest = nullptr;
+  if (shrink > 0.0) {
+    Bond *wallbond = force->bond_match("cellwall/neohookean");
+    if (!wallbond)
+      error->all(FLERR, "Fix cellfluid/drying shrink needs bond_style cellwall/neohookean (alone or in hybrid): "
+                 "it contracts that style's elements");
+    int *on = (int *) wallbond->extract("rest_scale_on", dim);
+    prest = (double *) wallbond->extract("rest_scale", dim);
+    const int *bn = (const int *) wallbond->extract("nmol", dim);
+    if (cells && (!bn || *bn != ncell))
+      error->all(FLERR, "Fix cellfluid/drying shrink in a tissue needs bond_style cellwall/neohookean permolecule yes "
+                 "(one contraction per cell)");
+    if (!on || !prest) error->all(FLERR, "Fix cellfluid/drying shrink: bond style gives no rest_scale");
+    *on = 1;
+  }
   if (zmode == ZVARIABLE) zvar = equal_variable(zvarname, "z");
   if (pivarname) pivar = equal_variable(pivarname, "transfer Pi");
   if (ptvarname) ptvar = equal_variable(ptvarname, "pt");
@@ -452,6 +475,7 @@ void FixCellfluidDrying::setup(int)
   }
   cache_step = -1;
   geom_last = -1;    // every run evaluates the geometry at its first step
+  if (prest) update_shrink();
   update_osmotic();
   update_turgor();
 }
@@ -626,8 +650,29 @@ void FixCellfluidDrying::final_integrate()
                    cells ? fmt::format(" of cell {}", c + 1) : std::string());
     }
   if (zmode != ZFIXED || hadapt) push_state();
+  // the walls' rest length of the next step follows this step's moisture
+  if (prest) update_shrink();
   // the pair's P_T of the next step's pressures
   update_turgor();
+}
+
+/* ----------------------------------------------------------------------
+   wall contraction ('shrink c'): each cell's wall elements rest at
+   s L0 with s = 1 - c (1 - min(1, X/X0)), X/X0 = the cell's fluid mass /
+   its mref: free shrinkage c from fresh to bone dry, linear in between,
+   none above the fresh moisture.  One MPI_Allreduce of the cells' masses.
+------------------------------------------------------------------------- */
+
+void FixCellfluidDrying::update_shrink()
+{
+  std::vector<double> loc(ncell, 0.0), mass(ncell);
+  for (int i = 0; i < atom->nlocal; i++)
+    if (atom->mask[i] & groupbit) loc[cell_of(i)] += atom->rmass[i];
+  MPI_Allreduce(loc.data(), mass.data(), ncell, MPI_DOUBLE, MPI_SUM, world);
+  for (int c = 0; c < ncell; c++) {
+    const double x = (mrefc[c] > 0.0) ? std::min(1.0, mass[c] / mrefc[c]) : 1.0;
+    prest[cells ? c + 1 : 0] = 1.0 - shrink * (1.0 - x);
+  }
 }
 
 /* ----------------------------------------------------------------------

@@ -86,6 +86,9 @@ class FixCellfluidDrying : public Fix {
   double hrestored;
   int cell_of(int i) const { return cells ? (int) atom->molecule[i] - 1 : 0; }
   void size_cells(int);
+  double shrink;         // wall contraction c: rest length s L0, s = 1 - c (1 - min(1, X/X0)) (0: off)
+  double *prest;         // the bond style's rest-length scales (index 0, or molecule ID in a tissue)
+  void update_shrink();
   void push_state();
 
   class Pair *pair;
