@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from cellsph.measure.geometry import points_inside
 from cellsph.model import tissue as T
 from cellsph.model.builder import CellSpec
 from helpers import INPUTS, run_state
@@ -81,15 +82,6 @@ def test_tissue_restart_repeats_the_whole_run(tmp_path: Path, tissue7: Path) -> 
     assert np.array_equal(_cells(resumed["outdir"]), _cells(whole["outdir"]))
 
 
-def _polygon_contains(poly: np.ndarray, pts: np.ndarray) -> np.ndarray:
-    """Even-odd rule: which of pts lie inside the closed polygon (rows in ring order)."""
-    x, y = pts[:, 0][:, None], pts[:, 1][:, None]
-    x1, y1 = poly[:, 0][None], poly[:, 1][None]
-    x2, y2 = np.roll(poly[:, 0], -1)[None], np.roll(poly[:, 1], -1)[None]
-    cross = ((y1 > y) != (y2 > y)) & (x < x1 + (y - y1) * (x2 - x1) / (y2 - y1 + (y2 == y1)))
-    return (np.count_nonzero(cross, axis=1) % 2) == 1
-
-
 def _final_atoms(out: Path) -> np.ndarray:
     lines = (out / "final.lammpstrj").read_text().splitlines()
     i = next(k for k, l in enumerate(lines) if l.startswith("ITEM: ATOMS"))
@@ -115,11 +107,11 @@ def test_stage2_tissue_keeps_each_cells_fluid_on_target(tmp_path: Path, tissue7:
         walls[k + 1] = mine[mine[:, 2] == T.WALL_TYPE][:, 3:5]     # ring order = ID order (builder)
     for k in range(1, 8):
         fluid = atoms[(atoms[:, 1] == k) & (atoms[:, 2] == T.FLUID_TYPE)][:, 3:5]
-        assert np.all(_polygon_contains(walls[k], fluid)), f"fluid left cell {k}"
+        assert np.all(points_inside(walls[k], fluid)), f"fluid left cell {k}"
         for j in range(1, 8):
             if j != k:
-                assert not np.any(_polygon_contains(walls[j], fluid)), f"fluid of cell {k} inside cell {j}"
-                assert not np.any(_polygon_contains(walls[j], walls[k])), f"wall {k} crosses into cell {j}"
+                assert not np.any(points_inside(walls[j], fluid)), f"fluid of cell {k} inside cell {j}"
+                assert not np.any(points_inside(walls[j], walls[k])), f"wall {k} crosses into cell {j}"
 
 
 def test_lamella_force_is_minus_the_energy_derivative(lmp_factory) -> None:

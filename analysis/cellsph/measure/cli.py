@@ -101,6 +101,17 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--csv", help="also write the per-frame table of the dump to this CSV")
     p.add_argument("--title", default="", help="figure title")
     _common(p)
+
+    p = sub.add_parser("tissue", help="every cell of one frame of a tissue dump -> CSV (and a picture)",
+                       description="Every cell (molecule ID) of one frame of a tissue dump: its wall polygon's "
+                                   "descriptors, its fluid mass, its lamella neighbours and interior/boundary, and "
+                                   "the integrity checks (columns: cellsph.measure.tissue.TISSUE_COLUMNS) -> CSV.")
+    p.add_argument("dump", help="dump custom file of the tissue (id type x y ... [mass])")
+    p.add_argument("--data", required=True, help="the tissue's data file (each cell's bonds give its wall ring)")
+    p.add_argument("-o", "--output", required=True, help="CSV to write")
+    p.add_argument("--frame", type=int, default=-1, help="frame index (default: last)")
+    p.add_argument("--figure", help="PNG of the cells")
+    _common(p)
     return ap
 
 
@@ -237,7 +248,29 @@ def cmd_timeseries(ns: argparse.Namespace) -> int:
     return 0
 
 
-COMMANDS = {"frames": cmd_frames, "table": cmd_table, "snapshots": cmd_snapshots, "timeseries": cmd_timeseries}
+def cmd_tissue(ns: argparse.Namespace) -> int:
+    from .plots import tissue_figure
+    from .tissue import TISSUE_COLUMNS, measure_tissue
+
+    top = read_data(ns.data)
+    dump = Dump(ns.dump, ns.pressure)
+    if not -len(dump) <= ns.frame < len(dump):
+        raise AnalysisError(f"--frame {ns.frame}: the dump has {len(dump)} frames")
+    fr = dump.frame(ns.frame)
+    dump.close()
+    cells = measure_tissue(top, fr)
+    if rank_size()[0] == 0:
+        write_csv(ns.output, TISSUE_COLUMNS, [c.row() for c in cells])
+        if ns.figure:
+            tissue_figure([(f"step {fr.step}", [c.polygon for c in cells])], ns.figure, dpi=ns.dpi)
+        bad = sum(c.fluid_outside + c.fluid_in_other + c.wall_in_other for c in cells)
+        print(f"{PROG}: wrote {ns.output} ({len(cells)} cells, step {fr.step}; "
+              f"{bad} particle(s) outside their cell or inside another)")
+    return 0
+
+
+COMMANDS = {"frames": cmd_frames, "table": cmd_table, "snapshots": cmd_snapshots, "timeseries": cmd_timeseries,
+            "tissue": cmd_tissue}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

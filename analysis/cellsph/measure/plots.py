@@ -3,7 +3,8 @@
 * :func:`states_figure`: six panels A/A0, D/D0, P/P0, R/R0, EL/EL0, C/C0 against X/X0 (Fig. 7),
   one curve per model variant (Fig. 9, 11, 13, 15, 17), error bars = std over the steady frames;
 * :func:`snapshot_figure`: a row of cells, fluid and wall particles (Fig. 5, 8, 10, 12, 14, 16);
-* :func:`timeseries_figure`: quantities of one run against time.
+* :func:`timeseries_figure`: quantities of one run against time;
+* :func:`tissue_figure`: a tissue's cells (filled wall polygons) at each state, on one scale.
 """
 
 from __future__ import annotations
@@ -117,5 +118,34 @@ def timeseries_figure(series: Sequence[tuple[str, np.ndarray, np.ndarray]], path
         ax.set_xlabel(time_label, fontsize=8)
     if title:
         fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return _save(fig, path, dpi)
+
+
+def tissue_figure(panels: Sequence[tuple[str, Sequence[np.ndarray]]], path: str | Path, ncols: int | None = None,
+                  dpi: int = 100) -> Path:
+    """One panel per (title, the cells' wall polygons in m), each cell filled; a common scale about
+    the first panel's centre, in micrometres."""
+    n = len(panels)
+    ncols = ncols or min(n, 3)
+    nrows = -(-n // ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(3.4 * ncols, 3.5 * nrows), squeeze=False)
+    allpts = np.vstack([np.vstack(polys) for _, polys in panels])
+    c = np.vstack(panels[0][1]).mean(axis=0)
+    half = 1.04e6 * float(np.abs(allpts - c).max())
+    for ax, (title, polys) in zip(axes.flat, panels):
+        for poly in polys:
+            p = (np.vstack([poly, poly[:1]]) - c) * 1e6
+            ax.fill(p[:, 0], p[:, 1], color="tab:blue", alpha=0.35, lw=0)
+            ax.plot(p[:, 0], p[:, 1], "-", color="tab:red", lw=0.7)
+        ax.set_xlim(-half, half)
+        ax.set_ylim(-half, half)
+        ax.set_aspect("equal")
+        ax.set_title(title, fontsize=9)
+        ax.tick_params(labelsize=7)
+    for ax in axes.flat[n:]:
+        ax.axis("off")
+    axes[-1, 0].set_xlabel("x (µm)", fontsize=8)
+    axes[-1, 0].set_ylabel("y (µm)", fontsize=8)
     fig.tight_layout()
     return _save(fig, path, dpi)

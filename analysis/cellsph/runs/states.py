@@ -282,6 +282,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--chain", action="store_true", help="each state starts from the steady output (final.data) "
                     "of the one before it (fresh, turgor_150, ..., turgor_000, moisture_080, ..., moisture_020), "
                     "not from the built cell; the states then run one after the other (--jobs 1)")
+    ap.add_argument("--tissue", type=int, default=None, metavar="RINGS",
+                    help="run a hexagonal tissue of 1 + 3 RINGS (RINGS + 1) cells instead of one cell (every "
+                    "deck with -var cells yes; the tissue is built once as OUT/tissue_r<RINGS>_nw<N>.data unless "
+                    "--var datafile gives one): writes tissue_states.csv, tissue_cells.csv and tissue.png "
+                    "(docs/tissue.md)")
     ap.add_argument("--fresh", action="store_true", help="discard earlier results of these states")
     ap.add_argument("--no-figures", action="store_true", help="write the tables only")
     ap.add_argument("--quiet", action="store_true", help="no live progress inside a state (on a terminal a bar "
@@ -294,6 +299,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if ns.chain and ns.jobs > 1:
         print(f"cellsph-run-states: error: --chain runs each state from the one before it: --jobs {ns.jobs} "
               "must be 1", file=sys.stderr)
+        return 2
+    if ns.tissue is not None and (ns.chain or ns.tissue < 0):
+        print(f"cellsph-run-states: error: --tissue {ns.tissue} needs RINGS >= 0 and no --chain (a tissue state "
+              "starts from the built tissue)", file=sys.stderr)
         return 2
     if ns.chain and any(k in CHAIN_VARS or k in ("datafile", "Zstart", "hstart") for k, _ in ns.var):
         print("cellsph-run-states: error: --chain sets datafile, propsection, start, Zstart and hstart itself; "
@@ -311,15 +320,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     states = [s for s in STATES if s.name in wanted]
     # the decks' data file: the shipped cell of this n_w, or the one passed as --var datafile
     given = dict(ns.var or []).get("datafile")
-    data = Path(given) if given else REPO_ROOT / "inputs" / "data" / f"cell_nw{ns.nw}.data"
+    out = Path(ns.out).resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    variables = {"nw": str(ns.nw), **{k: v for k, v in ns.var}}
+    if ns.tissue is not None:
+        from .tissue import tissue_data
+        data = Path(given) if given else tissue_data(out, ns.tissue, ns.nw)
+        variables.update({"cells": "yes", "datafile": str(data)})
+    else:
+        data = Path(given) if given else REPO_ROOT / "inputs" / "data" / f"cell_nw{ns.nw}.data"
     jobs, nprocs = layout(ns.jobs, ns.nprocs, len(states), ns.chain)
     problem = launch_problem(ns.mpi, nprocs, data, ns.nw)
     if problem:
         print(f"cellsph-run-states: error: {problem}", file=sys.stderr)
         return 2
-    out = Path(ns.out).resolve()
-    out.mkdir(parents=True, exist_ok=True)
-    variables = {"nw": str(ns.nw), **{k: v for k, v in ns.var}}
 
     t_all = time.perf_counter()
     data_hash = hashlib.sha256(data.read_bytes()).hexdigest()[:16]
@@ -400,11 +414,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             with lock:
                 slots.append(row)
         f = read_final(out / s.name / "final.txt")
+        what = (f"{int(f['cells'])} cells, A/A0_init {f['AA0']:.4f}, R_min {f['Rmin']:.4f}" if "cells" in f
+                else f"D/D0_init {f['D'] / d0:.4f}, R {f['R']:.4f}")
         with lock:
             print(f"[{k}/{len(states)}] {s.name:13s} {'resumed, ' if resumed else ''}{int(f['step'])} steps, "
-                  f"{'steady' if f['steady'] else 'NOT steady (maxsteps)'}, {wall:.1f} s: D/D0_init "
-                  f"{f['D'] / d0:.4f}, R {f['R']:.4f}, P {f['Pmean'] / 1e3:.2f} kPa, mass {f['mass']:.4e} kg",
-                  flush=True)
+                  f"{'steady' if f['steady'] else 'NOT steady (maxsteps)'}, {wall:.1f} s: {what}, "
+                  f"P {f['Pmean'] / 1e3:.2f} kPa, mass {f['mass']:.4e} kg", flush=True)
         return None
 
     # the states are independent (each starts from the built cell): --jobs of them side by side;
@@ -424,6 +439,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"cellsph-run-states: error: {e}", file=sys.stderr)
         return 1
     try:
+        if ns.tissue is not None:
+            from .tissue import tissue_rows, write_tissue_outputs
+            srows, crows, panels = tissue_rows(out, states, data)
+            files = write_tissue_outputs(out, srows, crows, panels, figure=not ns.no_figures)
+            print(f"cellsph-run-states: wrote {', '.join(p.name for p in files)} in {out} in "
+                  f"{time.perf_counter() - t_all:.1f} s")
+            return 0
         rows = table_rows(out, states)
         write_outputs(out, rows, ns.nw, figures=not ns.no_figures)
     except RuntimeError as exc:
