@@ -107,11 +107,11 @@ def test_stage2_tissue_keeps_each_cells_fluid_on_target(tmp_path: Path, tissue7:
         walls[k + 1] = mine[mine[:, 2] == T.WALL_TYPE][:, 3:5]     # ring order = ID order (builder)
     for k in range(1, 8):
         fluid = atoms[(atoms[:, 1] == k) & (atoms[:, 2] == T.FLUID_TYPE)][:, 3:5]
-        assert np.all(points_inside(walls[k], fluid)), f"fluid left cell {k}"
+        assert np.all(points_inside(fluid, walls[k])), f"fluid left cell {k}"
         for j in range(1, 8):
             if j != k:
-                assert not np.any(points_inside(walls[j], fluid)), f"fluid of cell {k} inside cell {j}"
-                assert not np.any(points_inside(walls[j], walls[k])), f"wall {k} crosses into cell {j}"
+                assert not np.any(points_inside(fluid, walls[j])), f"fluid of cell {k} inside cell {j}"
+                assert not np.any(points_inside(walls[k], walls[j])), f"wall {k} crosses into cell {j}"
 
 
 def test_lamella_force_is_minus_the_energy_derivative(lmp_factory) -> None:
