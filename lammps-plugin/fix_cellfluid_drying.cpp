@@ -569,7 +569,9 @@ void FixCellfluidDrying::final_integrate()
     // share mass: the particles' Eq. 17 rates summed per cell, then given out in proportion to the
     // masses; each particle's own rate would lock the continuity's local errors into the masses
     if (share_mass) {
-      std::vector<double> loc((size_t) 2 * ncell, 0.0), all((size_t) 2 * ncell);
+      std::vector<double> &loc = red_loc, &all = red_all;
+      loc.assign((size_t) 2 * ncell, 0.0);
+      all.resize((size_t) 2 * ncell);
       for (int i = 0; i < nlocal; i++) {
         if (!(mask[i] & groupbit)) continue;
         const int c = cell_of(i);
@@ -610,7 +612,8 @@ void FixCellfluidDrying::final_integrate()
         cbuf[3 * c + 1] += rmass[i] * v[i][1];
         cbuf[3 * c + 2] += rmass[i];
       }
-    std::vector<double> all((size_t) 3 * ncell);
+    std::vector<double> &all = red_all;
+    all.resize((size_t) 3 * ncell);
     MPI_Allreduce(cbuf.data(), all.data(), 3 * ncell, MPI_DOUBLE, MPI_SUM, world);
     for (int i = 0; i < nlocal; i++)
       if (mask[i] & groupbit) {
@@ -665,7 +668,9 @@ void FixCellfluidDrying::final_integrate()
 
 void FixCellfluidDrying::update_shrink()
 {
-  std::vector<double> loc(ncell, 0.0), mass(ncell);
+  std::vector<double> &loc = red_loc, &mass = red_all;
+  loc.assign(ncell, 0.0);
+  mass.resize(ncell);
   for (int i = 0; i < atom->nlocal; i++)
     if (atom->mask[i] & groupbit) loc[cell_of(i)] += atom->rmass[i];
   MPI_Allreduce(loc.data(), mass.data(), ncell, MPI_DOUBLE, MPI_SUM, world);
@@ -723,7 +728,9 @@ void FixCellfluidDrying::apply_ramp(double *rho, double *rmass)
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
   const double s = std::min(1.0, (double) (update->ntimestep - ramp_start) / (double) ramp_n);
-  std::vector<double> loc(ncell, 0.0), total(ncell);
+  std::vector<double> &loc = red_loc, &total = red_all;
+  loc.assign(ncell, 0.0);
+  total.resize(ncell);
   for (int i = 0; i < nlocal; i++)
     if (mask[i] & groupbit) loc[cell_of(i)] += rmass[i];
   MPI_Allreduce(loc.data(), total.data(), ncell, MPI_DOUBLE, MPI_SUM, world);

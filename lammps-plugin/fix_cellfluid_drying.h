@@ -82,6 +82,7 @@ class FixCellfluidDrying : public Fix {
   std::vector<double> nfc;         // fluid atoms
   std::vector<double> geo;         // area, perimeter, diameter of the last evaluation
   std::vector<double> coefc, sharec, scalec, ratioc, cbuf, cmass;    // per-step scratch
+  std::vector<double> red_loc, red_all;    // a step's per-cell reductions (this rank's part, the sums)
   bigint acache_step;
   double hrestored;
   int cell_of(int i) const { return cells ? (int) atom->molecule[i] - 1 : 0; }

@@ -1,0 +1,136 @@
+#!/usr/bin/env python3
+"""Benchmark: the cost of a tissue against the single cell, and its scaling on 1 and 2 ranks.
+
+Every run is the fresh deck (``inputs/fresh.lmp``, the decks' defaults, cold start) for ``--steps``
+steps from a built cell or tissue (``cellsph-build-tissue --jitter 0.01``, n_w = ``--nw`` per cell);
+the figures are medians of LAMMPS' loop times over interleaved repeats (ratios of runs paired within
+one repeat), with the halo (LAMMPS' ``Nghost`` average per rank) and the ``Comm`` share of the loop.
+
+* **Per particle-step**: the single cell (``-var cells no``) against a tissue of ``--rings`` rings
+  (37 cells at 3), 1 rank: loop time / (steps x atoms).
+* **Strong scaling**: a tissue of about 10^5 atoms (``--big-rings``, 631 cells of n_w = 40 at 14) on
+  1 and 2 ranks: speed-up and parallel efficiency (speed-up / 2).
+* **Weak scaling**: ``--weak-rings`` R1 R2 (cell counts about 1:2) on 1 and on 2 ranks: efficiency =
+  (per-atom time of the 1-rank run) / (per-atom-per-rank time of the 2-rank run).
+
+Usage: .venv/bin/python scripts/bench_tissue.py [--nw 40] [--steps 2000] [--repeats 3] [-o FILE].
+Never run it beside another job: timings here drift by 20-70 %.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+BIN = Path(sys.executable).parent
+sys.path.insert(0, str(REPO / "analysis"))
+from cellsph.model.builder import CellSpec  # noqa: E402
+from cellsph.model.tissue import TissueSpec, build_tissue, write_data  # noqa: E402
+
+
+def run(data: Path, cells: str, nw: int, steps: int, nprocs: int, out: Path) -> dict[str, float]:
+    """One fresh-deck run: loop time (s), steps, atoms, mean ghosts per rank, Comm share of the loop."""
+    cmd = [str(BIN / "lmp"), "-in", "inputs/fresh.lmp", "-var", "cells", cells, "-var", "nw", str(nw),
+           "-var", "datafile", str(data), "-var", "start", "cold", "-var", "outdir", str(out),
+           "-var", "maxsteps", str(steps), "-var", "restartevery", str(100 * steps), "-var", "dumpevery",
+           str(100 * steps), "-var", "thermoevery", str(steps), "-log", "none", "-nocite"]
+    if nprocs > 1:
+        cmd = [str(BIN / "mpiexec"), "-n", str(nprocs)] + cmd
+    p = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO)
+    if p.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed:\n{p.stdout[-3000:]}\n{p.stderr[-1000:]}")
+    text = p.stdout
+    loops = [(float(t), int(n), m.end()) for m in re.finditer(
+        r"Loop time of ([0-9.eE+-]+) on \d+ procs for (\d+) steps with (\d+) atoms", text) for t, n in [m.groups()[:2]]]
+    t, n, end = max(loops, key=lambda l: l[1])
+    atoms = int(re.search(r"for \d+ steps with (\d+) atoms", text[end - 200:end]).group(1))
+    comm = re.compile(r"^Comm\s*\|\s*[0-9.eE+-]+\s*\|\s*([0-9.eE+-]+)", re.M).search(text, end)
+    ghost = re.compile(r"^Nghost:\s*([0-9.eE+-]+) ave", re.M).search(text, end)
+    return {"t": t, "steps": n, "atoms": atoms, "comm": float(comm.group(1)) / t if comm else 0.0,
+            "ghost": float(ghost.group(1)) if ghost else 0.0}
+
+
+def build(tmp: Path, rings: int, nw: int) -> Path:
+    path = tmp / f"tissue_r{rings}_nw{nw}.data"
+    if not path.is_file():
+        write_data(build_tissue(TissueSpec(cell=CellSpec(n_w=nw, jitter=0.01), rings=rings)), path)
+    return path
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--nw", type=int, default=40, help="wall particles per cell (default %(default)s)")
+    ap.add_argument("--steps", type=int, default=2000, help="steps per run (default %(default)s)")
+    ap.add_argument("--repeats", type=int, default=3, help="interleaved repeats (default %(default)s)")
+    ap.add_argument("--rings", type=int, default=3, help="the tissue of the per-particle comparison (3: 37 cells)")
+    ap.add_argument("--big-rings", type=int, default=14, help="the strong-scaling tissue (14: 631 cells, 1.05e5 atoms "
+                    "at n_w = 40)")
+    ap.add_argument("--big-steps", type=int, default=300, help="steps of the strong-scaling runs (default %(default)s)")
+    ap.add_argument("--weak-rings", type=int, nargs=2, default=[4, 6], help="weak scaling: the 1-rank and the "
+                    "2-rank tissue (default 4 6: 61 and 127 cells)")
+    ap.add_argument("-o", "--output", type=Path, help="markdown file to write")
+    ns = ap.parse_args(argv)
+    lines = ["# A tissue's cost against the single cell, and its scaling", "",
+             f"Measured {datetime.date.today().isoformat()} by `scripts/bench_tissue.py --nw {ns.nw} --steps {ns.steps} "
+             f"--repeats {ns.repeats}` on this machine ({len(__import__('os').sched_getaffinity(0))} usable cores): the fresh "
+             "deck, cold start, medians of LAMMPS' loop times of interleaved runs (the script's docstring says what each "
+             "run is). Ghosts: LAMMPS' `Nghost` average per rank; Comm: its share of the loop.", ""]
+    with tempfile.TemporaryDirectory() as td:
+        tmp = Path(td)
+        single = REPO / "inputs" / "data" / f"cell_nw{ns.nw}.data"
+        if not single.is_file():
+            single = build(tmp, 0, ns.nw)
+        small, big = build(tmp, ns.rings, ns.nw), build(tmp, ns.big_rings, ns.nw)
+        w1, w2 = build(tmp, ns.weak_rings[0], ns.nw), build(tmp, ns.weak_rings[1], ns.nw)
+        res: dict[str, list[dict]] = {k: [] for k in ("cell", "tissue", "big1", "big2", "weak1", "weak2")}
+        for r in range(ns.repeats):
+            res["cell"].append(run(single, "no", ns.nw, ns.steps, 1, tmp / "o"))
+            res["tissue"].append(run(small, "yes", ns.nw, ns.steps, 1, tmp / "o"))
+            res["big1"].append(run(big, "yes", ns.nw, ns.big_steps, 1, tmp / "o"))
+            res["big2"].append(run(big, "yes", ns.nw, ns.big_steps, 2, tmp / "o"))
+            res["weak1"].append(run(w1, "yes", ns.nw, ns.steps, 1, tmp / "o"))
+            res["weak2"].append(run(w2, "yes", ns.nw, ns.steps, 2, tmp / "o"))
+            print(f"bench_tissue: repeat {r + 1}/{ns.repeats} done", flush=True)
+
+    def per(x: dict, ranks: int = 1) -> float:      # ns per atom-step (per rank's share of the atoms)
+        return 1e9 * x["t"] * ranks / (x["steps"] * x["atoms"])
+
+    med = statistics.median
+    ncells = lambda rr: 1 + 3 * rr * (rr + 1)  # noqa: E731
+    lines += ["| run | cells | atoms | ranks | us per step | ns per atom-step (x ranks) | ghosts per rank | Comm |",
+              "|---|---|---|---|---|---|---|---|"]
+    for key, cells, ranks in (("cell", 1, 1), ("tissue", ncells(ns.rings), 1), ("big1", ncells(ns.big_rings), 1),
+                              ("big2", ncells(ns.big_rings), 2), ("weak1", ncells(ns.weak_rings[0]), 1),
+                              ("weak2", ncells(ns.weak_rings[1]), 2)):
+        v = res[key]
+        lines.append(f"| {key} | {cells} | {v[0]['atoms']} | {ranks} | {med(1e6 * x['t'] / x['steps'] for x in v):.1f} | "
+                     f"{med(per(x, ranks) for x in v):.1f} | {med(x['ghost'] for x in v):.0f} | "
+                     f"{100 * med(x['comm'] for x in v):.1f} % |")
+    ratios = [per(t) / per(c) for t, c in zip(res["tissue"], res["cell"])]
+    speeds = [a["t"] / b["t"] for a, b in zip(res["big1"], res["big2"])]
+    ratio, speed = med(ratios), med(speeds)
+    weak = med(per(a) / per(b, 2) for a, b in zip(res["weak1"], res["weak2"]))
+    lines += ["", f"* Per atom-step, the {ncells(ns.rings)}-cell tissue costs **{ratio:.2f}x** the single cell on 1 rank "
+              f"(paired: {', '.join(f'{x:.2f}' for x in ratios)}).",
+              f"* Strong scaling, {res['big1'][0]['atoms']} atoms ({ncells(ns.big_rings)} cells): 2-rank speed-up "
+              f"**{speed:.2f}**, parallel efficiency **{100 * speed / 2:.0f} %** (paired: "
+              f"{', '.join(f'{x:.2f}' for x in speeds)}).",
+              f"* Weak scaling, {ncells(ns.weak_rings[0])} cells on 1 rank against {ncells(ns.weak_rings[1])} on 2: "
+              f"efficiency **{100 * weak:.0f} %**."]
+    text = "\n".join(lines) + "\n"
+    print(text)
+    if ns.output:
+        ns.output.write_text(text)
+        print(f"bench_tissue: wrote {ns.output}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
