@@ -47,13 +47,19 @@ def _hand(r: np.ndarray, s: float, x0: float, energy: bool = True) -> tuple[np.n
     return f, e
 
 
-def test_one_cell_after_a_ramp_to_06(lmp_factory) -> None:
-    """X/X0 = 0.6 after a short ramp: every element rests at (1 - 0.25 x 0.4) x0 = 0.9 x0."""
+def _ramped_cell(lmp_factory):
+    """The n_w = 40 cell 100 steps after a 300-step ramp to X/X0 = 0.6, with wallshrink C."""
     lmp = lmp_factory()
     for c in _commands(INPUTS / "data" / f"cell_nw{NW}.data", "no",
                        ["variable ramp index yes", "variable xfrac index 0.6", "variable rampsteps index 300"]):
         lmp.command(c)
     lmp.command("run 400")
+    return lmp
+
+
+def test_one_cell_after_a_ramp_to_06(lmp_factory) -> None:
+    """X/X0 = 0.6 after a short ramp: every element rests at (1 - 0.25 x 0.4) x0 = 0.9 x0."""
+    lmp = _ramped_cell(lmp_factory)
     assert lmp.extract_fix("fl", 0, 1, 1) == pytest.approx(0.6, rel=1e-12)
     _, loc = _bonds(lmp)
     x0 = CellSpec(n_w=NW).x0
@@ -66,11 +72,7 @@ def test_one_cell_after_a_ramp_to_06(lmp_factory) -> None:
 
 def test_energy_derivative_is_the_force_with_contraction(lmp_factory) -> None:
     """Central differences of one element's energy against its force, at s = 0.9."""
-    lmp = lmp_factory()
-    for c in _commands(INPUTS / "data" / f"cell_nw{NW}.data", "no",
-                       ["variable ramp index yes", "variable xfrac index 0.6", "variable rampsteps index 300"]):
-        lmp.command(c)
-    lmp.command("run 400")
+    lmp = _ramped_cell(lmp_factory)
     ids, loc = _bonds(lmp)
     x = np.asarray(lmp.numpy.extract_atom("x"))
     tags = np.asarray(lmp.numpy.extract_atom("id")).ravel()

@@ -32,6 +32,25 @@ def _save(fig, path: str | Path, dpi: int) -> Path:
     return path
 
 
+def _square_panel(ax, half: float, title: str) -> None:
+    """A panel of +-half micrometres, equal axes, titled."""
+    ax.set_xlim(-half, half)
+    ax.set_ylim(-half, half)
+    ax.set_aspect("equal")
+    ax.set_title(title, fontsize=9)
+    ax.tick_params(labelsize=7)
+
+
+def _finish_grid(fig, axes, n: int, path: str | Path, dpi: int) -> Path:
+    """Blank the unused panels of a grid, label the first column's lowest axes in micrometres, save."""
+    for ax in axes.flat[n:]:
+        ax.axis("off")
+    axes[-1, 0].set_xlabel("x (µm)", fontsize=8)
+    axes[-1, 0].set_ylabel("y (µm)", fontsize=8)
+    fig.tight_layout()
+    return _save(fig, path, dpi)
+
+
 def states_figure(rows: Sequence[dict], path: str | Path, title: str = "", dpi: int = 100) -> Path:
     """Six-panel figure of the normalised descriptors against X/X0, one series per variant."""
     fig, axes = plt.subplots(2, 3, figsize=(10.5, 6.2), sharex=True)
@@ -86,17 +105,8 @@ def snapshot_figure(snaps: Sequence[Snapshot], path: str | Path, ncols: int | No
         ax.plot(ring[:, 0], ring[:, 1], "-", color="0.35", lw=0.6)
         ax.scatter(f[:, 0], f[:, 1], s=3, color="tab:blue", lw=0, label="fluid")
         ax.scatter(w[:, 0], w[:, 1], s=6, color="tab:red", lw=0, label="wall")
-        ax.set_xlim(-half, half)
-        ax.set_ylim(-half, half)
-        ax.set_aspect("equal")
-        ax.set_title(s.title, fontsize=9)
-        ax.tick_params(labelsize=7)
-    for ax in axes.flat[n:]:
-        ax.axis("off")
-    axes[-1, 0].set_xlabel("x (µm)", fontsize=8)
-    axes[-1, 0].set_ylabel("y (µm)", fontsize=8)
-    fig.tight_layout()
-    return _save(fig, path, dpi)
+        _square_panel(ax, half, s.title)
+    return _finish_grid(fig, axes, n, path, dpi)
 
 
 def timeseries_figure(series: Sequence[tuple[str, np.ndarray, np.ndarray]], path: str | Path,
@@ -138,14 +148,5 @@ def tissue_figure(panels: Sequence[tuple[str, Sequence[np.ndarray]]], path: str 
             p = (np.vstack([poly, poly[:1]]) - c) * 1e6
             ax.fill(p[:, 0], p[:, 1], color="tab:blue", alpha=0.35, lw=0)
             ax.plot(p[:, 0], p[:, 1], "-", color="tab:red", lw=0.7)
-        ax.set_xlim(-half, half)
-        ax.set_ylim(-half, half)
-        ax.set_aspect("equal")
-        ax.set_title(title, fontsize=9)
-        ax.tick_params(labelsize=7)
-    for ax in axes.flat[n:]:
-        ax.axis("off")
-    axes[-1, 0].set_xlabel("x (µm)", fontsize=8)
-    axes[-1, 0].set_ylabel("y (µm)", fontsize=8)
-    fig.tight_layout()
-    return _save(fig, path, dpi)
+        _square_panel(ax, half, title)
+    return _finish_grid(fig, axes, n, path, dpi)
