@@ -145,3 +145,26 @@ def test_lamella_force_is_minus_the_energy_derivative(lmp_factory) -> None:
         ep, _ = energy_force(r + d)
         em, _ = energy_force(r - d)
         assert fx == pytest.approx(-(ep - em) / (2 * d), rel=1e-6)
+
+
+def test_the_drying_path_refuses_a_tissue(tmp_path: Path) -> None:
+    from helpers import lmp_error, run_lmp
+    proc = run_lmp(INPUTS / "dry.lmp", {"cells": "yes", "outdir": tmp_path / "d"}, check=False)
+    assert proc.returncode != 0
+    assert lmp_error(proc).startswith("ERROR: inputs/dry.lmp is the drying path of one cell: cells = yes")
+
+
+def test_a_stretched_start_of_a_tissue_is_an_error(tmp_path: Path, tissue7: Path) -> None:
+    from helpers import lmp_error, run_lmp
+    proc = run_lmp(INPUTS / "fresh.lmp", {"cells": "yes", "nw": NW, "datafile": tissue7, "start": "stretched",
+                                          "outdir": tmp_path / "s"}, check=False)
+    assert proc.returncode != 0
+    assert lmp_error(proc).startswith("ERROR: start = stretched is the start of one cell; a tissue starts cold")
+
+
+def test_a_missing_tissue_names_the_builder(tmp_path: Path) -> None:
+    from helpers import lmp_error, run_lmp
+    proc = run_lmp(INPUTS / "fresh.lmp", {"cells": "yes", "nw": NW, "datafile": tmp_path / "none.data",
+                                          "outdir": tmp_path / "m"}, check=False)
+    assert proc.returncode != 0
+    assert "cellsph-build-tissue -o" in lmp_error(proc) and "none.data does not exist" in lmp_error(proc)
