@@ -113,6 +113,8 @@ def main(argv: list[str] | None = None) -> int:
                 a2 = float(rs[q + "_median"])
                 line += f"; with wall contraction {a2:.3f}, {move(q, want, a2, a)} it against the tissue without"
             lines.append(line + ".")
+    if ns.figure:
+        lines += ["", f"![the tissue at each state]({ns.figure.name})"]
     text = "\n".join(lines) + "\n"
     ns.output.write_text(text)
     if ns.figure:
