@@ -93,6 +93,8 @@ def measure_tissue(top: Topology, frame: Frame) -> list[TissueCell]:
     for m, ring in rings.items():
         k = np.searchsorted(top.ids, ring)
         polys[m] = unwrap_ring(xy[k], frame.box, frame.periodic)
+    # bounding boxes: only a cell whose box overlaps this cell's particles' box can hold one of them
+    boxes = {m: (poly.min(axis=0), poly.max(axis=0)) for m, poly in polys.items()}
     cells = []
     for m, poly in polys.items():
         fluid = (top.mol == m) & (top.types == FLUID_TYPE)
@@ -100,8 +102,10 @@ def measure_tissue(top: Topology, frame: Frame) -> list[TissueCell]:
         inside = points_inside(xy[fluid], poly)
         in_other = np.zeros(int(fluid.sum()), bool)
         wall_other = np.zeros(int(wall.sum()), bool)
+        mine = xy[fluid | wall]
+        lo, hi = mine.min(axis=0), mine.max(axis=0)
         for j, other in polys.items():
-            if j != m:
+            if j != m and np.all(boxes[j][0] <= hi) and np.all(boxes[j][1] >= lo):
                 in_other |= points_inside(xy[fluid], other)
                 wall_other |= points_inside(xy[wall], other)
         cells.append(TissueCell(
