@@ -393,6 +393,11 @@ void FixCellfluidDrying::init()
                "bound: hmax, or with hfollow F, F times the h of the run's start)", hbig, *phmax);
 }
 
+int FixCellfluidDrying::cell_of(int i) const
+{
+  return cells ? (int) atom->molecule[i] - 1 : 0;
+}
+
 /* ----------------------------------------------------------------------
    per-cell state: one entry for a single cell, one per molecule ID in a
    tissue ('permolecule yes'); new cells take the pair's h and Z

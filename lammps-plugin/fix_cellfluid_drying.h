@@ -11,7 +11,6 @@ FixStyle(cellfluid/drying,FixCellfluidDrying);
 #ifndef CELLSPH_FIX_CELLFLUID_DRYING_H
 #define CELLSPH_FIX_CELLFLUID_DRYING_H
 
-#include "atom.h"
 #include "fix.h"
 
 #include <vector>
@@ -85,7 +84,7 @@ class FixCellfluidDrying : public Fix {
   std::vector<double> red_loc, red_all;    // a step's per-cell reductions (this rank's part, the sums)
   bigint acache_step;
   double hrestored;
-  int cell_of(int i) const { return cells ? (int) atom->molecule[i] - 1 : 0; }
+  int cell_of(int i) const;    // entry of local atom i: its molecule ID - 1 in a tissue, else 0
   void size_cells(int);
   double shrink;         // wall contraction c: rest length s L0, s = 1 - c (1 - min(1, X/X0)) (0: off)
   double *prest;         // the bond style's rest-length scales (index 0, or molecule ID in a tissue)
