@@ -19,6 +19,7 @@
 #include "atom.h"
 #include "cellsph_eos.h"
 #include "comm.h"
+#include "domain.h"
 #include "error.h"
 #include "force.h"
 #include "fix.h"
@@ -57,7 +58,7 @@ PairSPHCellfluid::PairSPHCellfluid(LAMMPS *lmp) : Pair(lmp)
   hmax_set = 0;
   rho0 = bulk = pturgor = visc = nullptr;
   press = drho = nullptr;
-  pa = nullptr;
+  pk = acc = nullptr;
   mom = nullptr;
   fbuf = nullptr;
   nmax = 0;
@@ -80,7 +81,8 @@ PairSPHCellfluid::~PairSPHCellfluid()
 {
   memory->destroy(press);
   memory->destroy(drho);
-  memory->destroy(pa);
+  memory->destroy(pk);
+  memory->destroy(acc);
   memory->destroy(mom);
   memory->destroy(fbuf);
   memory->destroy(hmol);
@@ -107,8 +109,10 @@ void PairSPHCellfluid::grow_peratom()
     memory->destroy(drho);
     memory->create(press, nmax, "sph/cellfluid:press");
     memory->create(drho, nmax, "sph/cellfluid:drho");
-    memory->destroy(pa);
-    memory->create(pa, nmax, 3, "sph/cellfluid:pa");
+    memory->destroy(pk);
+    memory->destroy(acc);
+    memory->create(pk, (bigint) 8 * nmax, "sph/cellfluid:pk");
+    memory->create(acc, (bigint) 4 * nmax, "sph/cellfluid:acc");
     if (moment_flag) {
       memory->destroy(mom);
       memory->destroy(fbuf);
@@ -160,13 +164,11 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
 
 template <int CELLS> void PairSPHCellfluid::eval()
 {
+  constexpr int PW = 8, AW = 4;    // per-atom record and accumulator widths (see the header)
   double *rho = atom->dvector[rho_index];
   double *rmass = atom->rmass;
   double **x = atom->x;
   double **v = atom->v;
-  // with 'moment yes' the pair sums go to fbuf first: the factor that scales
-  // them is known only once every pair has been visited
-  double **f = moment_flag ? fbuf : atom->f;
   const int *type = atom->type;
   const tagint *molecule = CELLS ? atom->molecule : nullptr;
   const int nlocal = atom->nlocal;
@@ -186,16 +188,22 @@ template <int CELLS> void PairSPHCellfluid::eval()
       cellc[m][2] = 4.0 * hm * hm;
       cellc[m][3] = KERNEL_NORM * hinvm * hinvm * hinvm * hinvm;
     }
-  // Eq. 13 once per atom (local and ghost); zero the rate
+  // Eq. 13 once per atom (local and ghost), packed with what a pair reads of its j atom; zero the sums
   for (int i = 0; i < nall; i++) {
     const int t = type[i];
-    drho[i] = 0.0;
-    if (moment_flag) mom[i] = fbuf[i][0] = fbuf[i][1] = fbuf[i][2] = 0.0;
     press[i] = (rho0[t] > 0.0) ? Cellsph::tait_pressure(rho[i], rho0[t], bulk[t], pturgor[t]) : 0.0;
     const double rinv = (rho[i] > 0.0) ? 1.0 / rho[i] : 0.0;    // checked below for local atoms
-    pa[i][0] = press[i] * rinv * rinv;
-    pa[i][1] = rinv;
-    pa[i][2] = rmass[i] * rinv * (CELLS ? cellc[cell_of(molecule[i])][0] : zinv);
+    double *p = pk + (bigint) PW * i;
+    p[0] = x[i][0];
+    p[1] = x[i][1];
+    p[2] = v[i][0];
+    p[3] = v[i][1];
+    p[4] = rmass[i];
+    p[5] = press[i] * rinv * rinv;
+    p[6] = rinv;
+    p[7] = rmass[i] * rinv * (CELLS ? cellc[cell_of(molecule[i])][0] : zinv);
+    double *a = acc + (bigint) AW * i;
+    for (int k = 0; k < AW; k++) a[k] = 0.0;
   }
   // a fluid atom without mass or density would give a silent NaN
   for (int ii = 0; ii < list->inum; ii++) {
@@ -220,68 +228,82 @@ template <int CELLS> void PairSPHCellfluid::eval()
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     const int itype = type[i];
-    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
-    const double vxi = v[i][0], vyi = v[i][1], vzi = v[i][2];
-    const double mi = rmass[i];
-    const double pi_r2 = pa[i][0], rinvi = pa[i][1];
+    const double *pi = pk + (bigint) PW * i;
+    const double xi = pi[0], yi = pi[1];
+    const double vxi = pi[2], vyi = pi[3];
+    const double mi = pi[4];
+    const double pi_r2 = pi[5], rinvi = pi[6];
     const double mui = visc[itype];
-    const double vi = pa[i][2];    // 2-D volume m/(rho Z), for the moment
+    const double vi = pi[7];    // 2-D volume m/(rho Z), for the moment
     const tagint moli = CELLS ? molecule[i] : 0;
     const double *cc = CELLS ? cellc[moli] : nullptr;
     const double zinvi = CELLS ? cc[0] : zinv;
     const double hinv = CELLS ? cc[1] : hinv0;
     const double support2 = CELLS ? cc[2] : support0;
     const double wnorm = CELLS ? cc[3] : wnorm0;
-    double fxi = 0.0, fyi = 0.0, fzi = 0.0, drhoi = 0.0, momi = 0.0;
+    double fxi = 0.0, fyi = 0.0, drhoi = 0.0, momi = 0.0;
 
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
       if (CELLS && molecule[j] != moli) continue;
-      const double delx = xi - x[j][0];
-      const double dely = yi - x[j][1];
-      const double delz = zi - x[j][2];
-      const double rsq = delx * delx + dely * dely + delz * delz;
+      const double *pj = pk + (bigint) PW * j;
+      const double delx = xi - pj[0];
+      const double dely = yi - pj[1];
+      const double rsq = delx * delx + dely * dely;
       if (rsq >= support2) continue;
 
       const int jtype = type[j];
       // (1/r) dW/dr of Eq. 11: finite at r = 0, no division by r
       const double s = std::sqrt(rsq) * hinv;
       const double wfac = wnorm * (-2.25 + s * (2.375 - 0.625 * s));
-      const double mj = rmass[j];
-      const double *paj = pa[j];
+      const double mj = pj[4];
 
-      const double dvx = vxi - v[j][0], dvy = vyi - v[j][1], dvz = vzi - v[j][2];
+      const double dvx = vxi - pj[2], dvy = vyi - pj[3];
       const double mmw = mi * mj * wfac * zinvi;
-      const double fp = -mmw * (pi_r2 + paj[0]);
-      const double fv = mmw * (mui + visc[jtype]) * (rinvi * paj[1]);
+      const double fp = -mmw * (pi_r2 + pj[5]);
+      const double fv = mmw * (mui + visc[jtype]) * (rinvi * pj[6]);
       const double fx = fp * delx + fv * dvx;
       const double fy = fp * dely + fv * dvy;
-      const double fz = fp * delz + fv * dvz;
       fxi += fx;
       fyi += fy;
-      fzi += fz;
 
-      const double vdotw = (dvx * delx + dvy * dely + dvz * delz) * wfac;
+      const double vdotw = (dvx * delx + dvy * dely) * wfac;
       drhoi += mj * vdotw;
       // moment M_i = -(1/2) sum_j V_j x_ij . grad_i W_ij (1 in the continuum)
       const double mw = moment_flag ? -0.5 * rsq * wfac : 0.0;
-      if (moment_flag) momi += mw * paj[2];
+      if (moment_flag) momi += mw * pj[7];
       if (newton_pair || j < nlocal) {
-        f[j][0] -= fx;
-        f[j][1] -= fy;
-        f[j][2] -= fz;
-        drho[j] += mi * vdotw;
-        if (moment_flag) mom[j] += mw * vi;
+        double *aj = acc + (bigint) AW * j;
+        aj[0] -= fx;
+        aj[1] -= fy;
+        aj[2] += mi * vdotw;
+        if (moment_flag) aj[3] += mw * vi;
       }
-      if (evflag) ev_tally_xyz(i, j, nlocal, newton_pair, 0.0, 0.0, fx, fy, fz, delx, dely, delz);
+      if (evflag) ev_tally_xyz(i, j, nlocal, newton_pair, 0.0, 0.0, fx, fy, 0.0, delx, dely, 0.0);
     }
-    f[i][0] += fxi;
-    f[i][1] += fyi;
-    f[i][2] += fzi;
-    drho[i] += drhoi;
-    if (moment_flag) mom[i] += momi;
+    double *ai = acc + (bigint) AW * i;
+    ai[0] += fxi;
+    ai[1] += fyi;
+    ai[2] += drhoi;
+    if (moment_flag) ai[3] += momi;
+  }
+
+  // the sums to their arrays: with 'moment yes' the forces wait in fbuf for the factor
+  double **f = atom->f;
+  for (int i = 0; i < nall; i++) {
+    const double *a = acc + (bigint) AW * i;
+    drho[i] = a[2];
+    if (moment_flag) {
+      fbuf[i][0] = a[0];
+      fbuf[i][1] = a[1];
+      fbuf[i][2] = 0.0;
+      mom[i] = a[3];
+    } else {
+      f[i][0] += a[0];
+      f[i][1] += a[1];
+    }
   }
 
   if (newton_pair) comm->reverse_comm(this);
@@ -448,6 +470,9 @@ void PairSPHCellfluid::allocate()
 
 void PairSPHCellfluid::init_style()
 {
+  // the kernel (Eq. 11) and the pair loop are those of the 2-D model
+  if (domain->dimension != 2)
+    error->all(FLERR, "Pair sph/cellfluid is a 2-D model: dimension = {}, expected 'dimension 2'", domain->dimension);
   if (!atom->rmass_flag)
     error->all(FLERR, "Pair sph/cellfluid needs per-atom masses: 'fix ... property/atom rmass d_rho ghost yes'");
   int flag, cols;
@@ -725,5 +750,5 @@ void *PairSPHCellfluid::extract(const char *name, int &dim)
 
 double PairSPHCellfluid::memory_usage()
 {
-  return Pair::memory_usage() + (moment_flag ? 9.0 : 5.0) * nmax * sizeof(double);
+  return Pair::memory_usage() + (moment_flag ? 18.0 : 14.0) * nmax * sizeof(double);
 }

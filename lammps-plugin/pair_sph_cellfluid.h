@@ -47,9 +47,11 @@ class PairSPHCellfluid : public Pair {
   int nmax;
   double *mom;      // moment M_i of the last compute (moment yes), local atoms
   double **fbuf;    // pair forces before the moment factor (moment yes)
-  // per-atom factors of the pair terms, once per atom and step (local and ghost): the inner
-  // loop then has no division
-  double **pa;      // [0] P/rho^2 (m^5 kg^-1 s^-2), [1] 1/rho (m^3/kg), [2] 2-D volume m/(rho Z) (m^2)
+  // per atom and step (local and ghost), one record of all a pair reads of its atoms, so the inner
+  // loop has no division and touches one cache line per neighbour: x, y (m), vx, vy (m/s), m (kg),
+  // P/rho^2 (m^5 kg^-1 s^-2), 1/rho (m^3/kg), 2-D volume m/(rho Z) (m^2); stride 8
+  double *pk;
+  double *acc;    // the pair sums per atom, stride 4: fx, fy (N), rho rate, moment
 
  protected:
   double h, Z, hmax;     // smoothing length (m), cell height (m), cut-off bound 2*hmax (m)

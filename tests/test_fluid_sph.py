@@ -276,3 +276,19 @@ def test_restart_round_trip(lmp_factory, tmp_path) -> None:
     # the restarted pair writes the coefficients it was given
     lmp2.command(f"write_data {tmp_path / 'r.data'} pair ii")
     assert "\n1 1000 20000000 -40000 0.13\n" in (tmp_path / "r.data").read_text()
+
+
+def test_three_dimensions_is_an_error(tmp_path) -> None:
+    """The kernel (Eq. 11) and the pair loop are 2-D: a 3-D run stops with an ERROR naming the dimension."""
+    from helpers import lmp_error, run_lmp
+
+    deck = tmp_path / "in.3d"
+    deck.write_text("\n".join([
+        "units si", "dimension 3", "boundary p p p", "atom_style atomic", "atom_modify map array",
+        "comm_modify vel yes", "region box block 0 1e-4 0 1e-4 0 1e-4", "create_box 1 box",
+        "create_atoms 1 single 5e-5 5e-5 5e-5 units box",
+        "fix cp all property/atom rmass d_rho ghost yes", "set type 1 mass 1e-12", "set type 1 d_rho 1000",
+        "pair_style sph/cellfluid 1.3e-5 1e-4", "pair_coeff 1 1 1000 2e9 0 1e-3", "run 0"]) + "\n")
+    proc = run_lmp(deck, check=False, cwd=tmp_path)
+    assert proc.returncode != 0
+    assert "2-D model: dimension = 3" in lmp_error(proc)
