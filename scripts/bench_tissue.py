@@ -6,7 +6,8 @@ steps from a built cell or tissue (``cellsph-build-tissue --jitter 0.01``, n_w =
 the figures are medians of LAMMPS' loop times over interleaved repeats (ratios of runs paired within
 one repeat), with the halo (LAMMPS' ``Nghost`` average per rank) and the ``Comm`` share of the loop.
 
-* **Per particle-step**: the single cell (``-var cells no``) against a tissue of ``--rings`` rings
+* **Per particle-step**: the single cell (``-var cells no``, ``--cell-steps`` steps: 30 x ``--steps``, as long a loop
+  as the tissue's) against a tissue of ``--rings`` rings
   (37 cells at 3), 1 rank: loop time / (steps x atoms).
 * **Strong scaling**: a tissue of about 10^5 atoms (``--big-rings``, 631 cells of n_w = 40 at 14) on
   1 and 2 ranks: speed-up and parallel efficiency (speed-up / 2).
@@ -69,6 +70,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--nw", type=int, default=40, help="wall particles per cell (default %(default)s)")
     ap.add_argument("--steps", type=int, default=2000, help="steps per run (default %(default)s)")
     ap.add_argument("--repeats", type=int, default=3, help="interleaved repeats (default %(default)s)")
+    ap.add_argument("--cell-steps", type=int, default=0, help="steps of the single-cell runs (default 0: 30 x --steps, "
+                    "so that its loop lasts about as long as the tissue's and start-up noise does not decide it)")
     ap.add_argument("--rings", type=int, default=3, help="the tissue of the per-particle comparison (3: 37 cells)")
     ap.add_argument("--big-rings", type=int, default=14, help="the strong-scaling tissue (14: 631 cells, 1.05e5 atoms "
                     "at n_w = 40)")
@@ -77,9 +80,10 @@ def main(argv: list[str] | None = None) -> int:
                     "2-rank tissue (default 4 6: 61 and 127 cells)")
     ap.add_argument("-o", "--output", type=Path, help="markdown file to write")
     ns = ap.parse_args(argv)
+    cell_steps = ns.cell_steps or 30 * ns.steps
     lines = ["# A tissue's cost against the single cell, and its scaling", "",
              f"Measured {datetime.date.today().isoformat()} by `scripts/bench_tissue.py --nw {ns.nw} --steps {ns.steps} "
-             f"--repeats {ns.repeats}` on this machine ({len(__import__('os').sched_getaffinity(0))} usable cores): the fresh "
+             f"--repeats {ns.repeats}` (the single cell {cell_steps} steps) on this machine ({len(__import__('os').sched_getaffinity(0))} usable cores): the fresh "
              "deck, cold start, medians of LAMMPS' loop times of interleaved runs (the script's docstring says what each "
              "run is). Ghosts: LAMMPS' `Nghost` average per rank; Comm: its share of the loop.", ""]
     with tempfile.TemporaryDirectory() as td:
@@ -91,7 +95,7 @@ def main(argv: list[str] | None = None) -> int:
         w1, w2 = build(tmp, ns.weak_rings[0], ns.nw), build(tmp, ns.weak_rings[1], ns.nw)
         res: dict[str, list[dict]] = {k: [] for k in ("cell", "tissue", "big1", "big2", "weak1", "weak2")}
         for r in range(ns.repeats):
-            res["cell"].append(run(single, "no", ns.nw, ns.steps, 1, tmp / "o"))
+            res["cell"].append(run(single, "no", ns.nw, cell_steps, 1, tmp / "o"))
             res["tissue"].append(run(small, "yes", ns.nw, ns.steps, 1, tmp / "o"))
             res["big1"].append(run(big, "yes", ns.nw, ns.big_steps, 1, tmp / "o"))
             res["big2"].append(run(big, "yes", ns.nw, ns.big_steps, 2, tmp / "o"))
