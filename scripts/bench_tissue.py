@@ -14,7 +14,7 @@ one repeat), with the halo (LAMMPS' ``Nghost`` average per rank) and the ``Comm`
 * **Weak scaling**: ``--weak-rings`` R1 R2 (cell counts about 1:2) on 1 and on 2 ranks: efficiency =
   (per-atom time of the 1-rank run) / (per-atom-per-rank time of the 2-rank run).
 
-Usage: .venv/bin/python scripts/bench_tissue.py [--nw 40] [--steps 2000] [--repeats 3] [-o FILE].
+Usage: .venv/bin/python scripts/bench_tissue.py [--nw 40] [--steps 2000] [--repeats 3] [-o FILE] [--json FILE].
 Never run it beside another job: timings here drift by 20-70 %.
 """
 
@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import json
 import re
 import statistics
 import subprocess
@@ -79,6 +80,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--weak-rings", type=int, nargs=2, default=[4, 6], help="weak scaling: the 1-rank and the "
                     "2-rank tissue (default 4 6: 61 and 127 cells)")
     ap.add_argument("-o", "--output", type=Path, help="markdown file to write")
+    ap.add_argument("--json", type=Path, help="also write the figures as JSON (read by cellsph-report part 4)")
     ns = ap.parse_args(argv)
     cell_steps = ns.cell_steps or 30 * ns.steps
     lines = ["# A tissue's cost against the single cell, and its scaling", "",
@@ -110,10 +112,14 @@ def main(argv: list[str] | None = None) -> int:
     ncells = lambda rr: 1 + 3 * rr * (rr + 1)  # noqa: E731
     lines += ["| run | cells | atoms | ranks | us per step | ns per atom-step (x ranks) | ghosts per rank | Comm |",
               "|---|---|---|---|---|---|---|---|"]
+    table = []
     for key, cells, ranks in (("cell", 1, 1), ("tissue", ncells(ns.rings), 1), ("big1", ncells(ns.big_rings), 1),
                               ("big2", ncells(ns.big_rings), 2), ("weak1", ncells(ns.weak_rings[0]), 1),
                               ("weak2", ncells(ns.weak_rings[1]), 2)):
         v = res[key]
+        table.append({"run": key, "cells": cells, "atoms": v[0]["atoms"], "ranks": ranks,
+                      "us_step": med(1e6 * x["t"] / x["steps"] for x in v), "ns_atom_step": med(per(x, ranks) for x in v),
+                      "ghosts": med(x["ghost"] for x in v), "comm": med(x["comm"] for x in v)})
         lines.append(f"| {key} | {cells} | {v[0]['atoms']} | {ranks} | {med(1e6 * x['t'] / x['steps'] for x in v):.1f} | "
                      f"{med(per(x, ranks) for x in v):.1f} | {med(x['ghost'] for x in v):.0f} | "
                      f"{100 * med(x['comm'] for x in v):.1f} % |")
@@ -133,6 +139,13 @@ def main(argv: list[str] | None = None) -> int:
     if ns.output:
         ns.output.write_text(text)
         print(f"bench_tissue: wrote {ns.output}")
+    if ns.json:
+        ns.json.write_text(json.dumps({"date": datetime.date.today().isoformat(), "nw": ns.nw, "steps": ns.steps,
+                                       "cell_steps": cell_steps, "repeats": ns.repeats, "rows": table,
+                                       "cells": ncells(ns.rings), "ratio": ratio, "ratios": ratios,
+                                       "big_atoms": res["big1"][0]["atoms"], "speedup": speed, "speedups": speeds,
+                                       "weak": weak}, indent=1) + "\n")
+        print(f"bench_tissue: wrote {ns.json}")
     return 0
 
 

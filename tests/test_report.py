@@ -155,13 +155,18 @@ def test_tiny_report_runs_every_study(tmp_path) -> None:
     assert proc.returncode == 0, proc.stderr[-3000:]
     text = doc.read_text()
     for head in ("## 1. Speed against error", "### Where the time goes", "## 2. Stability on hard cases",
-                 "## 3. The paper's sensitivity studies", "(paper Fig. 10-11)", "(paper Fig. 14-15)"):
+                 "## 3. The paper's sensitivity studies", "(paper Fig. 10-11)", "(paper Fig. 14-15)",
+                 "## 4. A tissue of cells", "### 7 cells, wall contraction", "### Against the apple-tissue measurements",
+                 "### Cost and scaling", "Mayor"):
         assert head in text
+    # the tissue's miniature: every state of every sweep in its tables, no particle out of its cell
+    assert "| moisture_020 | 0.200 |" in text and "Integrity: 0 violations" in text
+    assert "(not run yet" not in text and "(not measured yet" not in text
     assert "runs are missing" not in text
     # the explicit jump to X/X0 = 0.2 tears the n_w = 40 wall at once: its verdict must say so
     jump = next(l for l in text.splitlines() if l.startswith("| tiny_jump"))
     assert "| FAIL |" in jump and "longer than" in jump and ".cpp" not in jump
-    for name in ("speed", "f0a", "f0a_x020", "kb", "E", "attraction_bending_x020"):
+    for name in ("speed", "f0a", "f0a_x020", "kb", "E", "attraction_bending_x020", "tissue_r1", "tissue_r1_shrink"):
         assert (doc.parent / f"results_{name}.png").stat().st_size > 5000
     again = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert again.returncode == 0 and ", 0 to compute" in again.stdout
@@ -173,10 +178,19 @@ def test_tiny_report_runs_every_study(tmp_path) -> None:
     text2 = doc.with_name("part2.md").read_text()
     assert "## 2. Stability on hard cases" in text2 and "## 1. Speed" not in text2
     assert "Not in this call: parts 1 (speed against error), 3 (the paper's sensitivity studies)" in text2
+    # one part rewritten into the full report keeps the other parts' sections, in their order
+    again2 = subprocess.run(cmd + ["--parts", "2", "--no-run"], capture_output=True, text=True, timeout=600)
+    assert again2.returncode == 0, again2.stderr[-3000:]
+    text3 = doc.read_text()
+    assert "Kept from an earlier call: parts 1 (speed against error), 3 (the paper's sensitivity studies), " \
+           "4 (a tissue of cells)" in text3
+    order = [text3.index(h) for h in ("## 1. Speed", "## 2. Stability", "## 3. The paper", "## 4. A tissue")]
+    assert order == sorted(order) and text3.count("## 4. A tissue") == 1
+    assert text3[text3.index("## 4. A tissue"):] == text[text.index("## 4. A tissue"):]
 
 
 def test_report_rejects_bad_arguments(tmp_path) -> None:
-    for args, msg in ((["--parts", "4"], "parts are 1, 2 and 3"), (["--parts", "x"], "not a list"),
+    for args, msg in ((["--parts", "5"], "parts are 1, 2, 3 and 4"), (["--parts", "x"], "not a list"),
                       (["--jobs", "0"], "--jobs 0 must be >= 1")):
         proc = subprocess.run([str(BIN / "cellsph-report"), "--out", str(tmp_path)] + args, capture_output=True,
                               text=True)

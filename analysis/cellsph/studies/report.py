@@ -1,12 +1,15 @@
 """``cellsph-report``: run the studies (cached) and write ``docs/results/report.md``.
 
-    cellsph-report [--out runs/report] [-o docs/results/report.md] [--jobs 2] [--parts 1,2,3]
+    cellsph-report [--out runs/report] [-o docs/results/report.md] [--jobs 2] [--parts 1,2,3,4]
                    [--no-run] [--tiny] [--submit slurm|pbs [--pretend] [--template FILE] [--flag F]]
 
 Part 1 (speed against error), part 2 (hard cases) and part 3 (the paper's sensitivity
 studies) are defined in :mod:`cellsph.studies.cases`; their runs are jobs of the signac-flow
 project :mod:`cellsph.runs.engine` (cached in ``--out``, resumable, one-rank runs ``--jobs``
-side by side).  ``--submit`` hands the missing runs to a cluster's batch scheduler instead,
+side by side).  Part 4 (a tissue of cells, :mod:`cellsph.studies.part4`) runs its sweeps with
+``cellsph-run-states`` in ``--out``/tissue/ (resumable by the runner) after the other parts' runs,
+then its benchmark alone.  A call of some parts into an existing report keeps the other parts'
+sections.  ``--submit`` hands the missing runs to a cluster's batch scheduler instead,
 one job per run with its ranks and wall time (``--pretend``: print the job scripts); a later
 call without ``--submit`` finds them done and writes the report.  The report and its figures are written next to ``-o``.  ``--tiny`` runs a miniature
 of every study (n_w = 40, a few thousand steps) for the CI test: the numbers then mean
@@ -66,7 +69,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--out", default="runs/report", help="cache of the runs (default %(default)s)")
     ap.add_argument("-o", "--output", default="docs/results/report.md", help="the report (default %(default)s)")
     ap.add_argument("--jobs", type=int, default=2, help="one-rank runs side by side (default %(default)s)")
-    ap.add_argument("--parts", default="1,2,3", help="comma-separated parts to run and report (default %(default)s)")
+    ap.add_argument("--parts", default="1,2,3,4", help="comma-separated parts to run and report (default %(default)s)")
     ap.add_argument("--no-run", action="store_true", help="report the cached runs only; list the missing ones")
     ap.add_argument("--run-only", action="store_true", help="make the runs, write no report")
     ap.add_argument("--tiny", action="store_true", help="a miniature of every study (CI)")
@@ -82,10 +85,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         parts = sorted({int(p) for p in ns.parts.split(",")})
     except ValueError:
-        print(f"cellsph-report: error: --parts {ns.parts!r} is not a list of 1, 2, 3", file=sys.stderr)
+        print(f"cellsph-report: error: --parts {ns.parts!r} is not a list of 1, 2, 3, 4", file=sys.stderr)
         return 2
-    if not parts or any(p not in (1, 2, 3) for p in parts):
-        print(f"cellsph-report: error: --parts {ns.parts!r}: parts are 1, 2 and 3", file=sys.stderr)
+    if not parts or any(p not in (1, 2, 3, 4) for p in parts):
+        print(f"cellsph-report: error: --parts {ns.parts!r}: parts are 1, 2, 3 and 4", file=sys.stderr)
         return 2
     if ns.jobs < 1:
         print(f"cellsph-report: error: --jobs {ns.jobs} must be >= 1", file=sys.stderr)
@@ -100,18 +103,24 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f"cellsph-report: {len(p.runs)} runs, {len(todo)} to compute, cache {out}", flush=True)
     if ns.submit:
         n = engine.submit(cache, p.runs, ns.submit, ns.pretend, ns.template, ns.flag)
+        if 4 in parts:
+            print("cellsph-report: part 4's tissue sweeps are not submitted: each is one cellsph-run-states call "
+                  "(run `cellsph-report --parts 4` in a job of its own)", flush=True)
         print(f"cellsph-report: {'would submit' if ns.pretend else 'submitted'} {n} {ns.submit} jobs; "
               "run cellsph-report again (without --submit) when they are done", flush=True)
         return 0
     if not ns.no_run:
         engine.run_all(cache, p.runs, ns.jobs)
+        if 4 in parts:
+            from . import part4
+            part4.run(out, ns.tiny)
     t_run = time.perf_counter() - t0
     if ns.run_only:
         print(f"cellsph-report: runs done in {t_run:.0f} s")
         return 0
     from .write import write_report
 
-    missing = write_report(cache, p, parts, Path(ns.output), t_run)
+    missing = write_report(cache, p, parts, Path(ns.output), t_run, out)
     print(f"cellsph-report: wrote {ns.output} ({t_run:.0f} s of runs this call"
           f"{f'; {missing} runs missing' if missing else ''})")
     return 0

@@ -3,8 +3,12 @@
 Every number in the report is read from a run's ``final.txt``, ``final.lammpstrj``,
 ``log.lammps`` or ``meta.json``; every sentence that compares with the paper is made from
 checks on those numbers (:data:`cellsph.studies.part3.CLAIMS`), so a rerun with other results
-rewrites it.  Each part computes first (:mod:`.part1`, :mod:`.part2`, :mod:`.part3`:
+rewrites it.  Each part computes first (:mod:`.part1`, :mod:`.part2`, :mod:`.part3`, :mod:`.part4`:
 ``compute``) and is then written (``write``); this module adds the head with the headlines.
+
+A call of some parts into an existing report keeps the other parts' sections from it, with the
+provenance paragraphs of the call that wrote them, so that one part can be brought up to date
+without rerunning the others.
 """
 
 from __future__ import annotations
@@ -14,9 +18,32 @@ from pathlib import Path
 from typing import Sequence
 
 from ..runs.cache import Cache, Run, machine
-from . import part1, part2, part3
+from . import part1, part2, part3, part4
 from .cases import Plan
 from .common import spans
+
+NAMES = {1: "1 (speed against error)", 2: "2 (hard cases)", 3: "3 (the paper's sensitivity studies)",
+         4: "4 (a tissue of cells)"}
+
+
+def split_report(text: str) -> tuple[list[str], list[str], dict[int, list[str]]]:
+    """An earlier report as (its provenance paragraphs, its headlines, its sections by part number)."""
+    lines = text.splitlines()
+    sections: dict[int, list[str]] = {}
+    head: list[str] = []
+    cur = None
+    for line in lines:
+        if line.startswith("## ") and line[3:4].isdigit() and line[3:].split(".", 1)[0].isdigit():
+            cur = int(line[3:].split(".", 1)[0])
+            sections[cur] = []
+        if cur is None:
+            head.append(line)
+        else:
+            sections[cur].append(line)
+    prov = [l for l in head[1:] if l.strip() and not l.startswith("Headlines: ") and not l.startswith("Not in this call")
+            and not l.startswith("Kept from an earlier call")]
+    heads = [l[len("Headlines: "):].rstrip(".") for l in head if l.startswith("Headlines: ")]
+    return prov, heads, sections
 
 
 def campaign_time(cache: Cache, runs: Sequence[Run]) -> tuple[float, float, int]:
@@ -36,8 +63,10 @@ def campaign_time(cache: Cache, runs: Sequence[Run]) -> tuple[float, float, int]
     return total, elapsed, n
 
 
-def write_report(cache: Cache, plan: Plan, parts: Sequence[int], output: Path, t_run: float) -> int:
-    """Write the report; returns the number of runs it lacks."""
+def write_report(cache: Cache, plan: Plan, parts: Sequence[int], output: Path, t_run: float,
+                 out: Path | None = None) -> int:
+    """Write the report (``out``: the cache directory, for part 4's sweeps); returns the number of runs it
+    lacks."""
     output = Path(output)
     output.parent.mkdir(parents=True, exist_ok=True)
     stem = output.stem
@@ -63,21 +92,63 @@ def write_report(cache: Cache, plan: Plan, parts: Sequence[int], output: Path, t
         missing += r3.missing
         heads.append("paper's findings that hold (of those checked; undecided in brackets): "
                      + ", ".join(f"{sr.study.name} {a}/{k} ({u})" for sr in r3.studies for a, u, k in [sr.counts]))
-    head = [f"# Results{' (tiny CI miniature: the numbers mean nothing)' if plan.tiny else ''}", "",
+    if 4 in parts:
+        r4 = part4.compute(out if out is not None else cache.root, plan.tiny)
+        body += part4.write(r4, output.parent, stem)
+        missing += r4.missing
+        heads.append(part4.headline(r4))
+    # the parts not in this call, kept from the report this call overwrites
+    kept, kept_prov, kept_heads = {}, [], []
+    if output.is_file():
+        prov, old_heads, sections = split_report(output.read_text())
+        kept = {p: sec for p, sec in sections.items() if p not in parts and p in NAMES}
+        if kept:
+            kept_prov = prov
+            kept_heads = [h for h in old_heads]
+    engine_parts = [q for q in parts if q != 4]
+    head = [f"# Results{' (tiny CI miniature: the numbers mean nothing)' if plan.tiny else ''}", ""]
+    if not engine_parts:
+        head += [f"Written by `cellsph-report --parts {','.join(map(str, parts))}` on {machine()}: part 4 from the "
+                 "tissue sweeps of the cache (`runs/report/tissue/`), its account at its head."
+                 + (f" **{missing} sweeps are missing**: run `cellsph-report --parts 4` to make them." if missing else ""),
+                 "",
+                 "Headlines: " + "; ".join(heads) + ".", ""]
+    else:
+        head += [
             f"Written by `cellsph-report --parts {','.join(map(str, parts))}` from {n} cached runs "
             f"(`runs/report/`), made with commit(s) {', '.join(commits)} of this repository on {machine()}. "
             f"The model files (decks, data files, plugin sources, builder) hash to `{cache.model}`; every run "
-            f"used here carries that hash, so a rerun only computes what changed.", "",
+            f"used here carries that hash, so a rerun only computes what changed."
+            + (" Part 4 runs its own sweeps (its account at its head)." if 4 in parts else ""), "",
             f"Wall time of the whole study: {total:.0f} s ({total / 3600:.2f} h) summed over the runs; {elapsed:.0f} s "
             f"({elapsed / 3600:.2f} h) elapsed from the first start to the last end of the runs (two 1-rank "
             f"runs side by side, 2-rank runs and timings alone). This call computed for {t_run:.0f} s."
             + (f" **{missing} runs are missing**: run `cellsph-report` to make them." if missing else ""), "",
             "Headlines: " + "; ".join(heads) + ".", ""]
-    left = [p for p in (1, 2, 3) if p not in parts]
+    if kept:
+        ks = sorted(kept)
+        head += [f"Kept from an earlier call: part{'s' if len(ks) > 1 else ''} " + ", ".join(NAMES[p] for p in ks)
+                 + ", as that call wrote them; its account follows.", ""]
+        head += [l for p in kept_prov for l in (p, "")]
+        if kept_heads:
+            head += ["Headlines: " + "; ".join(kept_heads) + ".", ""]
+    left = [p for p in NAMES if p not in parts and p not in kept]
     if left:
-        names = {1: "1 (speed against error)", 2: "2 (hard cases)", 3: "3 (the paper's sensitivity studies)"}
-        head += [f"Not in this call: part{'s' if len(left) > 1 else ''} " + ", ".join(names[p] for p in left)
+        head += [f"Not in this call: part{'s' if len(left) > 1 else ''} " + ", ".join(NAMES[p] for p in left)
                  + f" (`cellsph-report --parts {','.join(map(str, left))}` runs and writes "
                  f"{'them' if len(left) > 1 else 'it'}).", ""]
+    for p in sorted(set(parts) | set(kept)):
+        if p in kept:
+            body_p = kept[p]
+            # keep the order 1..4: a kept part goes where its number puts it
+            body = _insert_section(body, p, body_p)
     output.write_text("\n".join(head + body) + "\n")
     return missing
+
+
+def _insert_section(body: list[str], part: int, section: list[str]) -> list[str]:
+    """``body`` with ``section`` (lines starting '## <part>.') before the first section of a higher part."""
+    for k, line in enumerate(body):
+        if line.startswith("## ") and line[3:].split(".", 1)[0].isdigit() and int(line[3:].split(".", 1)[0]) > part:
+            return body[:k] + section + body[k:]
+    return body + section
