@@ -22,7 +22,8 @@
 using namespace LAMMPS_NS;
 
 AngleCellwallBending::AngleCellwallBending(LAMMPS *_lmp) :
-    Angle(_lmp), kb(nullptr), theta_ref(nullptr), theta_deg(nullptr), cref(nullptr), sref(nullptr)
+    Angle(_lmp), kb(nullptr), theta_ref(nullptr), theta_deg(nullptr), cref(nullptr), sref(nullptr),
+    peratom(nullptr), ref_index(-1)
 {
   writedata = 1;
 }
@@ -33,6 +34,7 @@ AngleCellwallBending::~AngleCellwallBending()
     memory->destroy(setflag);
     memory->destroy(kb);
     memory->destroy(theta_ref);
+    memory->destroy(peratom);
     memory->destroy(theta_deg);
     memory->destroy(cref);
     memory->destroy(sref);
@@ -49,13 +51,13 @@ AngleCellwallBending::~AngleCellwallBending()
    torque and nothing diverges as |dtheta| -> pi; E(pi) = E(-pi).
 ------------------------------------------------------------------------- */
 
-void AngleCellwallBending::joint(int t, double st, double ct, int eflag, double &e,
+void AngleCellwallBending::joint(int t, double st, double ct, double cr, double sr, int eflag, double &e,
                                  double &torque) const
 {
   static const double COSCAP = std::cos(DTHETA_CAP);
   static const double TANCAP = std::tan(0.5 * DTHETA_CAP);
-  const double s = st * cref[t] - ct * sref[t];
-  const double c = ct * cref[t] + st * sref[t];
+  const double s = st * cr - ct * sr;
+  const double c = ct * cr + st * sr;
   e = 0.0;
   if (c >= COSCAP) {
     const double th = s / (1.0 + c);
@@ -81,6 +83,7 @@ void AngleCellwallBending::compute(int eflag, int vflag)
   const int nlocal = atom->nlocal;
   const int newton_bond = force->newton_bond;
 
+  const double *tref = ref_index >= 0 ? atom->dvector[ref_index] : nullptr;
   double f1[3], f3[3];
   for (int n = 0; n < nanglelist; n++) {
     const int i1 = anglelist[n][0];
@@ -96,8 +99,10 @@ void AngleCellwallBending::compute(int eflag, int vflag)
       error->one(FLERR, "Angle cellwall/bending: coincident atoms at joint {}", atom->tag[i2]);
     const double inv = 1.0 / std::sqrt(aa * bb);
 
+    double cr = cref[type], sr = sref[type];
+    if (peratom[type]) atom_reference(tref, i2, cr, sr);
     double eangle, torque;
-    joint(type, (ax * by - ay * bx) * inv, (ax * bx + ay * by) * inv, eflag, eangle, torque);
+    joint(type, (ax * by - ay * bx) * inv, (ax * bx + ay * by) * inv, cr, sr, eflag, eangle, torque);
 
     // F = -torque * grad(theta): |F| = torque/L, normal to each element
     f1[0] = torque * ay / aa;
@@ -135,12 +140,30 @@ void AngleCellwallBending::allocate()
   memory->create(theta_deg, np1, "angle:theta_deg");
   memory->create(cref, np1, "angle:cref");
   memory->create(sref, np1, "angle:sref");
+  memory->create(peratom, np1, "angle:peratom");
   memory->create(setflag, np1, "angle:setflag");
-  for (int i = 1; i < np1; i++) setflag[i] = 0;
+  for (int i = 1; i < np1; i++) setflag[i] = peratom[i] = 0;
+}
+
+/* ----------------------------------------------------------------------
+   cos and sin of the reference of the joint at atom j from the per-atom
+   vector thetaref (degrees): a wall of any built shape rests as built
+------------------------------------------------------------------------- */
+
+void AngleCellwallBending::atom_reference(const double *tref, int j, double &cr, double &sr) const
+{
+  const double th = tref[j];
+  if (!(std::fabs(th) < 180.0))
+    error->one(FLERR, "Angle cellwall/bending: atom {} has thetaref = {} degrees; it must lie in (-180, 180)",
+               atom->tag[j], th);
+  const double r = th * M_PI / 180.0;
+  cr = std::cos(r);
+  sr = std::sin(r);
 }
 
 /* ----------------------------------------------------------------------
    angle_coeff N k_b theta_ref(degrees)
+   angle_coeff N k_b atom      (each joint's reference: its middle atom's thetaref)
 ------------------------------------------------------------------------- */
 
 void AngleCellwallBending::coeff(int narg, char **arg)
@@ -153,7 +176,8 @@ void AngleCellwallBending::coeff(int narg, char **arg)
   int ilo, ihi;
   utils::bounds(FLERR, arg[0], 1, atom->nangletypes, ilo, ihi, error);
   const double kb_one = utils::numeric(FLERR, arg[1], false, lmp);
-  const double th_one = utils::numeric(FLERR, arg[2], false, lmp);
+  const int atom_one = strcmp(arg[2], "atom") == 0;
+  const double th_one = atom_one ? 0.0 : utils::numeric(FLERR, arg[2], false, lmp);
   if (!(kb_one >= 0.0)) error->all(FLERR, "Angle cellwall/bending: kb = {} must be >= 0", kb_one);
   if (!(std::fabs(th_one) < 180.0))
     error->all(FLERR, "Angle cellwall/bending: theta_ref = {} degrees must lie in (-180, 180)",
@@ -162,10 +186,12 @@ void AngleCellwallBending::coeff(int narg, char **arg)
   int count = 0;
   for (int i = ilo; i <= ihi; i++) {
     kb[i] = kb_one;
-    theta_ref[i] = th_one * M_PI / 180.0;
-    theta_deg[i] = th_one;
-    cref[i] = std::cos(theta_ref[i]);
-    sref[i] = std::sin(theta_ref[i]);
+    peratom[i] = atom_one;
+    // a per-atom type keeps NaN as its type reference: restart files tell the two kinds apart
+    theta_ref[i] = atom_one ? NAN : th_one * M_PI / 180.0;
+    theta_deg[i] = atom_one ? NAN : th_one;
+    cref[i] = atom_one ? 1.0 : std::cos(theta_ref[i]);
+    sref[i] = atom_one ? 0.0 : std::sin(theta_ref[i]);
     setflag[i] = 1;
     count++;
   }
@@ -176,12 +202,24 @@ void AngleCellwallBending::init_style()
 {
   // the signed turning angle needs the plane's normal: the xy plane of a 2-D system
   if (domain->dimension != 2) error->all(FLERR, "Angle style cellwall/bending requires dimension 2");
+  ref_index = -1;
+  int any = 0;
+  for (int i = 1; i <= atom->nangletypes; i++) any |= peratom[i];
+  if (any) {
+    int flag, cols;
+    ref_index = atom->find_custom("thetaref", flag, cols);
+    if (ref_index < 0 || flag != 1 || cols != 0)
+      error->all(FLERR, "Angle cellwall/bending: 'angle_coeff N kb atom' takes each joint's reference from the "
+                 "per-atom vector thetaref (degrees): define 'fix ID all property/atom d_thetaref ghost yes' "
+                 "and give its values (the data file of a built tissue has them)");
+  }
 }
 
 // LAMMPS' convention: the interior angle at the middle atom, radians
 double AngleCellwallBending::equilibrium_angle(int i)
 {
-  return M_PI - std::fabs(theta_ref[i]);
+  // a per-atom type has no one angle: the straight joint stands for it
+  return peratom[i] ? M_PI : M_PI - std::fabs(theta_ref[i]);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -203,9 +241,10 @@ void AngleCellwallBending::read_restart(FILE *fp)
   MPI_Bcast(&kb[1], n, MPI_DOUBLE, 0, world);
   MPI_Bcast(&theta_ref[1], n, MPI_DOUBLE, 0, world);
   for (int i = 1; i <= n; i++) {
+    peratom[i] = std::isnan(theta_ref[i]) ? 1 : 0;
     theta_deg[i] = theta_ref[i] * 180.0 / M_PI;
-    cref[i] = std::cos(theta_ref[i]);
-    sref[i] = std::sin(theta_ref[i]);
+    cref[i] = peratom[i] ? 1.0 : std::cos(theta_ref[i]);
+    sref[i] = peratom[i] ? 0.0 : std::sin(theta_ref[i]);
     setflag[i] = 1;
   }
 }
@@ -213,8 +252,10 @@ void AngleCellwallBending::read_restart(FILE *fp)
 void AngleCellwallBending::write_data(FILE *fp)
 {
   // the degrees as given (not converted back from radians), %.17g: a round trip is exact
-  for (int i = 1; i <= atom->nangletypes; i++)
-    utils::print(fp, "{} {:.17g} {:.17g}\n", i, kb[i], theta_deg[i]);
+  for (int i = 1; i <= atom->nangletypes; i++) {
+    if (peratom[i]) utils::print(fp, "{} {:.17g} atom\n", i, kb[i]);
+    else utils::print(fp, "{} {:.17g} {:.17g}\n", i, kb[i], theta_deg[i]);
+  }
 }
 
 /* ---------------------------------------------------------------------- */
@@ -229,8 +270,10 @@ double AngleCellwallBending::single(int type, int i1, int i2, int i3)
   const double aa = a[0] * a[0] + a[1] * a[1], bb = b[0] * b[0] + b[1] * b[1];
   if (aa == 0.0 || bb == 0.0) return 0.0;
   const double inv = 1.0 / std::sqrt(aa * bb);
+  double cr = cref[type], sr = sref[type];
+  if (peratom[type]) atom_reference(atom->dvector[ref_index], i2, cr, sr);
   double e, torque;
-  joint(type, (a[0] * b[1] - a[1] * b[0]) * inv, (a[0] * b[0] + a[1] * b[1]) * inv, 1, e, torque);
+  joint(type, (a[0] * b[1] - a[1] * b[0]) * inv, (a[0] * b[0] + a[1] * b[1]) * inv, cr, sr, 1, e, torque);
   return e;
 }
 

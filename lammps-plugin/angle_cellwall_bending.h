@@ -43,10 +43,13 @@ class AngleCellwallBending : public Angle {
   double *kb, *theta_ref;    // N m / rad, radians (coefficient given in degrees)
   double *theta_deg;         // theta_ref as given, for write_data
   double *cref, *sref;       // cos, sin of theta_ref
+  int *peratom;              // 1: 'angle_coeff N kb atom', the reference of each joint is its middle atom's
+  int ref_index;             // index of the per-atom vector thetaref (degrees), -1: none needed
   void allocate();
+  void atom_reference(const double *tref, int j, double &cr, double &sr) const;
   // energy (J, if eflag) and torque dE/dtheta (N m) of a joint of type t whose signed
-  // turning angle has sine st and cosine ct
-  void joint(int t, double st, double ct, int eflag, double &e, double &torque) const;
+  // turning angle has sine st and cosine ct, against a reference of cosine cr and sine sr
+  void joint(int t, double st, double ct, double cr, double sr, int eflag, double &e, double &torque) const;
 };
 
 }    // namespace LAMMPS_NS

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from helpers import lmp_error, run_lmp
+from helpers import INPUTS, lmp_error, run_lmp
 from wall_helpers import X0, custom_cell, energy_forces, fd_check, open_system
 
 KB = 1e-11
@@ -83,3 +83,96 @@ def test_bad_coefficients(tmp_path, args: str, name: str) -> None:
     proc = run_lmp(deck, check=False)
     err = lmp_error(proc)
     assert proc.returncode != 0 and f"{name} = " in err, err
+
+
+def trimer_atom(lmp_factory, tmp_path, theta_deg: float, ref_deg: float):
+    """The trimer with its reference from the middle atom's thetaref (angle_coeff 1 kb atom)."""
+    th = math.radians(theta_deg)
+    l1, l2 = X0, 1.1 * X0
+    xy = np.array([[0.0, 0.0], [l1, 0.0], [l1 + l2 * math.cos(th), l2 * math.sin(th)]])
+    xy -= xy.mean(axis=0)
+    cell = custom_cell(xy, [2, 2, 2], bonds=[[1, 2], [2, 3]], angles=[[1, 2, 3]])
+    lmp = open_system(lmp_factory, cell, tmp_path, [
+        "fix tref all property/atom d_thetaref ghost yes", f"set atom 2 d_thetaref {ref_deg}",
+        "bond_style zero", "bond_coeff *", "angle_style cellwall/bending", f"angle_coeff 1 {KB} atom",
+        f"pair_style zero {X0}", "pair_coeff * *"], name="atom.data")
+    return lmp, xy
+
+
+@pytest.mark.parametrize("theta,ref", [(10.0, 3.6), (-20.0, 12.5), (150.0, 20.0)])
+def test_per_atom_reference_is_the_type_reference(lmp_factory, tmp_path, theta: float, ref: float) -> None:
+    # the same joint against the same reference, given per type or per atom: the same bits
+    a, _ = trimer(lmp_factory, tmp_path, theta, ref_deg=ref)
+    b, xy = trimer_atom(lmp_factory, tmp_path, theta, ref)
+    pa, fa = energy_forces(a)
+    pb, fb = energy_forces(b)
+    assert pa == pb and np.array_equal(fa, fb)
+    e_ref, _ = expected(theta, ref)
+    assert pb == pytest.approx(e_ref, rel=1e-12)
+    assert fd_check(b, xy, [0, 1, 2], h=1e-6 * X0) < 1e-6
+
+
+def _polygon(n: int = 24) -> np.ndarray:
+    """A closed counter-clockwise wall of n atoms around an irregular, rounded outline."""
+    phi = 2.0 * math.pi * np.arange(n) / n
+    r = 6.0 * X0 * (1.0 + 0.25 * np.cos(2 * phi) + 0.1 * np.sin(3 * phi))
+    return np.column_stack([r * np.cos(phi), r * np.sin(phi)])
+
+
+def test_irregular_ring_rests_as_built_and_round_trips(lmp_factory, tmp_path) -> None:
+    from wall_helpers import turning_angles
+    xy = _polygon()
+    n = len(xy)
+    ids = np.arange(1, n + 1)
+    cell = custom_cell(xy, [2] * n, bonds=np.column_stack([ids, np.roll(ids, -1)]).tolist(),
+                       angles=np.column_stack([np.roll(ids, 1), ids, np.roll(ids, -1)]).tolist())
+    ref = np.degrees(turning_angles(xy))          # the turning angle at each atom
+    cmds = ["fix tref all property/atom d_thetaref ghost yes"] + [f"set atom {k + 1} d_thetaref {float(ref[k])!r}" for k in range(n)]
+    lmp = open_system(lmp_factory, cell, tmp_path, cmds + [
+        "bond_style zero", "bond_coeff *", "angle_style cellwall/bending", f"angle_coeff 1 {KB} atom",
+        f"pair_style zero {X0}", "pair_coeff * *"], name="ring.data")
+    pe, f = energy_forces(lmp)
+    # at its references the wall has no bending energy and no force
+    assert abs(pe) < 1e-30 and np.abs(f).max() < 1e-14 * KB / X0     # round-off of the turning angles
+    bent = xy.copy()
+    bent[5] += [0.1 * X0, -0.05 * X0]
+    pe2, f2 = energy_forces(lmp, bent)
+    assert pe2 > 0 and np.abs(f2).max() > 1e-9
+    assert fd_check(lmp, bent, [4, 5, 6], h=1e-6 * X0) < 1e-6
+    # write_data writes 'atom' and the references; restart files keep the kind of every type
+    lmp.command(f"write_data {tmp_path / 'out.data'}")
+    text = (tmp_path / "out.data").read_text()
+    coeffs = text.split("Angle Coeffs", 1)[1].split("\n\n", 2)[1]
+    assert coeffs.split()[2] == "atom" and float(coeffs.split()[1]) == KB
+    assert "\ntref # d_thetaref\n" in text
+    lmp.command(f"write_restart {tmp_path / 'r.bin'}")
+    lmp2 = lmp_factory()
+    for c in ["variable nw index 100", f"include {INPUTS / 'params.lmp'}"]:
+        lmp2.command(c)
+    lmp2.command(f"read_restart {tmp_path / 'r.bin'}")
+    lmp2.command("fix tref all property/atom d_thetaref ghost yes")
+    for k in range(n):
+        lmp2.command(f"set atom {k + 1} d_thetaref {float(ref[k])!r}")
+    lmp2.command(f"pair_style zero {X0}")
+    lmp2.command("pair_coeff * *")
+    lmp2.command("thermo_style custom step pe")
+    pe3, f3 = energy_forces(lmp2, bent)
+    assert pe3 == pe2 and np.array_equal(f3, f2)
+
+
+def test_per_atom_reference_errors(tmp_path) -> None:
+    base = ("units si\ndimension 2\nboundary f f p\natom_style angle\n"
+            "region b block -1e-4 1e-4 -1e-4 1e-4 -1e-6 1e-6 units box\n"
+            "create_box 2 b bond/types 1 angle/types 1 extra/angle/per/atom 1 extra/bond/per/atom 2\n"
+            "mass * 1e-12\ncreate_atoms 2 single 0 0 0\ncreate_atoms 2 single 1e-5 0 0\ncreate_atoms 2 single 2e-5 1e-6 0\n"
+            "create_bonds single/angle 1 1 2 3\nneighbor 1e-6 bin\nbond_style zero\nbond_coeff *\npair_style zero 1e-5\npair_coeff * *\n"
+            "angle_style cellwall/bending\nangle_coeff 1 1e-11 atom\n")
+    deck = tmp_path / "missing.lmp"
+    deck.write_text(base + "run 0\n")
+    err = lmp_error(run_lmp(deck, check=False))
+    assert "per-atom vector thetaref" in err, err
+    deck = tmp_path / "range.lmp"
+    deck.write_text(base.replace("angle_style", "fix tref all property/atom d_thetaref ghost yes\n"
+                                 "set atom 2 d_thetaref 190\nangle_style") + "run 0\n")
+    err = lmp_error(run_lmp(deck, check=False))
+    assert "atom 2 has thetaref = 190 degrees" in err, err
