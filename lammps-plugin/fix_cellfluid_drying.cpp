@@ -72,6 +72,7 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
   h0 = d0 = 0.0;
   mref = 0.0;
   mref_given = 0;
+  cellref_file = nullptr;
   restored = 0;
   dm_local = 0.0;
   cache_step = -1;
@@ -194,6 +195,11 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
       if (!(shrink >= 0.0 && shrink < 1.0))
         error->all(FLERR, "Fix cellfluid/drying: wall contraction shrink = {} must lie in [0, 1)", shrink);
       iarg += 2;
+    } else if (key == "cellref") {
+      if (iarg + 1 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying cellref", error);
+      delete[] cellref_file;
+      cellref_file = utils::strdup(arg[iarg + 1]);
+      iarg += 2;
     } else if (key == "mref") {
       if (iarg + 1 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying mref", error);
       mref = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
@@ -215,7 +221,7 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
     if (gc && gc->array_flag) {
       array_flag = 1;
       size_array_rows = gc->size_array_rows;
-      size_array_cols = 6;
+      size_array_cols = 7;
       extarray = 0;
     }
   }
@@ -235,6 +241,7 @@ FixCellfluidDrying::~FixCellfluidDrying()
   delete[] ptvarname;
   delete[] zvarname;
   delete[] geomid;
+  delete[] cellref_file;
 }
 
 /* ----------------------------------------------------------------------
@@ -330,10 +337,11 @@ void FixCellfluidDrying::init()
     phmol = (double *) pair->extract("hmol", dim);
     pzmol = (double *) pair->extract("Zmol", dim);
   }
+  if (cellref_file) read_cellref();
   // a tissue's per-cell values: f_ID[m][k], row = molecule ID (docs/styles/fix_cellfluid_drying.md)
   array_flag = cells;
   size_array_rows = cells ? ncell : 0;
-  size_array_cols = 6;
+  size_array_cols = 7;
   extarray = 0;
 
   bond_hs = nullptr;
@@ -399,6 +407,64 @@ int FixCellfluidDrying::cell_of(int i) const
 }
 
 /* ----------------------------------------------------------------------
+   'cellref FILE': each cell's own D0 (of h = h0 D/D0) and reference mass
+   M0 (of X/X0, the ramp's target and the wall contraction), for cells that
+   differ (a disordered tissue); lines "molecule-ID D0(m) M0(kg)", '#'
+   comments; read by rank 0 at every init, so a resumed run reads it again
+------------------------------------------------------------------------- */
+
+void FixCellfluidDrying::read_cellref()
+{
+  if (!cells)
+    error->all(FLERR, "Fix cellfluid/drying cellref {}: per-cell references need a tissue (permolecule yes)",
+               cellref_file);
+  std::vector<double> buf((size_t) 2 * ncell, 0.0);
+  std::string problem;
+  if (comm->me == 0) {
+    FILE *fp = fopen(cellref_file, "r");
+    if (!fp) {
+      problem = fmt::format("cannot open it: {}", utils::getsyserror());
+    } else {
+      std::vector<int> seen(ncell, 0);
+      char line[512];
+      int lineno = 0;
+      while (problem.empty() && fgets(line, sizeof(line), fp)) {
+        lineno++;
+        auto words = utils::split_words(utils::trim_comment(line));
+        if (words.empty()) continue;
+        if (words.size() != 3) {
+          problem = fmt::format("line {}: expected 'molecule-ID D0 M0', got '{}'", lineno, utils::trim(line));
+          break;
+        }
+        const int m = utils::is_integer(words[0]) ? std::stoi(words[0]) : 0;
+        const double dv = utils::is_double(words[1]) ? std::stod(words[1]) : -1.0;
+        const double mv = utils::is_double(words[2]) ? std::stod(words[2]) : -1.0;
+        if (m < 1 || m > ncell) problem = fmt::format("line {}: molecule ID {} is not a cell 1..{}", lineno, words[0], ncell);
+        else if (seen[m - 1]) problem = fmt::format("line {}: cell {} given twice", lineno, m);
+        else if (!(dv > 0.0) || !(mv > 0.0))
+          problem = fmt::format("line {}: D0 = {} m and M0 = {} kg of cell {} must be > 0", lineno, words[1], words[2], m);
+        else {
+          seen[m - 1] = 1;
+          buf[2 * (m - 1)] = dv;
+          buf[2 * (m - 1) + 1] = mv;
+        }
+      }
+      fclose(fp);
+      for (int c = 0; problem.empty() && c < ncell; c++)
+        if (!seen[c]) problem = fmt::format("cell {} has no line", c + 1);
+    }
+  }
+  int bad = problem.empty() ? 0 : 1;
+  MPI_Bcast(&bad, 1, MPI_INT, 0, world);
+  if (bad) error->all(FLERR, "Fix cellfluid/drying cellref {}: {}", cellref_file, problem);
+  MPI_Bcast(buf.data(), 2 * ncell, MPI_DOUBLE, 0, world);
+  for (int c = 0; c < ncell; c++) {
+    d0c[c] = buf[2 * c];
+    mrefc[c] = buf[2 * c + 1];
+  }
+}
+
+/* ----------------------------------------------------------------------
    per-cell state: one entry for a single cell, one per molecule ID in a
    tissue ('permolecule yes'); new cells take the pair's h and Z
 ------------------------------------------------------------------------- */
@@ -409,6 +475,7 @@ void FixCellfluidDrying::size_cells(int nc)
   zc.assign(nc, 0.0);
   hc.assign(nc, 0.0);
   mrefc.assign(nc, mref_given ? mref : 0.0);
+  d0c.assign(nc, d0);
   areac.assign(nc, 0.0);
   rampm0c.assign(nc, 0.0);
   nfc.assign(nc, 0.0);
@@ -649,7 +716,7 @@ void FixCellfluidDrying::final_integrate()
 
   if (hadapt)
     for (int c = 0; c < ncell; c++) {
-      hc[c] = h0 * geo[3 * c + 2] / d0;
+      hc[c] = h0 * geo[3 * c + 2] / d0c[c];
       if (hc[c] > *phmax)
         error->all(FLERR, "Fix cellfluid/drying: smoothing length h = h0 D/D0 = {} exceeds the pair's hmax = {} "
                    "(D = {}{}; its neighbour bound: hmax, or with hfollow F, F times the h of the run's start); raise "
@@ -743,7 +810,7 @@ void FixCellfluidDrying::apply_ramp(double *rho, double *rmass)
   // else to X times the start mass; every cell its own
   scalec.resize(ncell);
   for (int c = 0; c < ncell; c++) {
-    const double target = mref_given ? rampm0c[c] + s * (ramp_frac * mrefc[c] - rampm0c[c])
+    const double target = (mref_given || cellref_file) ? rampm0c[c] + s * (ramp_frac * mrefc[c] - rampm0c[c])
                                      : rampm0c[c] * (1.0 + s * (ramp_frac - 1.0));
     scalec[c] = target / total[c];
   }
@@ -796,6 +863,7 @@ double FixCellfluidDrying::compute_vector(int n)
     cache[6] = ac;
     cache[7] = m0;
     cache[8] = phmax ? *phmax : 0.0;
+    cache[9] = ncell;
     cache_step = update->ntimestep;
   }
   return cache[n];
@@ -803,7 +871,8 @@ double FixCellfluidDrying::compute_vector(int n)
 
 /* ----------------------------------------------------------------------
    a tissue, row = molecule ID: 1 fluid mass (kg), 2 X/X0, 3 Z (m), 4 h (m),
-   5 A_c (m^2), 6 fluid atoms
+   5 A_c (m^2), 6 fluid atoms, 7 the reference area pi D0^2 / 4 (m^2, D0 of
+   Eq. 12: h adapt's, or the cell's own from cellref)
 ------------------------------------------------------------------------- */
 
 double FixCellfluidDrying::compute_array(int i, int j)
@@ -824,6 +893,7 @@ double FixCellfluidDrying::compute_array(int i, int j)
     case 3: return hc[i];
     case 4: return areac[i];
     case 5: return nfc[i];
+    case 6: return 0.25 * M_PI * d0c[i] * d0c[i];
   }
   return 0.0;
 }
@@ -856,7 +926,7 @@ void FixCellfluidDrying::restart(char *buf)
     size_cells(1);
     zc[0] = list[0];
     hc[0] = list[1];
-    if (!mref_given) mrefc[0] = list[2];    // an explicit mref keyword wins
+    if (!mref_given) mrefc[0] = list[2];    // an explicit mref keyword (or cellref file, at init) wins
     areac[0] = list[3];
     ramp_start = (bigint) list[4];
     rampm0c[0] = list[5];

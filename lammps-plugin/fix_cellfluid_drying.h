@@ -23,7 +23,7 @@ namespace LAMMPS_NS {
 // length h (Eq. 12) that pair sph/cellfluid uses.
 class FixCellfluidDrying : public Fix {
  public:
-  enum { NVALUES = 9 };
+  enum { NVALUES = 10 };
   FixCellfluidDrying(class LAMMPS *, int, char **);
   ~FixCellfluidDrying() override;
   int setmask() override;
@@ -61,6 +61,8 @@ class FixCellfluidDrying : public Fix {
   double geo_area, geo_perim, geo_diam;
   double mref;           // reference mass of X/X0 (kg); <= 0: total at the first setup
   int mref_given;        // 1: mref set by the keyword (the ramp then ends on X mref)
+  char *cellref_file;    // 'cellref FILE': each cell's D0 and M0 (a disordered tissue), nullptr: none
+  void read_cellref();
   int restored;          // 1 after restart(): push Z and h into the pair at init
   // mass ramp (stage-2 start): total mass goes linearly from ramp_m0 to
   // ramp_frac*ramp_m0 over ramp_n steps from step ramp_start, by uniform scaling
@@ -76,6 +78,7 @@ class FixCellfluidDrying : public Fix {
   int ncell;
   std::vector<double> zc, hc;      // Z and h (m), mirrored into the pair
   std::vector<double> mrefc;       // reference mass of X/X0 (kg)
+  std::vector<double> d0c;         // D0 of Eq. 12 (m): h adapt's, or the cellref file's
   std::vector<double> areac;       // A_c of the last step (m^2)
   std::vector<double> rampm0c;     // the ramp's start mass (kg)
   std::vector<double> nfc;         // fluid atoms

@@ -6,8 +6,11 @@ out), so no atom numbering is assumed.  For each cell: the shape descriptors of 
 (:func:`~cellsph.measure.geometry.polygon_shape`, the formulas of ``compute cell/geometry``), its
 fluid mass, and three checks of the tissue's integrity: fluid particles outside their own cell,
 fluid particles inside another cell, wall particles inside another cell.  Interior and boundary
-cells are told apart by their number of lamella neighbours (the hexagonal tissue's interior cells
-have six: the tissue's largest count).
+cells are told apart by where their lamellae are: seen from the cell's centroid, the directions of
+its wall atoms bonded to other cells leave no gap wider than :data:`INTERIOR_GAP` degrees for an
+interior cell (a hexagonal tissue's interior cell: 60 degrees between its six neighbours; a
+boundary cell faces the outside over 180 degrees or more; a disordered tissue's interior cell,
+five to seven neighbours, 60-120 degrees).
 """
 
 from __future__ import annotations
@@ -18,6 +21,9 @@ import numpy as np
 
 from .geometry import GeometryError, Shape, points_inside, polygon_shape, ring_order, unwrap_ring
 from .io import AnalysisError, Frame, Topology
+
+#: widest gap (degrees) between the lamella directions of an interior cell (see the module's docstring)
+INTERIOR_GAP = 150.0
 
 FLUID_TYPE, WALL_TYPE = 1, 2
 
@@ -77,11 +83,33 @@ def lamella_neighbours(top: Topology) -> dict[int, set[int]]:
     return out
 
 
+def lamella_atoms(top: Topology) -> dict[int, list[int]]:
+    """Molecule ID -> the IDs of its wall atoms bonded to another molecule."""
+    mol_of = dict(zip(top.ids.tolist(), top.mol.tolist()))
+    out: dict[int, list[int]] = {int(m): [] for m in np.unique(top.mol)}
+    for a, b in top.bonds:
+        ma, mb = mol_of.get(int(a)), mol_of.get(int(b))
+        if ma is not None and mb is not None and ma != mb:
+            out[ma].append(int(a))
+            out[mb].append(int(b))
+    return out
+
+
+def widest_gap(directions: np.ndarray) -> float:
+    """The widest angle (degrees) between consecutive directions (radians) around the circle (360 for
+    fewer than two)."""
+    if len(directions) < 2:
+        return 360.0
+    a = np.sort(np.mod(directions, 2.0 * np.pi))
+    gaps = np.diff(np.concatenate([a, [a[0] + 2.0 * np.pi]]))
+    return float(np.degrees(gaps.max()))
+
+
 def measure_tissue(top: Topology, frame: Frame) -> list[TissueCell]:
     """Every cell of ``frame`` (atoms of ``top``), by molecule ID."""
     rings = cell_rings(top)
     nbrs = lamella_neighbours(top)
-    most = max((len(v) for v in nbrs.values()), default=0)
+    lam = lamella_atoms(top)
     index = {int(i): k for k, i in enumerate(frame.ids)}
     missing = [int(i) for i in top.ids if int(i) not in index]
     if missing:
@@ -97,6 +125,10 @@ def measure_tissue(top: Topology, frame: Frame) -> list[TissueCell]:
     boxes = {m: (poly.min(axis=0), poly.max(axis=0)) for m, poly in polys.items()}
     cells = []
     for m, poly in polys.items():
+        shape = polygon_shape(poly)
+        ends = xy[np.searchsorted(top.ids, lam.get(m, []))] if lam.get(m) else np.zeros((0, 2))
+        c = np.array([shape.xc, shape.yc])
+        interior = widest_gap(np.arctan2(ends[:, 1] - c[1], ends[:, 0] - c[0])) < INTERIOR_GAP
         fluid = (top.mol == m) & (top.types == FLUID_TYPE)
         wall = (top.mol == m) & (top.types == WALL_TYPE)
         inside = points_inside(xy[fluid], poly)
@@ -109,9 +141,9 @@ def measure_tissue(top: Topology, frame: Frame) -> list[TissueCell]:
                 in_other |= points_inside(xy[fluid], other)
                 wall_other |= points_inside(xy[wall], other)
         cells.append(TissueCell(
-            mol=m, shape=polygon_shape(poly),
+            mol=m, shape=shape,
             fluid_mass=float(mass[fluid].sum()) if mass is not None else float("nan"),
-            neighbours=len(nbrs.get(m, ())), interior=most > 0 and len(nbrs.get(m, ())) == most,
+            neighbours=len(nbrs.get(m, ())), interior=bool(interior),
             fluid_outside=int(np.count_nonzero(~inside)), fluid_in_other=int(np.count_nonzero(in_other)),
             wall_in_other=int(np.count_nonzero(wall_other)), polygon=poly))
     return cells

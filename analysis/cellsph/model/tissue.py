@@ -22,6 +22,11 @@ Ring bonds are type 1, one angle (type 1) per wall joint.
 
 Data file: as the single cell's (``atom_style angle``, a ``CellProperties`` section with rmass and
 rho), with 2 bond types.
+
+``arrangement = 'voronoi'`` builds a disordered tissue instead (:mod:`cellsph.model.voronoi`): cells
+of different sizes and shapes, each wall resting as built (a ``bendref`` section: the turning angle
+at each wall atom, for ``angle_coeff 1 kb atom``) and each cell's D0 and M0 in ``<data>.cells``
+(for ``fix cellfluid/drying cellref``).
 """
 
 from __future__ import annotations
@@ -38,6 +43,9 @@ import numpy as np
 
 from .builder import FLUID_TYPE, WALL_TYPE, Cell, CellSpec, build_cell, lammps_data
 from .params import param
+from .voronoi import VoronoiSpec
+
+ARRANGEMENTS = ("hex", "voronoi")   #: TissueSpec.arrangement
 
 RING_BOND = 1       #: bond type of the wall springs
 LAMELLA_BOND = 2    #: bond type of the middle lamella
@@ -52,10 +60,14 @@ class TissueSpec:
     rings: int = int(param("rings"))                   #: hexagonal rings of cells around the centre cell (0: one cell)
     gap_ratio: float = param("gapratio")               #: gap between neighbouring wall lines at their closest, / x0
     lamella_ratio: float = param("lamellaratio")       #: facing wall particles within this distance / x0 get a lamella bond
+    arrangement: str = "hex"                           #: 'hex' (rings of round cells) or 'voronoi' (disordered)
+    voronoi: VoronoiSpec = field(default_factory=VoronoiSpec)   #: the disordered tissue's cells (arrangement voronoi)
 
     @property
     def n_cells(self) -> int:
-        """1 + 3 r (r + 1) cells."""
+        """1 + 3 r (r + 1) cells (hex), or the Voronoi tissue's."""
+        if self.arrangement == "voronoi":
+            return int(self.voronoi.n_cells)
         return 1 + 3 * self.rings * (self.rings + 1)
 
     @property
@@ -71,6 +83,10 @@ class TissueSpec:
         if not math.isfinite(self.gap_ratio) or self.gap_ratio <= 0.0:
             raise ValueError(f"gap/x0 = {self.gap_ratio}: neighbouring cells overlap or touch; the gap "
                              "between their wall lines must be > 0")
+        if self.arrangement not in ARRANGEMENTS:
+            raise ValueError(f"arrangement = {self.arrangement!r} must be 'hex' or 'voronoi'")
+        if self.arrangement == "voronoi":
+            self.voronoi.validate()
         if not math.isfinite(self.lamella_ratio) or self.lamella_ratio < self.gap_ratio:
             raise ValueError(f"lamella reach/x0 = {self.lamella_ratio} is below the gap/x0 = {self.gap_ratio}: "
                              "no facing wall particles could be joined")
@@ -91,6 +107,9 @@ class Tissue:
     bond_types: np.ndarray         #: (n_bonds,) RING_BOND or LAMELLA_BOND
     angles: np.ndarray             #: (n_angles, 3) atom IDs
     neighbours: list[tuple[int, int]]   #: pairs of neighbouring cells (indices, i < j)
+    thetaref: np.ndarray | None = None   #: (N,) bending reference of each wall atom (degrees; voronoi)
+    cellref: np.ndarray | None = None    #: (n_cells, 2) D0 (m) and M0 (kg) of each cell (voronoi)
+    corner: np.ndarray | None = None     #: (n_cells,) tuned corner radius (m; voronoi)
 
     @property
     def lamellae(self) -> np.ndarray:
@@ -132,6 +151,8 @@ def lamella_pairs(wall_a: np.ndarray, wall_b: np.ndarray, reach: float) -> list[
 def build_tissue(spec: TissueSpec) -> Tissue:
     """Particles, masses, bonds and angles of the tissue described by ``spec``."""
     spec.validate()
+    if spec.arrangement == "voronoi":
+        return build_voronoi_tissue(spec)
     centres = hex_centres(spec.rings, spec.pitch)
     cells: list[Cell] = [build_cell(spec.cell if c == 0 else dataclasses.replace(spec.cell, seed=spec.cell.seed + c))
                          for c in range(len(centres))]
@@ -163,26 +184,90 @@ def build_tissue(spec: TissueSpec) -> Tissue:
     return Tissue(spec, centres, xy, types, molecule, mass, rho, all_bonds, bond_types, angles, neighbours)
 
 
+def build_voronoi_tissue(spec: TissueSpec) -> Tissue:
+    """The disordered tissue of ``spec.voronoi`` (:mod:`cellsph.model.voronoi`), in the hexagonal tissue's
+    order and numbering."""
+    from . import voronoi as V
+
+    c = spec.cell
+    polys, _, pairs = V.voronoi_cells(spec.voronoi, spec.pitch)
+    built = [V.build_cell(p, k, c, 0.5 * spec.gap_ratio * c.x0, spec.voronoi.corner * c.d0, c.seed + k)
+             for k, p in enumerate(polys)]
+    xy, types, molecule, mass, rho, thetaref, bonds, angles, wall_ids = [], [], [], [], [], [], [], [], []
+    start = 0
+    for k, b in enumerate(built):
+        nw, nf = len(b.wall), len(b.fluid)
+        xy += [b.wall, b.fluid]
+        types.append(np.array([WALL_TYPE] * nw + [FLUID_TYPE] * nf))
+        molecule.append(np.full(nw + nf, k + 1))
+        mass.append(np.concatenate([np.full(nw, b.wall_mass), b.fluid_mass]))
+        r = np.full(nw + nf, c.rho0)
+        if c.density == "mass":
+            r[nw:] = c.rho0 * c.fraction
+        rho.append(r)
+        thetaref.append(np.concatenate([b.thetaref, np.zeros(nf)]))
+        ids = start + 1 + np.arange(nw)
+        bonds.append(np.column_stack([ids, np.roll(ids, -1)]))
+        angles.append(np.column_stack([np.roll(ids, 1), ids, np.roll(ids, -1)]))
+        wall_ids.append(ids)
+        start += nw + nf
+    xy_all = np.vstack(xy)
+    lam = []
+    reach = spec.lamella_ratio * c.x0
+    for a, b in pairs:
+        # neighbours whose rounded corners keep them apart (a short shared edge) get no lamella
+        lam += [(wall_ids[a][k], wall_ids[b][l])
+                for k, l in lamella_pairs(xy_all[wall_ids[a] - 1], xy_all[wall_ids[b] - 1], reach)]
+    ring_bonds = np.vstack(bonds)
+    lam_bonds = np.array(lam, dtype=int).reshape(-1, 2)
+    all_bonds = np.vstack([ring_bonds, lam_bonds])
+    bond_types = np.array([RING_BOND] * len(ring_bonds) + [LAMELLA_BOND] * len(lam_bonds))
+    centres = np.array([b.wall.mean(axis=0) for b in built])
+    return Tissue(spec, centres, xy_all, np.concatenate(types), np.concatenate(molecule), np.concatenate(mass),
+                  np.concatenate(rho), all_bonds, bond_types, np.vstack(angles), pairs,
+                  thetaref=np.concatenate(thetaref), cellref=np.array([[b.d0, b.m0] for b in built]),
+                  corner=np.array([b.corner for b in built]))
+
+
 def data_text(tissue: Tissue) -> str:
     """The LAMMPS data file of ``tissue`` as text."""
     s, c = tissue.spec, tissue.spec.cell
-    title = (f"# cellsph tissue: cells={s.n_cells} rings={s.rings} gap/x0={s.gap_ratio!r} "
+    layout = (f"rings={s.rings}" if s.arrangement == "hex" else
+              f"voronoi={s.voronoi.n_cells} tissue_seed={s.voronoi.seed} lloyd={s.voronoi.lloyd} "
+              f"corner/D0={s.voronoi.corner!r}")
+    title = (f"# cellsph tissue: cells={s.n_cells} {layout} gap/x0={s.gap_ratio!r} "
              f"lamella/x0={s.lamella_ratio!r} lamellae={len(tissue.lamellae)} n_w={c.n_w} D0={c.d0!r} "
              f"x0={c.x0!r} eps0/x0={c.eps_ratio!r} fraction={c.fraction!r} Z0={c.z0!r} rho0={c.rho0!r} "
              f"density={c.density} jitter={c.jitter!r} seed={c.seed} layout={c.layout} volumes={c.volumes}")
     lo = tissue.centres.min(axis=0) - c.d0
     hi = tissue.centres.max(axis=0) + c.d0
     type_masses = {t: float(tissue.mass[tissue.types == t].mean()) for t in (FLUID_TYPE, WALL_TYPE)}
-    return lammps_data(title, tissue.xy, tissue.types, tissue.molecule, tissue.mass, tissue.rho,
+    text = lammps_data(title, tissue.xy, tissue.types, tissue.molecule, tissue.mass, tissue.rho,
                        tissue.bonds, tissue.bond_types, 2, tissue.angles,
                        (float(lo[0]), float(hi[0]), float(lo[1]), float(hi[1])),
                        c.z0, type_masses)
+    if tissue.thetaref is not None:
+        # the section of fix bendref (property/atom d_thetaref): LAMMPS' write_data names it so too
+        text += "\nbendref\n\n" + "\n".join(f"{i + 1} {float(v)!r}" for i, v in enumerate(tissue.thetaref)) + "\n"
+    return text
+
+
+def cellref_text(tissue: Tissue) -> str:
+    """The per-cell references of ``fix cellfluid/drying cellref``: molecule ID, D0 (m), M0 (kg)."""
+    lines = ["# cellsph tissue cells: molecule-ID D0(m) M0(kg); fix cellfluid/drying cellref"]
+    lines += [f"{k + 1} {float(d)!r} {float(m)!r}" for k, (d, m) in enumerate(tissue.cellref)]
+    return "\n".join(lines) + "\n"
 
 
 def write_data(tissue: Tissue, path: str | Path) -> Path:
     """Write ``tissue`` as a LAMMPS data file; returns the path."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    if tissue.cellref is not None:
+        cells = path.with_name(path.name + ".cells")
+        tmp = cells.with_name(cells.name + ".tmp")
+        tmp.write_text(cellref_text(tissue))
+        tmp.replace(cells)
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(data_text(tissue))
     tmp.replace(path)
@@ -203,6 +288,15 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--gap", type=float, default=d.gap_ratio,
                     help="gap between neighbouring wall lines at their closest, / x0, > 0 (default: gapratio of "
                          "inputs/params.lmp, %(default)s)")
+    ap.add_argument("--arrangement", choices=ARRANGEMENTS, default=d.arrangement,
+                    help="hex: rings of round cells (--rings); voronoi: a disordered tissue of --cells Voronoi cells "
+                         "from seeds, relaxed and rounded, each wall resting as built (default %(default)s)")
+    v = VoronoiSpec()
+    ap.add_argument("--cells", type=int, default=v.n_cells, help="voronoi: cells (default %(default)s)")
+    ap.add_argument("--tissue-seed", type=int, default=v.seed, help="voronoi: seed of the seeds (default %(default)s)")
+    ap.add_argument("--lloyd", type=int, default=v.lloyd, help="voronoi: Lloyd iterations (default %(default)s)")
+    ap.add_argument("--corner", type=float, default=v.corner,
+                    help="voronoi: corner radius / D0, in (0, 0.5), before each cell's tuning (default %(default)s)")
     ap.add_argument("--lamella", type=float, default=d.lamella_ratio,
                     help="facing wall particles within this distance / x0 are joined (default: lamellaratio of "
                          "inputs/params.lmp, %(default)s)")
@@ -214,7 +308,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     from .builder import spec_from_args
     ns = parser().parse_args(argv)
     cell = spec_from_args(ns)
-    spec = TissueSpec(cell=cell, rings=ns.rings, gap_ratio=ns.gap, lamella_ratio=ns.lamella)
+    spec = TissueSpec(cell=cell, rings=ns.rings, gap_ratio=ns.gap, lamella_ratio=ns.lamella, arrangement=ns.arrangement,
+                      voronoi=VoronoiSpec(n_cells=ns.cells, seed=ns.tissue_seed, lloyd=ns.lloyd, corner=ns.corner))
     try:
         tissue = build_tissue(spec)
     except ValueError as exc:
@@ -222,7 +317,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     path = write_data(tissue, ns.output)
     print(f"cellsph-build-tissue: wrote {path}: {spec.n_cells} cells, {len(tissue.types)} atoms, "
-          f"{len(tissue.lamellae)} lamella bonds, x0={cell.x0:.6g} m")
+          f"{len(tissue.lamellae)} lamella bonds, x0={cell.x0:.6g} m"
+          + (f"; per-cell references {path}.cells" if tissue.cellref is not None else ""))
     return 0
 
 

@@ -287,6 +287,11 @@ def main(argv: Sequence[str] | None = None) -> int:
                     "deck with -var cells yes; the tissue is built once as OUT/tissue_r<RINGS>_nw<N>.data unless "
                     "--var datafile gives one): writes tissue_states.csv, tissue_cells.csv and tissue.png "
                     "(docs/tissue.md)")
+    ap.add_argument("--voronoi", type=int, default=None, metavar="CELLS",
+                    help="run a disordered tissue of CELLS Voronoi cells instead (cellsph-build-tissue --arrangement "
+                    "voronoi, seed --tissue-seed, built once as OUT/tissue_v<CELLS>_s<SEED>_nw<N>.data with its "
+                    ".cells file; every deck with -var cells yes -var cellshape built); the outputs of --tissue")
+    ap.add_argument("--tissue-seed", type=int, default=1, help="with --voronoi: the seed of its seeds (default %(default)s)")
     ap.add_argument("--fresh", action="store_true", help="discard earlier results of these states")
     ap.add_argument("--no-figures", action="store_true", help="write the tables only")
     ap.add_argument("--quiet", action="store_true", help="no live progress inside a state (on a terminal a bar "
@@ -299,6 +304,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     if ns.chain and ns.jobs > 1:
         print(f"cellsph-run-states: error: --chain runs each state from the one before it: --jobs {ns.jobs} "
               "must be 1", file=sys.stderr)
+        return 2
+    if ns.tissue is not None and ns.voronoi is not None:
+        print("cellsph-run-states: error: --tissue and --voronoi are two kinds of tissue: give one", file=sys.stderr)
+        return 2
+    if ns.voronoi is not None and (ns.chain or ns.voronoi < 1):
+        print(f"cellsph-run-states: error: --voronoi {ns.voronoi} needs CELLS >= 1 and no --chain (a tissue state "
+              "starts from the built tissue)", file=sys.stderr)
         return 2
     if ns.tissue is not None and (ns.chain or ns.tissue < 0):
         print(f"cellsph-run-states: error: --tissue {ns.tissue} needs RINGS >= 0 and no --chain (a tissue state "
@@ -327,6 +339,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         from .tissue import tissue_data
         data = Path(given) if given else tissue_data(out, ns.tissue, ns.nw)
         variables.update({"cells": "yes", "datafile": str(data)})
+    elif ns.voronoi is not None:
+        from .tissue import voronoi_data
+        data = Path(given) if given else voronoi_data(out, ns.voronoi, ns.tissue_seed, ns.nw)
+        variables.update({"cells": "yes", "cellshape": "built", "datafile": str(data)})
     else:
         data = Path(given) if given else REPO_ROOT / "inputs" / "data" / f"cell_nw{ns.nw}.data"
     jobs, nprocs = layout(ns.jobs, ns.nprocs, len(states), ns.chain)
@@ -439,7 +455,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"cellsph-run-states: error: {e}", file=sys.stderr)
         return 1
     try:
-        if ns.tissue is not None:
+        if ns.tissue is not None or ns.voronoi is not None:
             from .tissue import tissue_rows, write_tissue_outputs
             srows, crows, panels = tissue_rows(out, states, data)
             files = write_tissue_outputs(out, srows, crows, panels, figure=not ns.no_figures)

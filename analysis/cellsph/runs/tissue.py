@@ -46,6 +46,17 @@ def tissue_data(out: Path, rings: int, nw: int, jitter: float = 0.01) -> Path:
     return path
 
 
+def voronoi_data(out: Path, cells: int, seed: int, nw: int, jitter: float = 0.01) -> Path:
+    """``out/tissue_v<cells>_s<seed>_nw<nw>.data`` (and its ``.cells``): the disordered tissue the states run,
+    built once (the builder's defaults, the shipped cells' jitter) and reused."""
+    from ..model.voronoi import VoronoiSpec
+    path = out / f"tissue_v{cells}_s{seed}_nw{nw}.data"
+    if not (path.is_file() and path.with_name(path.name + ".cells").is_file()):
+        write_data(build_tissue(TissueSpec(cell=CellSpec(n_w=nw, jitter=jitter), arrangement="voronoi",
+                                           voronoi=VoronoiSpec(n_cells=cells, seed=seed))), path)
+    return path
+
+
 def _cells(path: Path) -> np.ndarray:
     return np.atleast_2d(np.loadtxt(path, comments="#"))
 
