@@ -157,7 +157,7 @@ def test_tiny_report_runs_every_study(tmp_path) -> None:
     for head in ("## 1. Speed against error", "### Where the time goes", "## 2. Stability on hard cases",
                  "## 3. The paper's sensitivity studies", "(paper Fig. 10-11)", "(paper Fig. 14-15)",
                  "## 4. A tissue of cells", "### 7 cells, wall contraction", "### Against the apple-tissue measurements",
-                 "### Cost and scaling", "Mayor"):
+                 "### Cost and scaling", "Mayor", "### 4 disordered cells"):
         assert head in text
     # the tissue's miniature: every state of every sweep in its tables, no particle out of its cell
     assert "| moisture_020 | 0.200 |" in text and "Integrity: 0 violations" in text
@@ -166,7 +166,7 @@ def test_tiny_report_runs_every_study(tmp_path) -> None:
     # the explicit jump to X/X0 = 0.2 tears the n_w = 40 wall at once: its verdict must say so
     jump = next(l for l in text.splitlines() if l.startswith("| tiny_jump"))
     assert "| FAIL |" in jump and "longer than" in jump and ".cpp" not in jump
-    for name in ("speed", "f0a", "f0a_x020", "kb", "E", "attraction_bending_x020", "tissue_r1", "tissue_r1_shrink"):
+    for name in ("speed", "f0a", "f0a_x020", "kb", "E", "attraction_bending_x020", "tissue_r1", "tissue_r1_shrink", "tissue_v4"):
         assert (doc.parent / f"results_{name}.png").stat().st_size > 5000
     again = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert again.returncode == 0 and ", 0 to compute" in again.stdout

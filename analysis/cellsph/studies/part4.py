@@ -6,7 +6,9 @@ Four sweeps of ``cellsph-run-states`` at n_w = 40 per cell, Table 1 values, cold
 * ``cell40``: the single cell, the reference of every comparison;
 * ``r1``: a 7-cell tissue (one hexagonal ring around a centre cell);
 * ``r1_shrink``: the same with wall contraction (``-var wallshrink`` :data:`SHRINK`);
-* ``r3``: a 37-cell tissue.
+* ``r3``: a 37-cell tissue;
+* ``v19``: a disordered tissue of 19 Voronoi cells (``--voronoi 19 --tissue-seed 1``, each wall at rest
+  as built, each cell its own D0 and M0).
 
 Then ``scripts/bench_tissue.py`` (alone on the machine) for the cost per atom-step and the 1- and
 2-rank scaling, its figures kept as ``<out>/tissue/bench.json``.  The section compares the cells'
@@ -56,19 +58,26 @@ class Sweep:
 
     name: str                         #: its directory under <out>/tissue/
     title: str
-    rings: int | None                 #: hexagonal rings of the tissue; None: the single cell
+    rings: int | None                 #: hexagonal rings of the tissue; None: the single cell (or a Voronoi tissue)
     var: dict[str, str] = field(default_factory=dict)   #: deck variables (--var)
+    voronoi: int | None = None        #: a disordered tissue of this many cells (seed 1)
+
+    @property
+    def tissue(self) -> bool:
+        return self.rings is not None or self.voronoi is not None
 
     @property
     def csv(self) -> str:
-        return "states.csv" if self.rings is None else "tissue_states.csv"
+        return "tissue_states.csv" if self.tissue else "states.csv"
 
 
 def sweeps(tiny: bool = False) -> tuple[Sweep, ...]:
-    """The sweeps of part 4 (the miniature: no 37-cell tissue)."""
+    """The sweeps of part 4 (the miniature: no 37-cell tissue, 4 disordered cells)."""
     out = (Sweep("cell40", "the single cell", None), Sweep("r1", "7 cells", 1),
            Sweep("r1_shrink", f"7 cells, wall contraction c = {SHRINK}", 1, {"wallshrink": SHRINK}))
-    return out if tiny else out + (Sweep("r3", "37 cells", 3),)
+    if tiny:
+        return out + (Sweep("v4", "4 disordered cells", None, voronoi=4),)
+    return out + (Sweep("r3", "37 cells", 3), Sweep("v19", "19 disordered cells (Voronoi, seed 1)", None, voronoi=19))
 
 
 def sweep_dir(out: Path, sw: Sweep) -> Path:
@@ -98,6 +107,8 @@ def command(out: Path, sw: Sweep, tiny: bool) -> list[str]:
     cmd = [str(BIN / "cellsph-run-states"), "--nw", str(NW), "--out", str(sweep_dir(out, sw)), "--quiet"]
     if sw.rings is not None:
         cmd += ["--tissue", str(sw.rings)]
+    if sw.voronoi is not None:
+        cmd += ["--voronoi", str(sw.voronoi), "--tissue-seed", "1"]
     var = dict(TINY_VARS, **sw.var) if tiny else dict(sw.var)
     for k, v in var.items():
         cmd += ["--var", k, v]
@@ -160,7 +171,7 @@ def compute(out: Path, tiny: bool) -> Part4:
     missing += 0 if bench else 1
     pics = {}
     for sw in sws:
-        p = sweep_dir(out, sw) / ("states.png" if sw.rings is None else "tissue.png")
+        p = sweep_dir(out, sw) / ("tissue.png" if sw.tissue else "states.png")
         if p.is_file():
             pics[sw.name] = p
     stamps = set()
@@ -244,18 +255,20 @@ def comparison(r: Part4) -> list[str]:
     directions."""
     c, t1, ts = (r.rows.get(n, {}).get("moisture_020") for n in ("cell40", "r1", "r1_shrink"))
     t3 = r.rows.get("r3", {}).get("moisture_020")
+    tv = next((r.rows.get(sw.name, {}).get("moisture_020") for sw in r.sweeps if sw.voronoi), None)
     if not (c and t1):
         return ["(X/X0 = 0.2 is missing from the single cell or the 7-cell tissue.)"]
     lines = [f"Measured directions: {SOURCE} (convective drying at 70 C, cells imaged through the drying). The "
              "values are this source's and the paper's figures only, so the comparison is of directions: does "
              "a model change move the median towards what the measurements show?", "",
              "| quantity at X/X0 = 0.2 | measured | single cell | 7 cells | 7 cells, contraction | 37 cells | "
-             "tissue vs cell | contraction vs none |", "|---|---|---|---|---|---|---|---|"]
+             "disordered | tissue vs cell | contraction vs none |", "|---|---|---|---|---|---|---|---|---|"]
     for q, (what, want) in MEASURED.items():
         vc, v1 = float(c[q]), float(t1[q + "_median"])
         vs = float(ts[q + "_median"]) if ts else None
         v3 = float(t3[q + "_median"]) if t3 else None
-        lines.append(f"| {q} | {what} | {vc:.3f} | {v1:.3f} | {_f(vs)} | {_f(v3)} | {toward(want, v1, vc)} | "
+        vv = float(tv[q + "_median"]) if tv else None
+        lines.append(f"| {q} | {what} | {vc:.3f} | {v1:.3f} | {_f(vs)} | {_f(v3)} | {_f(vv)} | {toward(want, v1, vc)} | "
                      f"{toward(want, vs, v1) if vs is not None else '-'} |")
     return lines
 
@@ -274,7 +287,7 @@ def write(r: Part4, outdir: Path, stem: str) -> list[str]:
              f"runner refuses to resume a state run with others). Wall time {r.wall:.0f} s ({r.wall / 3600:.2f} h) "
              "summed over the states (two states side by side on the 2 cores).", ""]
     for sw in r.sweeps:
-        if sw.rings is None:
+        if not sw.tissue:
             continue
         t = r.rows.get(sw.name, {})
         lines += [f"### {sw.title[0].upper() + sw.title[1:]}", ""]
@@ -319,7 +332,7 @@ def headline(r: Part4) -> str:
     bits = []
     for sw in r.sweeps:
         t = r.rows.get(sw.name, {})
-        if sw.rings is None or not t:
+        if not sw.tissue or not t:
             continue
         dev = max(float(x["mass_deviation"]) for k, x in t.items() if x["stage"] == "2") \
             if any(x["stage"] == "2" for x in t.values()) else float("nan")
