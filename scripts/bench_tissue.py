@@ -9,6 +9,9 @@ one repeat), with the halo (LAMMPS' ``Nghost`` average per rank) and the ``Comm`
 * **Per particle-step**: the single cell (``-var cells no``, ``--cell-steps`` steps: 30 x ``--steps``, as long a loop
   as the tissue's) against a tissue of ``--rings`` rings
   (37 cells at 3), 1 rank: loop time / (steps x atoms).
+* **Apart**: the same tissue with its cells ``APART`` x0 apart (one long lamella to each neighbour, no
+  other interaction between cells): what the tissue costs beyond the atoms' count is the tissue's
+  interactions if this run is cheaper, the size of the system if it is not.
 * **Strong scaling**: a tissue of about 10^5 atoms (``--big-rings``, 631 cells of n_w = 40 at 14) on
   1 and 2 ranks: speed-up and parallel efficiency (speed-up / 2).
 * **Weak scaling**: ``--weak-rings`` R1 R2 (cell counts about 1:2) on 1 and on 2 ranks: efficiency =
@@ -31,18 +34,22 @@ import tempfile
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
+APART = 20.0    #: the gap (/ x0) of the 'apart' tissue: its cells far beyond any cut-off of each other
 BIN = Path(sys.executable).parent
 sys.path.insert(0, str(REPO / "analysis"))
 from cellsph.model.builder import CellSpec  # noqa: E402
 from cellsph.model.tissue import TissueSpec, build_tissue, write_data  # noqa: E402
 
 
-def run(data: Path, cells: str, nw: int, steps: int, nprocs: int, out: Path) -> dict[str, float]:
+def run(data: Path, cells: str, nw: int, steps: int, nprocs: int, out: Path,
+        extra: dict[str, str] | None = None) -> dict[str, float]:
     """One fresh-deck run: loop time (s), steps, atoms, mean ghosts per rank, Comm share of the loop."""
     cmd = [str(BIN / "lmp"), "-in", "inputs/fresh.lmp", "-var", "cells", cells, "-var", "nw", str(nw),
            "-var", "datafile", str(data), "-var", "start", "cold", "-var", "outdir", str(out),
            "-var", "maxsteps", str(steps), "-var", "restartevery", str(100 * steps), "-var", "dumpevery",
            str(100 * steps), "-var", "thermoevery", str(steps), "-log", "none", "-nocite"]
+    for k, v in (extra or {}).items():
+        cmd += ["-var", k, v]
     if nprocs > 1:
         cmd = [str(BIN / "mpiexec"), "-n", str(nprocs)] + cmd
     p = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO)
@@ -59,10 +66,13 @@ def run(data: Path, cells: str, nw: int, steps: int, nprocs: int, out: Path) -> 
             "ghost": float(ghost.group(1)) if ghost else 0.0}
 
 
-def build(tmp: Path, rings: int, nw: int) -> Path:
-    path = tmp / f"tissue_r{rings}_nw{nw}.data"
+def build(tmp: Path, rings: int, nw: int, gap: float | None = None) -> Path:
+    """The tissue of ``rings`` rings (``gap``: its cells that far apart / x0, each with one long lamella to
+    every neighbour, so that no two cells interact)."""
+    path = tmp / f"tissue_r{rings}_nw{nw}{'' if gap is None else f'_gap{gap:g}'}.data"
     if not path.is_file():
-        write_data(build_tissue(TissueSpec(cell=CellSpec(n_w=nw, jitter=0.01), rings=rings)), path)
+        kw = {} if gap is None else {"gap_ratio": gap, "lamella_ratio": gap + 0.5}
+        write_data(build_tissue(TissueSpec(cell=CellSpec(n_w=nw, jitter=0.01), rings=rings, **kw)), path)
     return path
 
 
@@ -94,11 +104,14 @@ def main(argv: list[str] | None = None) -> int:
         if not single.is_file():
             single = build(tmp, 0, ns.nw)
         small, big = build(tmp, ns.rings, ns.nw), build(tmp, ns.big_rings, ns.nw)
+        apart = build(tmp, ns.rings, ns.nw, gap=APART)
         w1, w2 = build(tmp, ns.weak_rings[0], ns.nw), build(tmp, ns.weak_rings[1], ns.nw)
-        res: dict[str, list[dict]] = {k: [] for k in ("cell", "tissue", "big1", "big2", "weak1", "weak2")}
+        res: dict[str, list[dict]] = {k: [] for k in ("cell", "tissue", "apart", "big1", "big2", "weak1", "weak2")}
         for r in range(ns.repeats):
             res["cell"].append(run(single, "no", ns.nw, cell_steps, 1, tmp / "o"))
             res["tissue"].append(run(small, "yes", ns.nw, ns.steps, 1, tmp / "o"))
+            # (the lamella's rest length is the decks' gapratio: the built gap)
+            res["apart"].append(run(apart, "yes", ns.nw, ns.steps, 1, tmp / "o", {"gapratio": f"{APART:g}"}))
             res["big1"].append(run(big, "yes", ns.nw, ns.big_steps, 1, tmp / "o"))
             res["big2"].append(run(big, "yes", ns.nw, ns.big_steps, 2, tmp / "o"))
             res["weak1"].append(run(w1, "yes", ns.nw, ns.steps, 1, tmp / "o"))
@@ -113,7 +126,8 @@ def main(argv: list[str] | None = None) -> int:
     lines += ["| run | cells | atoms | ranks | us per step | ns per atom-step (x ranks) | ghosts per rank | Comm |",
               "|---|---|---|---|---|---|---|---|"]
     table = []
-    for key, cells, ranks in (("cell", 1, 1), ("tissue", ncells(ns.rings), 1), ("big1", ncells(ns.big_rings), 1),
+    for key, cells, ranks in (("cell", 1, 1), ("tissue", ncells(ns.rings), 1), ("apart", ncells(ns.rings), 1),
+                              ("big1", ncells(ns.big_rings), 1),
                               ("big2", ncells(ns.big_rings), 2), ("weak1", ncells(ns.weak_rings[0]), 1),
                               ("weak2", ncells(ns.weak_rings[1]), 2)):
         v = res[key]
@@ -124,11 +138,13 @@ def main(argv: list[str] | None = None) -> int:
                      f"{med(per(x, ranks) for x in v):.1f} | {med(x['ghost'] for x in v):.0f} | "
                      f"{100 * med(x['comm'] for x in v):.1f} % |")
     ratios = [per(t) / per(c) for t, c in zip(res["tissue"], res["cell"])]
+    apart_ratios = [per(a) / per(c) for a, c in zip(res["apart"], res["cell"])]
     speeds = [a["t"] / b["t"] for a, b in zip(res["big1"], res["big2"])]
     ratio, speed = med(ratios), med(speeds)
     weak = med(per(a) / per(b, 2) for a, b in zip(res["weak1"], res["weak2"]))
     lines += ["", f"* Per atom-step, the {ncells(ns.rings)}-cell tissue costs **{ratio:.2f}x** the single cell on 1 rank "
-              f"(paired: {', '.join(f'{x:.2f}' for x in ratios)}).",
+              f"(paired: {', '.join(f'{x:.2f}' for x in ratios)}); the same cells {APART:g} x0 apart (no two "
+              f"interact): **{med(apart_ratios):.2f}x** (paired: {', '.join(f'{x:.2f}' for x in apart_ratios)}).",
               f"* Strong scaling, {res['big1'][0]['atoms']} atoms ({ncells(ns.big_rings)} cells): 2-rank speed-up "
               f"**{speed:.2f}**, parallel efficiency **{100 * speed / 2:.0f} %** (paired: "
               f"{', '.join(f'{x:.2f}' for x in speeds)}).",
@@ -143,6 +159,7 @@ def main(argv: list[str] | None = None) -> int:
         ns.json.write_text(json.dumps({"date": datetime.date.today().isoformat(), "nw": ns.nw, "steps": ns.steps,
                                        "cell_steps": cell_steps, "repeats": ns.repeats, "rows": table,
                                        "cells": ncells(ns.rings), "ratio": ratio, "ratios": ratios,
+                                       "apart_ratio": med(apart_ratios), "apart_ratios": apart_ratios,
                                        "big_atoms": res["big1"][0]["atoms"], "speedup": speed, "speedups": speeds,
                                        "weak": weak}, indent=1) + "\n")
         print(f"bench_tissue: wrote {ns.json}")
