@@ -34,7 +34,7 @@ import tempfile
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-APART = 20.0    #: the gap (/ x0) of the 'apart' tissue: its cells far beyond any cut-off of each other
+APART = 5.0     #: the gap (/ x0) of the "apart" tissue: beyond every cut-off (the neighbour list reaches about 3.4 x0)
 BIN = Path(sys.executable).parent
 sys.path.insert(0, str(REPO / "analysis"))
 from cellsph.model.builder import CellSpec  # noqa: E402
