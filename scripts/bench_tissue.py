@@ -9,8 +9,8 @@ one repeat), with the halo (LAMMPS' ``Nghost`` average per rank) and the ``Comm`
 * **Per particle-step**: the single cell (``-var cells no``, ``--cell-steps`` steps: 30 x ``--steps``, as long a loop
   as the tissue's) against a tissue of ``--rings`` rings
   (37 cells at 3), 1 rank: loop time / (steps x atoms).
-* **Apart**: the same tissue with its cells ``APART`` x0 apart (one long lamella to each neighbour, no
-  other interaction between cells): what the tissue costs beyond the atoms' count is the tissue's
+* **Apart**: the same tissue with its cells ``APART`` x0 apart and no lamellae (no interaction between
+  cells): what the tissue costs beyond the atoms' count is the tissue's
   interactions if this run is cheaper, the size of the system if it is not.
 * **Strong scaling**: a tissue of about 10^5 atoms (``--big-rings``, 631 cells of n_w = 40 at 14) on
   1 and 2 ranks: speed-up and parallel efficiency (speed-up / 2).
@@ -24,6 +24,7 @@ Never run it beside another job: timings here drift by 20-70 %.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import datetime
 import json
 import re
@@ -38,7 +39,7 @@ APART = 5.0     #: the gap (/ x0) of the "apart" tissue: beyond every cut-off (t
 BIN = Path(sys.executable).parent
 sys.path.insert(0, str(REPO / "analysis"))
 from cellsph.model.builder import CellSpec  # noqa: E402
-from cellsph.model.tissue import TissueSpec, build_tissue, write_data  # noqa: E402
+from cellsph.model.tissue import RING_BOND, TissueSpec, build_tissue, write_data  # noqa: E402
 
 
 def run(data: Path, cells: str, nw: int, steps: int, nprocs: int, out: Path,
@@ -67,12 +68,17 @@ def run(data: Path, cells: str, nw: int, steps: int, nprocs: int, out: Path,
 
 
 def build(tmp: Path, rings: int, nw: int, gap: float | None = None) -> Path:
-    """The tissue of ``rings`` rings (``gap``: its cells that far apart / x0, each with one long lamella to
-    every neighbour, so that no two cells interact)."""
+    """The tissue of ``rings`` rings (``gap``: its cells that far apart / x0 and without lamellae, so that
+    no two cells interact)."""
     path = tmp / f"tissue_r{rings}_nw{nw}{'' if gap is None else f'_gap{gap:g}'}.data"
     if not path.is_file():
         kw = {} if gap is None else {"gap_ratio": gap, "lamella_ratio": gap + 0.5}
-        write_data(build_tissue(TissueSpec(cell=CellSpec(n_w=nw, jitter=0.01), rings=rings, **kw)), path)
+        t = build_tissue(TissueSpec(cell=CellSpec(n_w=nw, jitter=0.01), rings=rings, **kw))
+        if gap is not None:
+            # no lamellae: a long bond would lengthen pair cellwall/lj's element reach (1.5 x the longest bond)
+            ring = t.bond_types == RING_BOND
+            t = dataclasses.replace(t, bonds=t.bonds[ring], bond_types=t.bond_types[ring])
+        write_data(t, path)
     return path
 
 
@@ -110,8 +116,9 @@ def main(argv: list[str] | None = None) -> int:
         for r in range(ns.repeats):
             res["cell"].append(run(single, "no", ns.nw, cell_steps, 1, tmp / "o"))
             res["tissue"].append(run(small, "yes", ns.nw, ns.steps, 1, tmp / "o"))
-            # (the lamella's rest length is the decks' gapratio: the built gap)
-            res["apart"].append(run(apart, "yes", ns.nw, ns.steps, 1, tmp / "o", {"gapratio": f"{APART:g}"}))
+            # (no lamellae, and their bond type keeps the decks' rest length x0: pair cellwall/lj's element
+            # reach is 1.5 x the longest bond type's rest length)
+            res["apart"].append(run(apart, "yes", ns.nw, ns.steps, 1, tmp / "o"))
             res["big1"].append(run(big, "yes", ns.nw, ns.big_steps, 1, tmp / "o"))
             res["big2"].append(run(big, "yes", ns.nw, ns.big_steps, 2, tmp / "o"))
             res["weak1"].append(run(w1, "yes", ns.nw, ns.steps, 1, tmp / "o"))
