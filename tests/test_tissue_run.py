@@ -67,7 +67,7 @@ def test_seven_cells_one_and_two_ranks_agree(tmp_path: Path, tissue7: Path) -> N
     r1 = run_state(tmp_path, "fresh", 1, cells="yes", datafile=tissue7, maxsteps=400, restartevery=400)
     r2 = run_state(tmp_path, "fresh", 2, cells="yes", datafile=tissue7, maxsteps=400, restartevery=400)
     c1, c2 = _cells(r1["outdir"]), _cells(r2["outdir"])
-    assert c1.shape == (7, 20)
+    assert c1.shape == (7, 21)
     # per-cell sums over the two ranks' parts: round-off, grown by 400 steps of the coupled dynamics
     assert np.allclose(c2, c1, rtol=1e-9, atol=1e-9 * np.abs(c1).max(axis=0))
     assert r2["A"] == pytest.approx(r1["A"], rel=1e-10)
