@@ -285,7 +285,7 @@ def write(r: Part4, outdir: Path, stem: str) -> list[str]:
              f"The sweeps are in `{'<out>'}/tissue/` of the report's cache; every state was run with the decks and "
              f"styles that hash to {', '.join(f'`{x}`' for x in r.stamps) or '(none yet)'} (its settings.json; the "
              f"runner refuses to resume a state run with others). Wall time {r.wall:.0f} s ({r.wall / 3600:.2f} h) "
-             "summed over the states (two states side by side on the 2 cores).", ""]
+             "summed over the states' own wall times (a state that ran beside others shared the 2 cores with them).", ""]
     for sw in r.sweeps:
         if not sw.tissue:
             continue
