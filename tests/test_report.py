@@ -187,6 +187,11 @@ def test_tiny_report_runs_every_study(tmp_path) -> None:
     order = [text3.index(h) for h in ("## 1. Speed", "## 2. Stability", "## 3. The paper", "## 4. A tissue")]
     assert order == sorted(order) and text3.count("## 4. A tissue") == 1
     assert text3[text3.index("## 4. A tissue"):] == text[text.index("## 4. A tissue"):]
+    # each call's account is kept with the parts it wrote, once: a second such call changes nothing
+    assert text3.count("<!-- cellsph-report account of parts 1,3,4 -->") == 1
+    assert text3.count("Written by `cellsph-report --parts 2`") == 1
+    again3 = subprocess.run(cmd + ["--parts", "2", "--no-run"], capture_output=True, text=True, timeout=600)
+    assert again3.returncode == 0 and doc.read_text() == text3
 
 
 def test_report_rejects_bad_arguments(tmp_path) -> None:

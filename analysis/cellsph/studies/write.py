@@ -26,8 +26,12 @@ NAMES = {1: "1 (speed against error)", 2: "2 (hard cases)", 3: "3 (the paper's s
          4: "4 (a tissue of cells)"}
 
 
-def split_report(text: str) -> tuple[list[str], list[str], dict[int, list[str]]]:
-    """An earlier report as (its provenance paragraphs, its headlines, its sections by part number)."""
+MARK = "<!-- cellsph-report account of parts "   #: opens each call's account in the report's head
+
+
+def split_report(text: str) -> tuple[list[tuple[set[int], list[str]]], dict[int, list[str]]]:
+    """An earlier report as (the accounts of the calls that wrote it: (their parts, their lines), its sections
+    by part number).  A report written before the accounts were marked is one account of all its parts."""
     lines = text.splitlines()
     sections: dict[int, list[str]] = {}
     head: list[str] = []
@@ -40,10 +44,19 @@ def split_report(text: str) -> tuple[list[str], list[str], dict[int, list[str]]]
             head.append(line)
         else:
             sections[cur].append(line)
-    prov = [l for l in head[1:] if l.strip() and not l.startswith("Headlines: ") and not l.startswith("Not in this call")
-            and not l.startswith("Kept from an earlier call")]
-    heads = [l[len("Headlines: "):].rstrip(".") for l in head if l.startswith("Headlines: ")]
-    return prov, heads, sections
+    accounts: list[tuple[set[int], list[str]]] = []
+    for line in head[1:]:
+        if line.startswith(MARK):
+            accounts.append(({int(x) for x in line[len(MARK):].split("-->")[0].split(",") if x.strip()}, []))
+        elif accounts:
+            accounts[-1][1].append(line)
+    if not accounts:
+        body = [l for l in head[1:] if not l.startswith(("Not in this call", "Kept from an earlier call"))]
+        accounts = [(set(sections), body)]
+    for _, body in accounts:
+        while body and not body[-1].strip():
+            body.pop()
+    return accounts, sections
 
 
 def campaign_time(cache: Cache, runs: Sequence[Run]) -> tuple[float, float, int]:
@@ -97,16 +110,16 @@ def write_report(cache: Cache, plan: Plan, parts: Sequence[int], output: Path, t
         body += part4.write(r4, output.parent, stem)
         missing += r4.missing
         heads.append(part4.headline(r4))
-    # the parts not in this call, kept from the report this call overwrites
-    kept, kept_prov, kept_heads = {}, [], []
+    # the parts not in this call, kept from the report this call overwrites, with the accounts of the calls
+    # that wrote them
+    kept, kept_accounts = {}, []
     if output.is_file():
-        prov, old_heads, sections = split_report(output.read_text())
+        accounts, sections = split_report(output.read_text())
         kept = {p: sec for p, sec in sections.items() if p not in parts and p in NAMES}
-        if kept:
-            kept_prov = prov
-            kept_heads = [h for h in old_heads]
+        kept_accounts = [(ps & set(kept), lines) for ps, lines in accounts if ps & set(kept)]
     engine_parts = [q for q in parts if q != 4]
-    head = [f"# Results{' (tiny CI miniature: the numbers mean nothing)' if plan.tiny else ''}", ""]
+    head = [f"# Results{' (tiny CI miniature: the numbers mean nothing)' if plan.tiny else ''}", "",
+            f"{MARK}{','.join(map(str, parts))} -->"]
     if not engine_parts:
         head += [f"Written by `cellsph-report --parts {','.join(map(str, parts))}` on {machine()}: part 4 from the "
                  "tissue sweeps of the cache (`runs/report/tissue/`), its account at its head."
@@ -128,10 +141,9 @@ def write_report(cache: Cache, plan: Plan, parts: Sequence[int], output: Path, t
     if kept:
         ks = sorted(kept)
         head += [f"Kept from an earlier call: part{'s' if len(ks) > 1 else ''} " + ", ".join(NAMES[p] for p in ks)
-                 + ", as that call wrote them; its account follows.", ""]
-        head += [l for p in kept_prov for l in (p, "")]
-        if kept_heads:
-            head += ["Headlines: " + "; ".join(kept_heads) + ".", ""]
+                 + ", as the call that wrote them left them; its account follows.", ""]
+        for ps, lines in kept_accounts:
+            head += [f"{MARK}{','.join(map(str, sorted(ps)))} -->"] + lines + [""]
     left = [p for p in NAMES if p not in parts and p not in kept]
     if left:
         head += [f"Not in this call: part{'s' if len(left) > 1 else ''} " + ", ".join(NAMES[p] for p in left)
