@@ -142,3 +142,23 @@ def test_voronoi_tissue_one_and_two_ranks_agree_and_resume(tmp_path, vdata) -> N
     (tmp_path / "r").mkdir()
     whole, _, resumed = whole_and_resumed(tmp_path / "r", cells="yes", cellshape="built", datafile=vdata)
     assert resumed["A"] == whole["A"] and resumed["mass"] == whole["mass"]
+
+
+def test_interior_cells_are_those_off_the_tissue_edge(tmp_path) -> None:
+    # the cells whose Voronoi polygon does not touch the seeds' square are the interior ones, by the widest
+    # gap between their lamellae in the built tissue (hexagonal tissues: tests/test_tissue_analysis.py)
+    from analysis_synth import write_dump
+    from cellsph.measure.io import Dump, read_data
+    from cellsph.measure.tissue import measure_tissue
+    spec = _spec(19)
+    t = T.build_tissue(spec)
+    data = T.write_data(t, tmp_path / "v19.data")
+    dump = write_dump(tmp_path / "v19.lammpstrj", [(0, t.xy)], t, box=1e-3)
+    polys, _, _ = V.voronoi_cells(spec.voronoi, spec.pitch)
+    side = math.sqrt(19 * 0.5 * math.sqrt(3.0) * spec.pitch ** 2)
+    edge = [bool(((np.abs(p) < 1e-9 * side) | (np.abs(p - side) < 1e-9 * side)).any()) for p in polys]
+    d = Dump(dump)
+    cells = measure_tissue(read_data(data), d.frame(0))
+    d.close()
+    assert [c.interior for c in sorted(cells, key=lambda c: c.mol)] == [not e for e in edge]
+    assert 0 < sum(not e for e in edge) < 19

@@ -6,11 +6,12 @@ out), so no atom numbering is assumed.  For each cell: the shape descriptors of 
 (:func:`~cellsph.measure.geometry.polygon_shape`, the formulas of ``compute cell/geometry``), its
 fluid mass, and three checks of the tissue's integrity: fluid particles outside their own cell,
 fluid particles inside another cell, wall particles inside another cell.  Interior and boundary
-cells are told apart by where their lamellae are: seen from the cell's centroid, the directions of
-its wall atoms bonded to other cells leave no gap wider than :data:`INTERIOR_GAP` degrees for an
-interior cell (a hexagonal tissue's interior cell: 60 degrees between its six neighbours; a
-boundary cell faces the outside over 180 degrees or more; a disordered tissue's interior cell,
-five to seven neighbours, 60-120 degrees).
+cells are told apart by where their lamellae are in the built tissue (the data file's positions, so
+that a cell keeps its kind through the states): seen from the cell's centroid, the directions of its
+wall atoms bonded to other cells leave no gap wider than :data:`INTERIOR_GAP` degrees for an interior
+cell.  A hexagonal tissue's interior cell has 60 degrees between its six neighbours and a boundary
+cell faces the outside over 180 degrees or more; in a disordered tissue of 19 Voronoi cells the
+cells that do not touch the tissue's edge have gaps of 28-49 degrees, those that do 102-207.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from .geometry import GeometryError, Shape, points_inside, polygon_shape, ring_o
 from .io import AnalysisError, Frame, Topology
 
 #: widest gap (degrees) between the lamella directions of an interior cell (see the module's docstring)
-INTERIOR_GAP = 150.0
+INTERIOR_GAP = 90.0
 
 FLUID_TYPE, WALL_TYPE = 1, 2
 
@@ -126,8 +127,10 @@ def measure_tissue(top: Topology, frame: Frame) -> list[TissueCell]:
     cells = []
     for m, poly in polys.items():
         shape = polygon_shape(poly)
-        ends = xy[np.searchsorted(top.ids, lam.get(m, []))] if lam.get(m) else np.zeros((0, 2))
-        c = np.array([shape.xc, shape.yc])
+        built = top.xy[np.searchsorted(top.ids, rings[m])]
+        ends = top.xy[np.searchsorted(top.ids, lam[m])] if lam.get(m) else np.zeros((0, 2))
+        bs = polygon_shape(unwrap_ring(built, top.box, frame.periodic))
+        c = (bs.xc, bs.yc)
         interior = widest_gap(np.arctan2(ends[:, 1] - c[1], ends[:, 0] - c[0])) < INTERIOR_GAP
         fluid = (top.mol == m) & (top.types == FLUID_TYPE)
         wall = (top.mol == m) & (top.types == WALL_TYPE)
