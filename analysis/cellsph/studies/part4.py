@@ -295,7 +295,7 @@ def write(r: Part4, outdir: Path, stem: str) -> list[str]:
             lines += ["(not run yet: `cellsph-report --parts 4` runs it)", ""]
             continue
         lines += tissue_table(t, c, r.states) + [""]
-        lines += ["Interior cells (six neighbours) and boundary cells, medians:", ""]
+        lines += ["Interior cells (surrounded by their lamellae: docs/tissue.md) and boundary cells, medians:", ""]
         lines += interior_table(t, r.states) + [""]
         lines += [f"Integrity: {violations(t)} violations over the states (fluid outside its cell or inside "
                   "another, wall inside another cell). Mass deviation: the largest |X/X0 / target - 1| over the "
