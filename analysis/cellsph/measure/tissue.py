@@ -72,27 +72,30 @@ def cell_rings(top: Topology) -> dict[int, np.ndarray]:
     return rings
 
 
-def lamella_neighbours(top: Topology) -> dict[int, set[int]]:
-    """Molecule ID -> the molecules its wall is bonded to (the middle lamella)."""
+def _lamella_bonds(top: Topology):
+    """(molecule a, atom a, molecule b, atom b) of every bond between two molecules (the middle lamella)."""
     mol_of = dict(zip(top.ids.tolist(), top.mol.tolist()))
-    out: dict[int, set[int]] = {int(m): set() for m in np.unique(top.mol)}
     for a, b in top.bonds:
         ma, mb = mol_of.get(int(a)), mol_of.get(int(b))
         if ma is not None and mb is not None and ma != mb:
-            out[ma].add(mb)
-            out[mb].add(ma)
+            yield ma, int(a), mb, int(b)
+
+
+def lamella_neighbours(top: Topology) -> dict[int, set[int]]:
+    """Molecule ID -> the molecules its wall is bonded to (the middle lamella)."""
+    out: dict[int, set[int]] = {int(m): set() for m in np.unique(top.mol)}
+    for ma, _, mb, _ in _lamella_bonds(top):
+        out[ma].add(mb)
+        out[mb].add(ma)
     return out
 
 
 def lamella_atoms(top: Topology) -> dict[int, list[int]]:
     """Molecule ID -> the IDs of its wall atoms bonded to another molecule."""
-    mol_of = dict(zip(top.ids.tolist(), top.mol.tolist()))
     out: dict[int, list[int]] = {int(m): [] for m in np.unique(top.mol)}
-    for a, b in top.bonds:
-        ma, mb = mol_of.get(int(a)), mol_of.get(int(b))
-        if ma is not None and mb is not None and ma != mb:
-            out[ma].append(int(a))
-            out[mb].append(int(b))
+    for ma, a, mb, b in _lamella_bonds(top):
+        out[ma].append(a)
+        out[mb].append(b)
     return out
 
 

@@ -101,19 +101,6 @@ def clip(poly: np.ndarray, normal: np.ndarray, c: float) -> np.ndarray:
     return both[mask]
 
 
-def clip_convex(poly: np.ndarray, window: np.ndarray) -> np.ndarray:
-    """``poly`` clipped to the convex counter-clockwise polygon ``window``."""
-    out = poly
-    for i in range(len(window)):
-        a, b = window[i], window[(i + 1) % len(window)]
-        e = b - a
-        normal = np.array([e[1], -e[0]])          # outward for a counter-clockwise window
-        out = clip(out, normal, float(normal @ a))
-        if len(out) < 3:
-            return np.zeros((0, 2))
-    return out
-
-
 def inset(poly: np.ndarray, d: float) -> np.ndarray:
     """The convex polygon moved inward by ``d`` (its edges' lines shifted; empty if nothing is left)."""
     out = poly
@@ -174,14 +161,14 @@ def _arc_positions(curve: np.ndarray) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(seg)])
 
 
-def point_at(curve: np.ndarray, s: float) -> np.ndarray:
-    """The point at arc length s (mod the length) along the closed polyline."""
-    pos = _arc_positions(curve)
-    s = s % pos[-1]
-    i = int(np.searchsorted(pos, s, side="right") - 1)
-    i = min(i, len(curve) - 1)
+def points_at(curve: np.ndarray, s: np.ndarray, pos: np.ndarray | None = None) -> np.ndarray:
+    """The points at arc lengths ``s`` (mod the length) along the closed polyline (``pos``: its
+    :func:`_arc_positions`, if known)."""
+    pos = _arc_positions(curve) if pos is None else pos
+    s = np.mod(np.asarray(s, float), pos[-1])
+    i = np.minimum(np.searchsorted(pos, s, side="right") - 1, len(curve) - 1)
     a, b = curve[i], curve[(i + 1) % len(curve)]
-    return a + (b - a) * ((s - pos[i]) / (pos[i + 1] - pos[i]))
+    return a + (b - a) * ((s - pos[i]) / (pos[i + 1] - pos[i]))[:, None]
 
 
 def chord_walk(curve: np.ndarray, start: float, chord: float, n: int) -> tuple[np.ndarray, float]:
@@ -190,7 +177,7 @@ def chord_walk(curve: np.ndarray, start: float, chord: float, n: int) -> tuple[n
     pos = _arc_positions(curve)
     total = pos[-1]
     m = len(curve)
-    p = point_at(curve, start)
+    p = points_at(curve, np.array([start]), pos)[0]
     s = start
     pts = [p]
     i = int(np.searchsorted(pos, start % total, side="right") - 1)
@@ -347,7 +334,7 @@ def _rings_fluid(p: np.ndarray, half_gap: float, r: float, x0: float, eps: float
         length = perimeter(ring)
         nk = max(1, int(round(length / x0)))
         spacing = length / nk
-        parts.append(np.array([point_at(ring, spacing * (j + 0.5 * (k + 1))) for j in range(nk)]))
+        parts.append(points_at(ring, spacing * (np.arange(nk) + 0.5 * (k + 1))))
         k += 1
     d = eps * x0 + (k - 1) * x0 + x0 if k else eps * x0
     core = offset_outline(p, half_gap, r, d, step) if k else np.zeros((0, 2))
