@@ -605,36 +605,71 @@ void PairCellwallLJ::init_style()
     if (!force->newton_pair) error->all(FLERR, "Pair cellwall/lj virtual yes requires newton_pair on");
     if (atom->map_style == Atom::MAP_NONE)
       error->all(FLERR, "Pair cellwall/lj virtual yes requires an atom map (atom_modify map array)");
-    gather_elements();
     // elements longer than lmax would need a longer neighbour cut-off than init_one() asks for
     if (!force->bond) error->all(FLERR, "Pair cellwall/lj virtual yes needs a bond style");
+    gather_elements();
     lmax = 0.0;
     for (int b = 1; b <= atom->nbondtypes; b++)
-      lmax = std::max(lmax, 1.5 * force->bond->equilibrium_distance(b));
+      if (element_type[b]) lmax = std::max(lmax, 1.5 * force->bond->equilibrium_distance(b));
     if (!(lmax > 0.0))
-      error->all(FLERR, "Pair cellwall/lj virtual yes: bond equilibrium lengths must be > 0");
+      error->all(FLERR, "Pair cellwall/lj virtual yes: the wall elements' bond equilibrium lengths must be > 0 "
+                 "(and with permolecule yes some bond must join two atoms of one molecule); longest: {}", lmax);
   }
 }
 
 /* ----------------------------------------------------------------------
-   every rank gets all bonds as (lower ID, higher ID) pairs; the bonds are
-   fixed during a run, and a cell has a few hundred of them
+   every rank gets all wall elements as (lower ID, higher ID) pairs; the
+   bonds are fixed during a run, and a cell has a few hundred of them.
+   'permolecule yes': a bond between two molecules (a middle lamella) is no
+   element: it is left out, and its type does not set lmax unless some bond
+   of that type lies within one molecule
 ------------------------------------------------------------------------- */
 
 void PairCellwallLJ::gather_elements()
 {
-  std::vector<tagint> mine;
   const int nlocal = atom->nlocal;
+  const tagint *tag = atom->tag;
+  // (lower ID, higher ID, bond type) of the local atoms' bonds
+  std::vector<tagint> mine;
   for (int i = 0; i < nlocal; i++)
     for (int m = 0; m < atom->num_bond[i]; m++) {
-      const tagint a = atom->tag[i], b = atom->bond_atom[i][m];
+      const tagint a = tag[i], b = atom->bond_atom[i][m];
       mine.push_back(std::min(a, b));
       mine.push_back(std::max(a, b));
+      mine.push_back((tagint) std::abs(atom->bond_type[i][m]));    // < 0: turned off, still a bond
     }
   const std::vector<tagint> all = Cellsph::allgather_concat(world, mine, MPI_LMP_TAGINT);
 
+  // 'permolecule yes': the molecule of every atom that has a bond (sorted by ID); an atom that is
+  // only ever a bond's second atom is not found, and its bonds count as elements (lmax can only grow)
+  std::vector<std::pair<tagint, tagint>> mol;
+  if (permol) {
+    std::vector<tagint> mm;
+    for (int i = 0; i < nlocal; i++)
+      if (atom->num_bond[i] > 0) {
+        mm.push_back(tag[i]);
+        mm.push_back(atom->molecule[i]);
+      }
+    const std::vector<tagint> allm = Cellsph::allgather_concat(world, mm, MPI_LMP_TAGINT);
+    for (size_t k = 0; k < allm.size(); k += 2) mol.emplace_back(allm[k], allm[k + 1]);
+    std::sort(mol.begin(), mol.end());
+  }
+  auto molecule_of = [&mol](tagint t) -> tagint {
+    auto it = std::lower_bound(mol.begin(), mol.end(), std::make_pair(t, (tagint) MAXTAGINT));
+    if (it != mol.begin() && (it - 1)->first == t) return (it - 1)->second;
+    return -1;
+  };
+
+  element_type.assign(atom->nbondtypes + 1, 0);
   std::vector<std::pair<tagint, tagint>> el;
-  for (size_t k = 0; k < all.size(); k += 2) el.emplace_back(all[k], all[k + 1]);
+  for (size_t k = 0; k < all.size(); k += 3) {
+    if (permol) {
+      const tagint ma = molecule_of(all[k]), mb = molecule_of(all[k + 1]);
+      if (ma >= 0 && mb >= 0 && ma != mb) continue;    // a lamella, not an element
+    }
+    el.emplace_back(all[k], all[k + 1]);
+    if (all[k + 2] >= 1 && all[k + 2] <= atom->nbondtypes) element_type[all[k + 2]] = 1;
+  }
   std::sort(el.begin(), el.end());
   el.erase(std::unique(el.begin(), el.end()), el.end());    // newton_bond off lists bonds twice
 

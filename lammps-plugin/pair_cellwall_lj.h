@@ -77,6 +77,7 @@ class PairCellwallLJ : public Pair {
   // per local+ghost atom of this step: the index of each partner's closest image (-1: none within
   // the ghost cut-off), found once per step instead of once per listed pair
   std::vector<int> vpidx;
+  std::vector<int> element_type;    // by bond type: 1 if some bond of the type is a wall element
   void find_partners();
 
   // wall-load diagnostic (keyword 'load T geoID'): the outward radial force on the atoms of

@@ -245,3 +245,26 @@ def test_newton_bond_off_is_an_error(tmp_path: Path) -> None:
     proc = run_lmp(_deck(tmp_path, f"include {tmp_path / 'setup_off.lmp'}"),
                    {"datafile": data, "nw": 40, "out": tmp_path / "x"}, check=False)
     assert proc.returncode != 0 and "newton_bond on" in lmp_error(proc)
+
+
+def _neighbour_cutoff(tmp_path: Path, data: Path, **var) -> float:
+    """LAMMPS' master neighbour-list cut-off (m) of the fresh deck's first step on ``data``."""
+    proc = run_lmp(INPUTS / "fresh.lmp", {"cells": "yes", "nw": 40, "datafile": data, "start": "cold",
+                                          "maxsteps": 0, "outdir": tmp_path / "o", **var})
+    cuts = [float(l.split("=")[1]) for l in proc.stdout.splitlines() if "master list distance cutoff" in l]
+    assert cuts, proc.stdout[-2000:]
+    return cuts[0]
+
+
+def test_a_long_lamella_does_not_lengthen_the_midpoints_reach(tmp_path: Path) -> None:
+    # the virtual midpoints sit on wall elements only: a lamella three x0 long (cells 3 x0 apart)
+    # must leave every cut-off as the default tissue has it (before: 1.5 x the longest bond of any
+    # type, 3.7 x0 instead of 2 hmax + skin = 3.0 x0)
+    spec = CellSpec(n_w=40)
+    near = T.write_data(T.build_tissue(T.TissueSpec(cell=spec, rings=1)), tmp_path / "near.data")
+    far = T.write_data(T.build_tissue(T.TissueSpec(cell=spec, rings=1, gap_ratio=3.0, lamella_ratio=3.5)),
+                       tmp_path / "far.data")
+    c_near = _neighbour_cutoff(tmp_path, near)
+    c_far = _neighbour_cutoff(tmp_path, far, gapratio=3.0)
+    assert c_far == pytest.approx(c_near, rel=1e-12)
+    assert c_near / spec.x0 < 3.1
