@@ -12,12 +12,20 @@ one repeat), with the halo (LAMMPS' ``Nghost`` average per rank) and the ``Comm`
 * **Apart**: the same tissue with its cells ``APART`` x0 apart and no lamellae (no interaction between
   cells): what the tissue costs beyond the atoms' count is the tissue's
   interactions if this run is cheaper, the size of the system if it is not.
+* **Size ladder**: the same "apart" cells, 7, 19 and 37 of them (cold start): the cost per atom-step of
+  cells that never meet, against how many there are (how much of a step's data stays in the cache).
+* **Steady**: the single cell and the tissue from their steady fresh states (``--steady DIR``: the
+  ``final.data`` of ``DIR/cell40/fresh`` and ``DIR/r<rings>/fresh``, the report's part-4 sweeps,
+  continued as ``cellsph-run-states --chain`` continues a state, with the steady-state test off), as a
+  sweep spends most of its steps: the cold start's first steps move fast and rebuild the neighbour lists
+  more often.  Skipped when a sweep has not finished.
 * **Strong scaling**: a tissue of about 10^5 atoms (``--big-rings``, 631 cells of n_w = 40 at 14) on
   1 and 2 ranks: speed-up and parallel efficiency (speed-up / 2).
 * **Weak scaling**: ``--weak-rings`` R1 R2 (cell counts about 1:2) on 1 and on 2 ranks: efficiency =
   (per-atom time of the 1-rank run) / (per-atom-per-rank time of the 2-rank run).
 
-Usage: .venv/bin/python scripts/bench_tissue.py [--nw 40] [--steps 2000] [--repeats 3] [-o FILE] [--json FILE].
+Usage: .venv/bin/python scripts/bench_tissue.py [--nw 40] [--steps 2000] [--repeats 3] [--steady DIR] [-o FILE]
+[--json FILE].
 Never run it beside another job: timings here drift by 20-70 %.
 """
 
@@ -40,6 +48,7 @@ BIN = Path(sys.executable).parent
 sys.path.insert(0, str(REPO / "analysis"))
 from cellsph.model.builder import CellSpec  # noqa: E402
 from cellsph.model.tissue import RING_BOND, TissueSpec, build_tissue, write_data  # noqa: E402
+from cellsph.runs.states import chain_variables  # noqa: E402
 
 
 def run(data: Path, cells: str, nw: int, steps: int, nprocs: int, out: Path,
@@ -95,10 +104,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--big-steps", type=int, default=300, help="steps of the strong-scaling runs (default %(default)s)")
     ap.add_argument("--weak-rings", type=int, nargs=2, default=[4, 6], help="weak scaling: the 1-rank and the "
                     "2-rank tissue (default 4 6: 61 and 127 cells)")
+    ap.add_argument("--steady", type=Path, default=REPO / "runs" / "report" / "tissue",
+                    help="the sweeps whose steady fresh states the 'steady' runs start from (default %(default)s)")
     ap.add_argument("-o", "--output", type=Path, help="markdown file to write")
     ap.add_argument("--json", type=Path, help="also write the figures as JSON (read by cellsph-report part 4)")
     ns = ap.parse_args(argv)
     cell_steps = ns.cell_steps or 30 * ns.steps
+    ncells = lambda rr: 1 + 3 * rr * (rr + 1)  # noqa: E731
     lines = ["# A tissue's cost against the single cell, and its scaling", "",
              f"Measured {datetime.date.today().isoformat()} by `scripts/bench_tissue.py --nw {ns.nw} --steps {ns.steps} "
              f"--repeats {ns.repeats}` (the single cell {cell_steps} steps) on this machine ({len(__import__('os').sched_getaffinity(0))} usable cores): the fresh "
@@ -112,13 +124,27 @@ def main(argv: list[str] | None = None) -> int:
         small, big = build(tmp, ns.rings, ns.nw), build(tmp, ns.big_rings, ns.nw)
         apart = build(tmp, ns.rings, ns.nw, gap=APART)
         w1, w2 = build(tmp, ns.weak_rings[0], ns.nw), build(tmp, ns.weak_rings[1], ns.nw)
-        res: dict[str, list[dict]] = {k: [] for k in ("cell", "tissue", "apart", "big1", "big2", "weak1", "weak2")}
+        ladder = [r for r in (1, 2) if r < ns.rings]
+        lad = {r: build(tmp, r, ns.nw, gap=APART) for r in ladder}
+        # the steady fresh states (a state's final.data, continued as --chain continues it; tol 0: never steady)
+        srcs = {"cell_steady": (ns.steady / f"cell{ns.nw}" / "fresh" / "final.data", "no"),
+                "tissue_steady": (ns.steady / f"r{ns.rings}" / "fresh" / "final.data", "yes")}
+        steady = all(src.is_file() and (src.parent / "final.txt").is_file() for src, _ in srcs.values())
+        keys = ["cell", "tissue", "apart", "big1", "big2", "weak1", "weak2"] + [f"apart{r}" for r in ladder] + \
+            (list(srcs) if steady else [])
+        res: dict[str, list[dict]] = {k: [] for k in keys}
         for r in range(ns.repeats):
             res["cell"].append(run(single, "no", ns.nw, cell_steps, 1, tmp / "o"))
             res["tissue"].append(run(small, "yes", ns.nw, ns.steps, 1, tmp / "o"))
-            # (no lamellae, and their bond type keeps the decks' rest length x0: pair cellwall/lj's element
-            # reach is 1.5 x the longest bond type's rest length)
             res["apart"].append(run(apart, "yes", ns.nw, ns.steps, 1, tmp / "o"))
+            for rr in ladder:
+                n = ncells(rr)
+                res[f"apart{rr}"].append(run(lad[rr], "yes", ns.nw, ns.steps * ncells(ns.rings) // n, 1, tmp / "o"))
+            if steady:
+                for key, (src, cells) in srcs.items():
+                    extra = {k: v for k, v in chain_variables({}, src).items() if k not in ("datafile", "start")}
+                    res[key].append(run(src, cells, ns.nw, cell_steps if cells == "no" else ns.steps, 1, tmp / "o",
+                                        extra={**extra, "tol": "0"}))
             res["big1"].append(run(big, "yes", ns.nw, ns.big_steps, 1, tmp / "o"))
             res["big2"].append(run(big, "yes", ns.nw, ns.big_steps, 2, tmp / "o"))
             res["weak1"].append(run(w1, "yes", ns.nw, ns.steps, 1, tmp / "o"))
@@ -129,14 +155,15 @@ def main(argv: list[str] | None = None) -> int:
         return 1e9 * x["t"] * ranks / (x["steps"] * x["atoms"])
 
     med = statistics.median
-    ncells = lambda rr: 1 + 3 * rr * (rr + 1)  # noqa: E731
     lines += ["| run | cells | atoms | ranks | us per step | ns per atom-step (x ranks) | ghosts per rank | Comm |",
               "|---|---|---|---|---|---|---|---|"]
     table = []
-    for key, cells, ranks in (("cell", 1, 1), ("tissue", ncells(ns.rings), 1), ("apart", ncells(ns.rings), 1),
-                              ("big1", ncells(ns.big_rings), 1),
-                              ("big2", ncells(ns.big_rings), 2), ("weak1", ncells(ns.weak_rings[0]), 1),
-                              ("weak2", ncells(ns.weak_rings[1]), 2)):
+    order = [("cell", 1, 1), ("tissue", ncells(ns.rings), 1)] + \
+        [(f"apart{rr}", ncells(rr), 1) for rr in ladder] + [("apart", ncells(ns.rings), 1)] + \
+        ([("cell_steady", 1, 1), ("tissue_steady", ncells(ns.rings), 1)] if steady else []) + \
+        [("big1", ncells(ns.big_rings), 1), ("big2", ncells(ns.big_rings), 2), ("weak1", ncells(ns.weak_rings[0]), 1),
+         ("weak2", ncells(ns.weak_rings[1]), 2)]
+    for key, cells, ranks in order:
         v = res[key]
         table.append({"run": key, "cells": cells, "atoms": v[0]["atoms"], "ranks": ranks,
                       "us_step": med(1e6 * x["t"] / x["steps"] for x in v), "ns_atom_step": med(per(x, ranks) for x in v),
@@ -145,6 +172,12 @@ def main(argv: list[str] | None = None) -> int:
                      f"{med(per(x, ranks) for x in v):.1f} | {med(x['ghost'] for x in v):.0f} | "
                      f"{100 * med(x['comm'] for x in v):.1f} % |")
     ratios = [per(t) / per(c) for t, c in zip(res["tissue"], res["cell"])]
+    steady_ratios = [per(t) / per(c) for t, c in zip(res["tissue_steady"], res["cell_steady"])] if steady else []
+    lad_rows = [{"cells": ncells(rr), "ratio": med(per(a) / per(c) for a, c in zip(res[f"apart{rr}"], res["cell"]))}
+                for rr in ladder]
+    lad_text = ", ".join("{}: {:.2f}x".format(x["cells"], x["ratio"]) for x in
+                         lad_rows + [{"cells": ncells(ns.rings), "ratio": med(per(a) / per(c) for a, c in
+                                                                            zip(res["apart"], res["cell"]))}])
     apart_ratios = [per(a) / per(c) for a, c in zip(res["apart"], res["cell"])]
     speeds = [a["t"] / b["t"] for a, b in zip(res["big1"], res["big2"])]
     ratio, speed = med(ratios), med(speeds)
@@ -152,6 +185,12 @@ def main(argv: list[str] | None = None) -> int:
     lines += ["", f"* Per atom-step, the {ncells(ns.rings)}-cell tissue costs **{ratio:.2f}x** the single cell on 1 rank "
               f"(paired: {', '.join(f'{x:.2f}' for x in ratios)}); the same cells {APART:g} x0 apart (no two "
               f"interact): **{med(apart_ratios):.2f}x** (paired: {', '.join(f'{x:.2f}' for x in apart_ratios)}).",
+              f"* Cells that never meet, against their number (cold start, / the single cell): "
+              f"{lad_text}.",
+              (f"* From the steady fresh states (the sweeps' `final.data`): the {ncells(ns.rings)}-cell tissue costs "
+               f"**{med(steady_ratios):.2f}x** the single cell (paired: {', '.join(f'{x:.2f}' for x in steady_ratios)})."
+               if steady else f"* Steady fresh states: not measured ({ns.steady} has no finished cell{ns.nw} and "
+               f"r{ns.rings} fresh state)."),
               f"* Strong scaling, {res['big1'][0]['atoms']} atoms ({ncells(ns.big_rings)} cells): 2-rank speed-up "
               f"**{speed:.2f}**, parallel efficiency **{100 * speed / 2:.0f} %** (paired: "
               f"{', '.join(f'{x:.2f}' for x in speeds)}).",
@@ -167,6 +206,9 @@ def main(argv: list[str] | None = None) -> int:
                                        "cell_steps": cell_steps, "repeats": ns.repeats, "rows": table,
                                        "cells": ncells(ns.rings), "ratio": ratio, "ratios": ratios,
                                        "apart_ratio": med(apart_ratios), "apart_ratios": apart_ratios,
+                                       "ladder": lad_rows,
+                                       "steady_ratio": med(steady_ratios) if steady else None,
+                                       "steady_ratios": steady_ratios,
                                        "big_atoms": res["big1"][0]["atoms"], "speedup": speed, "speedups": speeds,
                                        "weak": weak}, indent=1) + "\n")
         print(f"bench_tissue: wrote {ns.json}")

@@ -119,7 +119,8 @@ def command(out: Path, sw: Sweep, tiny: bool) -> list[str]:
 
 def bench_command(out: Path, tiny: bool) -> list[str]:
     cmd = [sys.executable, str(REPO_ROOT / "scripts" / "bench_tissue.py"), "--nw", str(NW),
-           "--json", str(Path(out) / "tissue" / "bench.json"), "-o", str(Path(out) / "tissue" / "bench.md")]
+           "--json", str(Path(out) / "tissue" / "bench.json"), "-o", str(Path(out) / "tissue" / "bench.md"),
+           "--steady", str(Path(out) / "tissue")]
     if tiny:
         cmd += ["--steps", "100", "--cell-steps", "500", "--repeats", "1", "--rings", "1", "--big-rings", "2",
                 "--big-steps", "50", "--weak-rings", "1", "2"]
@@ -318,7 +319,17 @@ def write(r: Part4, outdir: Path, stem: str) -> list[str]:
             lines.append(f"| {row['run']} | {row['cells']} | {row['atoms']} | {row['ranks']} | {row['us_step']:.1f} | "
                          f"{row['ns_atom_step']:.1f} | {row['ghosts']:.0f} | {100 * row['comm']:.1f} % |")
         lines += ["", f"* Per atom-step, the {b['cells']}-cell tissue costs **{b['ratio']:.2f}x** the single cell on "
-                  f"1 rank (paired: {', '.join(f'{x:.2f}' for x in b['ratios'])}).",
+                  f"1 rank from the built cells (cold start; paired: {', '.join(f'{x:.2f}' for x in b['ratios'])})."]
+        if b.get("steady_ratio") is not None:
+            lines.append(f"* From the steady fresh states of the sweeps: **{b['steady_ratio']:.2f}x** (paired: "
+                         f"{', '.join(f'{x:.2f}' for x in b['steady_ratios'])}).")
+        if b.get("ladder"):
+            lad = ", ".join(f"{x['cells']} cells {x['ratio']:.2f}x" for x in b["ladder"])
+            lines.append(f"* Cells that never meet (5 x0 apart, no lamellae), against their number: {lad}, "
+                         f"{b['cells']} cells {b['apart_ratio']:.2f}x the single cell; the tissue costs "
+                         f"{b['ratio'] / b['apart_ratio']:.2f}x its cells set apart (their interactions: lamellae, "
+                         "wall-wall contacts, the neighbour lists of cells that touch).")
+        lines += [
                   f"* Strong scaling, {b['big_atoms']} atoms: 2-rank speed-up **{b['speedup']:.2f}**, parallel "
                   f"efficiency **{100 * b['speedup'] / 2:.0f} %**.",
                   f"* Weak scaling (cells per rank fixed): efficiency **{100 * b['weak']:.0f} %**.", ""]
@@ -339,6 +350,8 @@ def headline(r: Part4) -> str:
         bits.append(f"{sw.title}: {len(t)} states, {violations(t)} integrity violations, stage-2 masses on target "
                     f"to {dev:.1e}")
     if r.bench:
-        bits.append(f"cost {r.bench['ratio']:.2f}x the single cell per atom-step, 2-rank speed-up "
+        steady = r.bench.get("steady_ratio")
+        bits.append(f"cost {r.bench['ratio']:.2f}x the single cell per atom-step"
+                    + (f" ({steady:.2f}x from the steady states)" if steady is not None else "") + ", 2-rank speed-up "
                     f"{r.bench['speedup']:.2f} at {r.bench['big_atoms']} atoms")
     return "tissue: " + ("; ".join(bits) if bits else "not run")
