@@ -74,6 +74,23 @@ def test_escaped_fluid_and_crossing_walls_are_counted(tmp_path: Path) -> None:
     assert cells[1].fluid_in_other > 0          # (and the spike cuts off some of cell 3's own fluid)
 
 
+def test_each_cell_has_the_mean_pressure_of_its_own_fluid(tmp_path: Path) -> None:
+    t = T.build_tissue(T.TissueSpec(cell=CellSpec(n_w=NW), rings=1))
+    data = T.write_data(t, tmp_path / "t.data")
+    # cell m's fluid particles at 1000 m Pa +- 50 Pa, its wall at 1e9 Pa (walls must not count)
+    alt = np.where(np.arange(len(t.types)) % 2 == 0, 50.0, -50.0)
+    p = np.where(t.types == T.FLUID_TYPE, 1000.0 * t.molecule + alt, 1e9)
+    dump = write_dump(tmp_path / "p.lammpstrj", [(0, t.xy)], t, box=BOX, extra={"d_pressure": [p]})
+    cells = _measure(data, dump)
+    for c in cells:
+        fl = (t.molecule == c.mol) & (t.types == T.FLUID_TYPE)
+        assert c.pressure == pytest.approx(p[fl].mean(), rel=1e-12)
+        assert abs(c.pressure - 1000.0 * c.mol) <= 50.0
+    # without a pressure column there is none to report
+    plain = write_dump(tmp_path / "n.lammpstrj", [(0, t.xy)], t, box=BOX)
+    assert all(math.isnan(c.pressure) for c in _measure(data, plain))
+
+
 def test_quartiles() -> None:
     assert quartiles(np.array([1.0, 2.0, 3.0, 4.0, 5.0])) == (3.0, 2.0, 4.0)
     assert all(math.isnan(v) for v in quartiles(np.zeros(0)))

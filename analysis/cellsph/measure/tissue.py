@@ -42,6 +42,7 @@ class TissueCell:
     fluid_in_other: int      #: its fluid particles inside another cell's polygon
     wall_in_other: int       #: its wall particles inside another cell's polygon
     polygon: np.ndarray      #: (n, 2) its wall in ring order (m)
+    pressure: float = float("nan")    #: mean pressure of its fluid particles (Pa; NaN if the frame has none)
 
     def row(self) -> dict[str, float | int]:
         """The cell as a row of :data:`TISSUE_COLUMNS`."""
@@ -50,12 +51,12 @@ class TissueCell:
                 "A_m2": s.area, "P_m": s.perimeter, "D_m": s.diameter, "R": s.roundness, "EL": s.elongation,
                 "C": s.compactness, "xc_m": s.xc, "yc_m": s.yc, "fluid_mass_kg": self.fluid_mass,
                 "fluid_outside": self.fluid_outside, "fluid_in_other": self.fluid_in_other,
-                "wall_in_other": self.wall_in_other}
+                "wall_in_other": self.wall_in_other, "Pmean_Pa": self.pressure}
 
 
 #: columns of ``cellsph-analyse tissue`` (units: m, m^2, kg; counts of particles)
 TISSUE_COLUMNS = ["mol", "interior", "neighbours", "A_m2", "P_m", "D_m", "R", "EL", "C", "xc_m", "yc_m",
-                  "fluid_mass_kg", "fluid_outside", "fluid_in_other", "wall_in_other"]
+                  "fluid_mass_kg", "fluid_outside", "fluid_in_other", "wall_in_other", "Pmean_Pa"]
 
 
 def cell_rings(top: Topology) -> dict[int, np.ndarray]:
@@ -121,6 +122,7 @@ def measure_tissue(top: Topology, frame: Frame) -> list[TissueCell]:
     rows = np.array([index[int(i)] for i in top.ids])
     xy = frame.xy[rows]
     mass = frame.mass[rows] if frame.mass is not None else None
+    press = frame.pressure[rows] if frame.pressure is not None else None
     polys = {}
     for m, ring in rings.items():
         k = np.searchsorted(top.ids, ring)
@@ -151,7 +153,8 @@ def measure_tissue(top: Topology, frame: Frame) -> list[TissueCell]:
             fluid_mass=float(mass[fluid].sum()) if mass is not None else float("nan"),
             neighbours=len(nbrs.get(m, ())), interior=bool(interior),
             fluid_outside=int(np.count_nonzero(~inside)), fluid_in_other=int(np.count_nonzero(in_other)),
-            wall_in_other=int(np.count_nonzero(wall_other)), polygon=poly))
+            wall_in_other=int(np.count_nonzero(wall_other)), polygon=poly,
+            pressure=float(press[fluid].mean()) if press is not None and fluid.any() else float("nan")))
     return cells
 
 

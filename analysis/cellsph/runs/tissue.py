@@ -32,9 +32,9 @@ MASS_COL, Z_COL, H_COL = 14, 16, 17
 
 STATE_COLUMNS = (["state", "stage", "X/X0", "tissue_A/A0"]
                  + [f"{q}_{k}" for q in RATIOS for k in ("median", "q1", "q3", "interior", "boundary")]
-                 + ["mass_deviation", "Pmean_Pa", "fluid_outside", "fluid_in_other", "wall_in_other",
+                 + ["mass_deviation", "Pmean_Pa", "Pcell_median_Pa", "fluid_outside", "fluid_in_other", "wall_in_other",
                     "steps", "wall_time_s", "steady"])
-CELL_COLUMNS = ["state", "cell", "interior", "X/X0"] + list(RATIOS) + ["Z_m", "h_m"]
+CELL_COLUMNS = ["state", "cell", "interior", "X/X0"] + list(RATIOS) + ["Z_m", "h_m", "Pmean_Pa"]
 
 
 def tissue_data(out: Path, rings: int, nw: int, jitter: float = 0.01) -> Path:
@@ -88,6 +88,7 @@ def tissue_rows(out: Path, states: Sequence, data: Path) -> tuple[list[dict], li
                         f"{q}_interior": quartiles(v[interior])[0], f"{q}_boundary": quartiles(v[~interior])[0]})
         wt = out / s.name / "wall_time.txt"
         row.update({"mass_deviation": f["massdev"], "Pmean_Pa": f["Pmean"],
+                    "Pcell_median_Pa": quartiles(np.array([c.pressure for c in measured]))[0],
                     "fluid_outside": sum(c.fluid_outside for c in measured),
                     "fluid_in_other": sum(c.fluid_in_other for c in measured),
                     "wall_in_other": sum(c.wall_in_other for c in measured),
@@ -98,7 +99,7 @@ def tissue_rows(out: Path, states: Sequence, data: Path) -> tuple[list[dict], li
             crows.append({"state": s.name, "cell": int(c[0]), "interior": int(interior[k]),
                           "X/X0": c[MASS_COL] / ref[k, MASS_COL] if s.stage == 1 else c[MASS_COL + 1],
                           **{q: c[col] / ref[k, col] for q, col in RATIOS.items()},
-                          "Z_m": c[Z_COL], "h_m": c[H_COL]})
+                          "Z_m": c[Z_COL], "h_m": c[H_COL], "Pmean_Pa": measured[k].pressure})
         panels.append((f"{s.name}  X/X0 = {x:.2f}", [c.polygon for c in measured]))
     return srows, crows, panels
 

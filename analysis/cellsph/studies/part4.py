@@ -234,14 +234,23 @@ def interior_table(t: dict[str, dict[str, str]], states: Sequence[str]) -> list[
     return lines
 
 
+def _kpa(v: str | float | None) -> float | None:
+    """A pressure column (Pa) in kPa; None (printed '-') where a table written before it lacks it."""
+    try:
+        return float(v) / 1e3
+    except (TypeError, ValueError):
+        return None
+
+
 def integrity_table(t: dict[str, dict[str, str]], states: Sequence[str]) -> list[str]:
     lines = ["| state | fluid outside its cell | fluid in another | wall in another | largest mass deviation | "
-             "mean P (kPa) | steps | wall time (s) |", "|---|---|---|---|---|---|---|---|"]
+             "mean P (kPa) | median cell's P (kPa) | steps | wall time (s) |", "|---|---|---|---|---|---|---|---|---|"]
     for k in states:
         if k in t:
             r = t[k]
             lines.append(f"| {k} | {r['fluid_outside']} | {r['fluid_in_other']} | {r['wall_in_other']} | "
-                         f"{_f(r['mass_deviation'], '.2e')} | {_f(float(r['Pmean_Pa']) / 1e3, '.1f')} | {r['steps']} | "
+                         f"{_f(r['mass_deviation'], '.2e')} | {_f(float(r['Pmean_Pa']) / 1e3, '.1f')} | "
+                         f"{_f(_kpa(r.get('Pcell_median_Pa')), '.1f')} | {r['steps']} | "
                          f"{_f(r.get('wall_time_s'), '.0f')} |")
     return lines
 
