@@ -127,6 +127,21 @@ def test_runner_runs_a_tissue_through_two_states(tmp_path: Path) -> None:
     assert len(cells) == 14 and sum(int(c["interior"]) for c in cells) == 2
     assert (out / "tissue.png").stat().st_size > 0
     assert (out / "tissue_r1_nw40.data").is_file()
+    # each cell's mean fluid pressure, and the median cell's
+    pcell = sorted(float(c["Pmean_Pa"]) for c in cells if c["state"] == "fresh")
+    assert float(fresh["Pcell_median_Pa"]) == pytest.approx(pcell[3], rel=1e-12)    # the median of 7
+    assert all(1e5 < p < 3e5 for p in pcell)    # the fresh cells near their 200 kPa turgor
+    # --tables writes the same tables again from the finished states, and runs nothing
+    before = (out / "tissue_states.csv").read_text(), (out / "tissue_cells.csv").read_text()
+    (out / "tissue_states.csv").unlink()
+    again = subprocess.run([str(BIN / "cellsph-run-states"), "--out", str(out), "--tissue", "1", "--nw", str(NW),
+                            "--states", "fresh,moisture_060", "--tables", "--no-figures"],
+                           capture_output=True, text=True, timeout=120)
+    assert again.returncode == 0 and "running" not in again.stdout, again.stdout + again.stderr
+    assert ((out / "tissue_states.csv").read_text(), (out / "tissue_cells.csv").read_text()) == before
+    missing = subprocess.run([str(BIN / "cellsph-run-states"), "--out", str(out), "--tissue", "1", "--nw", str(NW),
+                              "--states", "fresh,moisture_040", "--tables"], capture_output=True, text=True)
+    assert missing.returncode == 2 and "moisture_040" in missing.stderr
     # --chain is a single cell's
     bad = subprocess.run([str(BIN / "cellsph-run-states"), "--out", str(out), "--tissue", "1", "--chain"],
                          capture_output=True, text=True)

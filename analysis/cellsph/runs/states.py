@@ -293,6 +293,9 @@ def main(argv: Sequence[str] | None = None) -> int:
                     ".cells file; every deck with -var cells yes -var cellshape built); the outputs of --tissue")
     ap.add_argument("--tissue-seed", type=int, default=1, help="with --voronoi: the seed of its seeds (default %(default)s)")
     ap.add_argument("--fresh", action="store_true", help="discard earlier results of these states")
+    ap.add_argument("--tables", action="store_true",
+                    help="run nothing: write the tables (and figures) again from the finished states in --out, "
+                         "whatever decks made them (after the analysis changed)")
     ap.add_argument("--no-figures", action="store_true", help="write the tables only")
     ap.add_argument("--quiet", action="store_true", help="no live progress inside a state (on a terminal a bar "
                     "per state; otherwise a line per minute with the step, the steady-state distance and the time left)")
@@ -352,6 +355,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
 
     t_all = time.perf_counter()
+    if ns.tables:
+        unfinished = [s.name for s in states if not (out / s.name / "final.txt").is_file()]
+        if unfinished:
+            print(f"cellsph-run-states: error: --tables needs every state finished; {out} has no result of "
+                  f"{', '.join(unfinished)}", file=sys.stderr)
+            return 2
+        return write_tables(ns, out, states, data, t_all)
     data_hash = hashlib.sha256(data.read_bytes()).hexdigest()[:16]
     sources = files_hash(STAMP_GLOBS)
     todo = []
@@ -454,6 +464,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         for e in errors:
             print(f"cellsph-run-states: error: {e}", file=sys.stderr)
         return 1
+    return write_tables(ns, out, states, data, t_all)
+
+
+def write_tables(ns: argparse.Namespace, out: Path, states: list[State], data: Path, t_all: float) -> int:
+    """The sweep's tables and figures from its finished states; the command's exit code."""
     try:
         if ns.tissue is not None or ns.voronoi is not None:
             from .tissue import tissue_rows, write_tissue_outputs
