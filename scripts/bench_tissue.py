@@ -114,7 +114,7 @@ def main(argv: list[str] | None = None) -> int:
     lines = ["# A tissue's cost against the single cell, and its scaling", "",
              f"Measured {datetime.date.today().isoformat()} by `scripts/bench_tissue.py --nw {ns.nw} --steps {ns.steps} "
              f"--repeats {ns.repeats}` (the single cell {cell_steps} steps) on this machine ({len(__import__('os').sched_getaffinity(0))} usable cores): the fresh "
-             "deck, cold start, medians of LAMMPS' loop times of interleaved runs (the script's docstring says what each "
+             "deck, cold start (the *_steady runs: from the sweeps' steady fresh states), medians of LAMMPS' loop times of interleaved runs (the script's docstring says what each "
              "run is). Ghosts: LAMMPS' `Nghost` average per rank; Comm: its share of the loop.", ""]
     with tempfile.TemporaryDirectory() as td:
         tmp = Path(td)
