@@ -4,6 +4,7 @@ uninterrupted run bit for bit; cellsph-run-states resumes an interrupted sweep t
 from __future__ import annotations
 
 import csv
+import re
 import shutil
 import subprocess
 import sys
@@ -12,6 +13,7 @@ from pathlib import Path
 import pytest
 
 from cellsph.runs.launch import newest_restart, restart_step
+from cellsph.runs.states import loop_time
 from helpers import INPUTS, run_lmp
 
 BIN = Path(sys.executable).parent
@@ -96,11 +98,17 @@ def test_interrupted_sweep_resumes_to_the_same_table(tmp_path) -> None:
         (d / "restart.b").unlink()
         assert restart_step(newest_restart(d)) == 2000
     (cut / "states.csv").unlink()
+    before = {s: loop_time((cut / s / "log.lammps").read_text()) for s in ("fresh", "moisture_060")}
     res = _sweep(cut, 6000)
     assert res.returncode == 0, res.stderr
     assert res.stdout.count("resumed, 6000 steps") == 2
     assert _table(cut / "states.csv") == _table(tmp_path / "ref" / "states.csv")
     for state in ("fresh", "moisture_060"):
+        # the state's wall time: the resuming call's (printed to 0.1 s) and the loop times of the
+        # interrupted one, which its log holds
+        call = float(re.search(rf"{state}\s+resumed, \d+ steps, .*?, ([0-9.]+) s:", res.stdout).group(1))
+        wall = float((cut / state / "wall_time.txt").read_text())
+        assert before[state] > 0.06 and wall == pytest.approx(call + before[state], abs=0.051), (state, wall, call)
         for f in (*FINAL_FILES, "dump.lammpstrj", "steady.txt"):
             assert (cut / state / f).read_bytes() == (tmp_path / "ref" / state / f).read_bytes(), (state, f)
 

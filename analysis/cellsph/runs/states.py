@@ -23,6 +23,7 @@ import csv
 import hashlib
 import json
 import os
+import re
 import subprocess
 import sys
 import threading
@@ -132,12 +133,21 @@ def run_state(state: State, out: Path, nprocs: int, variables: dict[str, str], m
     """Run (or resume) one state with MPI stack ``mpi`` (default: this environment's); returns
     (wall time of this call in s, resumed?)."""
     outdir = out / state.name
+    log = outdir / "log.lammps"
+    earlier = loop_time(log.read_text()) if log.is_file() else 0.0
     res = run_deck(state.name, outdir, variables, nprocs, progress=progress, position=position, mpi=mpi)
     if res.error is not None:
         raise RuntimeError(f"state {state.name} failed: {res.error}")
-    # a resumed state records the time of the call that finished it
-    (outdir / "wall_time.txt").write_text(f"{res.wall_s:.3f}\n")
+    # a resumed state records the time of the call that finished it and the LAMMPS loop times of the
+    # calls before it, which its log.lammps (appended to by every call) holds
+    wall = res.wall_s + (earlier if res.resumed else 0.0)
+    (outdir / "wall_time.txt").write_text(f"{wall:.3f}\n")
     return res.wall_s, res.resumed
+
+
+def loop_time(log_text: str) -> float:
+    """LAMMPS' loop times (s) summed over the runs of a log (``Loop time of T on N procs ...``)."""
+    return sum(float(t) for t in re.findall(r"^Loop time of ([0-9.eE+-]+) on ", log_text, re.M))
 
 
 #: the files that decide a state's result besides its variables and data file
