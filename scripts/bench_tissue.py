@@ -175,10 +175,9 @@ def main(argv: list[str] | None = None) -> int:
     steady_ratios = [per(t) / per(c) for t, c in zip(res["tissue_steady"], res["cell_steady"])] if steady else []
     lad_rows = [{"cells": ncells(rr), "ratio": med(per(a) / per(c) for a, c in zip(res[f"apart{rr}"], res["cell"]))}
                 for rr in ladder]
-    lad_text = ", ".join("{}: {:.2f}x".format(x["cells"], x["ratio"]) for x in
-                         lad_rows + [{"cells": ncells(ns.rings), "ratio": med(per(a) / per(c) for a, c in
-                                                                            zip(res["apart"], res["cell"]))}])
     apart_ratios = [per(a) / per(c) for a, c in zip(res["apart"], res["cell"])]
+    lad_text = ", ".join("{}: {:.2f}x".format(x["cells"], x["ratio"]) for x in
+                         lad_rows + [{"cells": ncells(ns.rings), "ratio": med(apart_ratios)}])
     speeds = [a["t"] / b["t"] for a, b in zip(res["big1"], res["big2"])]
     ratio, speed = med(ratios), med(speeds)
     weak = med(per(a) / per(b, 2) for a, b in zip(res["weak1"], res["weak2"]))
