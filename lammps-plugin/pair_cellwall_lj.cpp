@@ -160,6 +160,17 @@ void PairCellwallLJ::compute(int eflag, int vflag)
   if (hcut_h0 > 0.0) cut_scale = *hcut_h / hcut_h0;
   if (virtual_flag) find_partners();
   if (ref_mode && !ref_ready) record_partners();
+  // most steps need the forces alone: the lean loop gives the same forces, bit for bit
+  if (!evflag && !ref_mode && newton_pair) {
+    if (virtual_flag) {
+      if (permol) eval_forces<1, 1>();
+      else eval_forces<1, 0>();
+    } else {
+      if (permol) eval_forces<0, 1>();
+      else eval_forces<0, 0>();
+    }
+    return;
+  }
   const tagint *tag = atom->tag;
   // 'permolecule yes': atoms of unlike types (fluid and wall) meet only within one molecule (cell)
   const tagint *molecule = permol ? atom->molecule : nullptr;
@@ -245,6 +256,158 @@ void PairCellwallLJ::compute(int eflag, int vflag)
   }
 
   if (vflag_fdotr) virial_fdotr_compute();
+}
+
+/* ----------------------------------------------------------------------
+   the forces of compute() without energy, virial, load or references: the
+   same operations in the same order (so the same bits), with each type
+   pair's coefficients gathered once and atom i's force summed in registers.
+   Needs newton_pair on.  Atom i is never the partner p of a midpoint met
+   through one of its own pairs (p has the wall's type, i the other's), so
+   every force on i within its loop is a direct or a midpoint term of i.
+------------------------------------------------------------------------- */
+
+template <int VIRT, int PERMOL> void PairCellwallLJ::eval_forces()
+{
+  double **x = atom->x;
+  double **f = atom->f;
+  const int *type = atom->type;
+  const tagint *tag = atom->tag;
+  const tagint *molecule = atom->molecule;
+  const double *special_lj = force->special_lj;
+  const int ntypes = atom->ntypes;
+  const int nt1 = ntypes + 1;
+  const int inum = list->inum;
+  const int *ilist = list->ilist;
+  const int *numneigh = list->numneigh;
+  int **firstneigh = list->firstneigh;
+  const bigint ntagv = (bigint) vstart.size() - 1;
+
+  tcoef.resize((size_t) nt1 * nt1);
+  for (int it = 1; it <= ntypes; it++)
+    for (int jt = 1; jt <= ntypes; jt++) {
+      TypeCoef &c = tcoef[(size_t) it * nt1 + jt];
+      c.cutsq = cutsq[it][jt];
+      c.f0r = f0rep[it][jt];
+      c.f0a = f0att[it][jt];
+      c.a = r0[it][jt];
+      c.asq = c.a * c.a;
+      c.ca = cut_att[it][jt] * cut_scale;
+      c.att = (c.f0a > 0.0 && c.ca > c.a) ? 1 : 0;
+      c.virt = (VIRT && it != jt && (c.f0r > 0.0 || virtual_att)) ? 1 : 0;
+      c.va = r0v[it][jt];
+      c.vasq = c.va * c.va;
+      c.vatt = (virtual_att && c.f0a > 0.0 && c.ca > c.va) ? 1 : 0;
+      const double reach = c.vatt ? c.ca : c.va;
+      c.vlim = reach + 0.5 * lmax;
+      c.vreachsq = reach * reach;
+    }
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const double xtmp = x[i][0], ytmp = x[i][1], ztmp = x[i][2];
+    double fxi = f[i][0], fyi = f[i][1], fzi = f[i][2];
+    const int itype = type[i];
+    const TypeCoef *crow = &tcoef[(size_t) itype * nt1];
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+
+    for (int jj = 0; jj < jnum; jj++) {
+      int j = jlist[jj];
+      const double factor_lj = special_lj[sbmask(j)];
+      j &= NEIGHMASK;
+      const int jtype = type[j];
+      if (PERMOL && itype != jtype && molecule[i] != molecule[j]) continue;
+      const double delx = xtmp - x[j][0];
+      const double dely = ytmp - x[j][1];
+      const double delz = ztmp - x[j][2];
+      const double rsq = delx * delx + dely * dely + delz * delz;
+      const TypeCoef &c = crow[jtype];
+      if (rsq >= c.cutsq) continue;
+      const double r = std::sqrt(rsq);
+
+      // direct contact (contact_law with b = a, no energy)
+      if (factor_lj > 0.0 && r > 0.0) {
+        double fmag = 0.0;
+        if (r <= c.a) {
+          const double q2 = c.asq / (r * r);
+          const double q4 = q2 * q2;
+          fmag = c.f0r * (q4 * q4 - q4) / r;
+        } else if (c.att && r > c.a && r < c.ca) {
+          const double q2 = c.asq / (r * r);
+          const double q4 = q2 * q2;
+          fmag = c.f0a * (q4 * q4 - q4) / r;
+        }
+        if (fmag != 0.0) {
+          const double fpair = factor_lj * fmag / r;
+          fxi += delx * fpair;
+          fyi += dely * fpair;
+          fzi += delz * fpair;
+          f[j][0] -= delx * fpair;
+          f[j][1] -= dely * fpair;
+          f[j][2] -= delz * fpair;
+        }
+      }
+
+      // virtual midpoints (virtual_contacts without energy or references)
+      if (!VIRT || !c.virt || r >= c.vlim) continue;
+      for (int side = 0; side < 2; side++) {
+        const int w = side ? j : i;
+        const int o = side ? i : j;
+        const tagint tw = tag[w];
+        if (tw > ntagv - 1 || tw < 0) continue;
+        for (bigint m = vstart[tw]; m < vstart[tw + 1]; m++) {
+          const int p = vpidx[(size_t) w * vmaxp + (size_t) (m - vstart[tw])];
+          if (p < 0) continue;
+          if (type[p] != type[w]) continue;
+          if (PERMOL && molecule[p] != molecule[w]) continue;
+          const double ex = x[p][0] - x[w][0], ey = x[p][1] - x[w][1], ez = x[p][2] - x[w][2];
+          const double mx = x[w][0] + 0.5 * ex, my = x[w][1] + 0.5 * ey, mz = x[w][2] + 0.5 * ez;
+          const double dx = x[o][0] - mx, dy = x[o][1] - my, dz = x[o][2] - mz;
+          const double dsq = dx * dx + dy * dy + dz * dz;
+          if (dsq >= c.vreachsq || dsq == 0.0) continue;
+          if (ex * ex + ey * ey + ez * ez > lmax * lmax)
+            error->one(FLERR, "Pair cellwall/lj virtual: element {}-{} is longer than {} = "
+                       "1.5 x the bond equilibrium length", tw, vpartner[m], lmax);
+          const double d = std::sqrt(dsq);
+          double fv;
+          if (c.vatt) {
+            double fmag;
+            contact_law(c.f0r, c.f0a, c.va, c.va, c.ca, true, d, fmag, false);
+            fv = fmag / d;
+          } else if (d > c.va) {
+            continue;
+          } else {
+            const double q2 = c.vasq / dsq;
+            const double q4 = q2 * q2;
+            fv = c.f0r * (q4 * q4 - q4) / dsq;
+          }
+          const double fx = dx * fv, fy = dy * fv, fz = dz * fv;
+          if (side) {    // o = i
+            fxi += fx;
+            fyi += fy;
+            fzi += fz;
+            f[w][0] -= 0.5 * fx;
+            f[w][1] -= 0.5 * fy;
+            f[w][2] -= 0.5 * fz;
+          } else {    // w = i
+            f[o][0] += fx;
+            f[o][1] += fy;
+            f[o][2] += fz;
+            fxi -= 0.5 * fx;
+            fyi -= 0.5 * fy;
+            fzi -= 0.5 * fz;
+          }
+          f[p][0] -= 0.5 * fx;
+          f[p][1] -= 0.5 * fy;
+          f[p][2] -= 0.5 * fz;
+        }
+      }
+    }
+    f[i][0] = fxi;
+    f[i][1] = fyi;
+    f[i][2] = fzi;
+  }
 }
 
 /* ----------------------------------------------------------------------

@@ -99,6 +99,18 @@ class PairCellwallLJ : public Pair {
  private:
   // forces of the virtual midpoints met through the listed pair (i, j)
   void virtual_contacts(int, int, int, int, double, int, bool);
+
+  // the forces alone (no energy, virial, load or per-pair references): the loop of most steps,
+  // with the coefficients of each type pair gathered once per step
+  struct TypeCoef {
+    double cutsq, f0r, f0a, a, asq, ca;    // direct law: repulsion below a, attraction a < r < ca
+    int att;                               // 1: the direct law attracts
+    int virt;                              // 1: the pair meets the other's virtual midpoints
+    int vatt;                              // 1: the midpoints attract as well
+    double va, vasq, vlim, vreachsq;       // midpoints: r0v, r0v^2, reach + lmax/2, reach^2
+  };
+  std::vector<TypeCoef> tcoef;
+  template <int VIRT, int PERMOL> void eval_forces();
 };
 
 }    // namespace LAMMPS_NS

@@ -13,7 +13,7 @@ import pytest
 from cellsph.measure.geometry import points_inside
 from cellsph.model import tissue as T
 from cellsph.model.builder import CellSpec
-from helpers import INPUTS, run_state
+from helpers import INPUTS, run_lmp, run_state
 
 NW = 40
 
@@ -168,3 +168,19 @@ def test_a_missing_tissue_names_the_builder(tmp_path: Path) -> None:
                                           "outdir": tmp_path / "m"}, check=False)
     assert proc.returncode != 0
     assert "cellsph-build-tissue -o" in lmp_error(proc) and "none.data does not exist" in lmp_error(proc)
+
+
+@pytest.mark.parametrize("extra", [{}, {"virtual": "attract"}, {"cells": "yes"}])
+def test_output_does_not_change_the_dynamics(tmp_path, tissue7, extra) -> None:
+    """The pair styles take a lean path on steps that tally no energy or virial: with thermo every step
+    (the fluid's virial pressure v_Pvir among its columns, so every step tallies) the fresh deck ends on the
+    same bits as with thermo every 10 000 steps, for the single cell, with attracting midpoints, and for the
+    7-cell tissue (permolecule)."""
+    data = {"datafile": tissue7} if extra.get("cells") == "yes" else {}     # else the shipped n_w = 40 cell
+    ends = []
+    for every in (1, 10000):
+        out = tmp_path / f"te{every}"
+        run_lmp(INPUTS / "fresh.lmp", {"nw": NW, "start": "cold", "maxsteps": 200, "thermoevery": every,
+                                       "outdir": out, **data, **extra})
+        ends.append((out / "final.data").read_bytes())
+    assert ends[0] == ends[1]
