@@ -27,6 +27,7 @@
 #include "input.h"
 #include "modify.h"
 #include "pair.h"
+#include "timer.h"
 #include "update.h"
 #include "utils.h"
 #include "variable.h"
@@ -88,6 +89,8 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
   shrink = 0.0;
   prest = nullptr;
   hrestored = 0.0;
+  hguard_f = hguard_h = 0.0;
+  hguard_hit = 0;
 
   int iarg = 3;
   while (iarg < narg) {
@@ -200,6 +203,15 @@ FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
       delete[] cellref_file;
       cellref_file = utils::strdup(arg[iarg + 1]);
       iarg += 2;
+    } else if (key == "hguard") {
+      if (iarg + 3 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying hguard F H N", error);
+      hguard_f = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      hguard_h = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+      nevery = utils::inumeric(FLERR, arg[iarg + 3], false, lmp);
+      if (!(hguard_f >= 1.0)) error->all(FLERR, "Fix cellfluid/drying: hguard factor F = {} must be >= 1", hguard_f);
+      if (!(hguard_h > 0.0)) error->all(FLERR, "Fix cellfluid/drying: hguard bound H = {} must be > 0", hguard_h);
+      if (nevery < 1) error->all(FLERR, "Fix cellfluid/drying: hguard every N = {} must be >= 1", nevery);
+      iarg += 4;
     } else if (key == "mref") {
       if (iarg + 1 >= narg) utils::missing_cmd_args(FLERR, "fix cellfluid/drying mref", error);
       mref = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
@@ -285,7 +297,31 @@ void FixCellfluidDrying::update_turgor()
 
 int FixCellfluidDrying::setmask()
 {
-  return INITIAL_INTEGRATE | FINAL_INTEGRATE;
+  return INITIAL_INTEGRATE | FINAL_INTEGRATE | (hguard_f > 0.0 ? END_OF_STEP : 0);
+}
+
+/* ----------------------------------------------------------------------
+   'hguard': the check fix halt would make on a variable, made here so that
+   no compute is scheduled by it (fix halt's variable check asks every
+   compute that tallies energy or virial for one every N steps, which makes
+   the pair styles tally them every N steps)
+------------------------------------------------------------------------- */
+
+void FixCellfluidDrying::end_of_step()
+{
+  if (!(hguard_f > 0.0)) return;
+  const double bound = compute_vector(8);
+  if (compute_vector(3) * hguard_f >= bound && bound < 0.999999 * hguard_h) {
+    hguard_hit = 1;
+    timer->force_timeout();
+  }
+}
+
+void FixCellfluidDrying::post_run()
+{
+  // a later run of the same input goes on (as fix halt 'error continue')
+  if (hguard_hit) timer->reset_timeout();
+  hguard_hit = 0;
 }
 
 /* ---------------------------------------------------------------------- */

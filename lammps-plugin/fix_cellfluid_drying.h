@@ -27,6 +27,8 @@ class FixCellfluidDrying : public Fix {
   FixCellfluidDrying(class LAMMPS *, int, char **);
   ~FixCellfluidDrying() override;
   int setmask() override;
+  void end_of_step() override;
+  void post_run() override;
   void init() override;
   void setup(int) override;
   void initial_integrate(int) override;
@@ -57,6 +59,10 @@ class FixCellfluidDrying : public Fix {
   char *geomid;
   class Compute *geom;
   int geom_every;        // evaluate the geometry every this many steps
+  // 'hguard F H N': every N steps, end the run (as fix halt ... error continue) once F times the
+  // largest h reaches the pair's neighbour bound while that bound is below H
+  double hguard_f, hguard_h;
+  int hguard_hit;
   bigint geom_last;      // step of the last evaluation (-1: at the next step)
   double geo_area, geo_perim, geo_diam;
   double mref;           // reference mass of X/X0 (kg); <= 0: total at the first setup

@@ -227,6 +227,10 @@ BAD = [
     ("fix fl all cellfluid/drying pt 150e3", "pt needs v_name"),
     ("fix fl all cellfluid/drying pt v_nosuch", "pt variable nosuch does not exist"),
     ("fix fl all cellfluid/drying pt v_atomvar", "pt variable atomvar is not equal-style"),
+    ("fix fl all cellfluid/drying hguard 0.9 1e-5 10", "hguard factor F = 0.9"),
+    ("fix fl all cellfluid/drying hguard 1.02 0 10", "hguard bound H = 0"),
+    ("fix fl all cellfluid/drying hguard 1.02 1e-5 0", "hguard every N = 0"),
+    ("fix fl all cellfluid/drying hguard 1.02 1e-5", "hguard F H N"),
 ]
 
 
@@ -324,6 +328,39 @@ def test_h_beyond_the_hfollow_bound_is_an_error(tmp_path, cell40) -> None:
     assert proc.returncode != 0 and "exceeds the pair's hmax" in err and "hfollow" in err, err
     proc = run_lmp(write_deck(tmp_path / "grow0.lmp", deck(0.0)), check=False)
     assert proc.returncode == 0, lmp_error(proc)
+
+
+@pytest.mark.parametrize("guard", ["fix", "halt"])
+def test_hguard_stops_the_run_where_fix_halt_would(lmp_factory, cell40, guard: str) -> None:
+    """A growing cell (wall ring moving out at 5 m/s) with hfollow 1.05: the fix's hguard 1.02 ends the run on
+    the first 10th step where 1.02 h reaches the run's bound, the step fix halt stops at on the same test
+    of a variable, with the same atoms; a second run goes on from there."""
+    ends = {}
+    for how in ("fix", "halt"):
+        lmp = lmp_factory()
+        hmax = "$(1.1*v_h0)"
+        cmds = [c if not c.startswith("pair_style") else c + " hfollow 1.05" for c in frozen_cell(cell40, 40)]
+        cmds += ["fix mv wall nve", "velocity wall ramp vx -5 5 x $(-v_R0) ${R0} sum yes units box",
+                 "velocity wall ramp vy -5 5 y $(-v_R0) ${R0} sum yes units box"]
+        if how == "fix":
+            cmds += [f"fix fl fluid cellfluid/drying geometry geo h adapt ${{h0}} ${{D0}} hguard 1.02 {hmax} 10"]
+        else:
+            cmds += ["fix fl fluid cellfluid/drying geometry geo h adapt ${h0} ${D0}",
+                     f"variable hnear equal (f_fl[4]*1.02>=f_fl[9])&&(f_fl[9]<0.999999*{hmax})",
+                     "fix hg all halt 10 v_hnear == 1 error continue message no"]
+        for c in cmds + ["run 1000"]:
+            lmp.command(c)
+        step = lmp.extract_global("ntimestep")
+        h, bound = lmp.extract_fix("fl", 0, 1, 3), lmp.extract_pair("hmax")
+        x = np.array(lmp.numpy.extract_atom("x")[: lmp.extract_global("nlocal")])
+        ends[how] = (step, x)
+        if how == guard:
+            assert 0 < step < 1000 and step % 10 == 0
+            assert 1.02 * h >= bound > 0.95 * 1.02 * h    # stopped near the bound, not past it
+            lmp.command("run 5")                           # a later run goes on
+            assert lmp.extract_global("ntimestep") == step + 5
+    assert ends["fix"][0] == ends["halt"][0]
+    assert np.array_equal(ends["fix"][1], ends["halt"][1])
 
 
 def test_h_follows_diameter(lmp_factory, cell40) -> None:
