@@ -652,12 +652,23 @@ void FixCellfluidDrying::final_integrate()
   const bool keep = keep_momentum && (transfer || ramp);
   if (keep) {
     cbuf.assign((size_t) 3 * ncell, 0.0);
-    for (int i = 0; i < nlocal; i++)
-      if (mask[i] & groupbit) {
-        const int c = cell_of(i);
-        cbuf[3 * c] -= rmass[i] * v[i][0];
-        cbuf[3 * c + 1] -= rmass[i] * v[i][1];
-      }
+    if (!cells) {
+      // one cell: the same sums in registers (a sum through memory waits on its own store)
+      double px = 0.0, py = 0.0;
+      for (int i = 0; i < nlocal; i++)
+        if (mask[i] & groupbit) {
+          px -= rmass[i] * v[i][0];
+          py -= rmass[i] * v[i][1];
+        }
+      cbuf[0] = px;
+      cbuf[1] = py;
+    } else
+      for (int i = 0; i < nlocal; i++)
+        if (mask[i] & groupbit) {
+          const int c = cell_of(i);
+          cbuf[3 * c] -= rmass[i] * v[i][0];
+          cbuf[3 * c + 1] -= rmass[i] * v[i][1];
+        }
   }
 
   dm_local = 0.0;
@@ -690,6 +701,7 @@ void FixCellfluidDrying::final_integrate()
       sharec.resize(ncell);
       for (int c = 0; c < ncell; c++) sharec[c] = all[2 * c] / all[2 * c + 1];
     }
+    double dmsum = dm_local;    // summed in a register, in the same order
     for (int i = 0; i < nlocal; i++) {
       if (!(mask[i] & groupbit)) continue;
       const int c = cell_of(i);
@@ -702,8 +714,9 @@ void FixCellfluidDrying::final_integrate()
                    atom->tag[i], rmass[i], dm, lp);
       rho[i] *= mnew / rmass[i];
       rmass[i] = mnew;
-      dm_local += dm;
+      dmsum += dm;
     }
+    dm_local = dmsum;
   }
 
   if (ramp) apply_ramp(rho, rmass);
@@ -713,24 +726,49 @@ void FixCellfluidDrying::final_integrate()
   // out of the box).  With 'momentum keep' that change is taken back by one velocity shift of
   // each cell's fluid: the mass crossing the wall carries no net momentum.
   if (keep) {
-    for (int i = 0; i < nlocal; i++)
-      if (mask[i] & groupbit) {
-        const int c = cell_of(i);
-        cbuf[3 * c] += rmass[i] * v[i][0];
-        cbuf[3 * c + 1] += rmass[i] * v[i][1];
-        cbuf[3 * c + 2] += rmass[i];
-      }
+    if (!cells) {
+      double px = cbuf[0], py = cbuf[1], m = cbuf[2];
+      for (int i = 0; i < nlocal; i++)
+        if (mask[i] & groupbit) {
+          px += rmass[i] * v[i][0];
+          py += rmass[i] * v[i][1];
+          m += rmass[i];
+        }
+      cbuf[0] = px;
+      cbuf[1] = py;
+      cbuf[2] = m;
+    } else
+      for (int i = 0; i < nlocal; i++)
+        if (mask[i] & groupbit) {
+          const int c = cell_of(i);
+          cbuf[3 * c] += rmass[i] * v[i][0];
+          cbuf[3 * c + 1] += rmass[i] * v[i][1];
+          cbuf[3 * c + 2] += rmass[i];
+        }
     std::vector<double> &all = red_all;
     all.resize((size_t) 3 * ncell);
     MPI_Allreduce(cbuf.data(), all.data(), 3 * ncell, MPI_DOUBLE, MPI_SUM, world);
-    for (int i = 0; i < nlocal; i++)
-      if (mask[i] & groupbit) {
-        const int c = cell_of(i);
-        if (all[3 * c + 2] > 0.0) {
-          v[i][0] -= all[3 * c] / all[3 * c + 2];
-          v[i][1] -= all[3 * c + 1] / all[3 * c + 2];
+    // each cell's shift once (the same quotients), not once per atom
+    for (int c = 0; c < ncell; c++)
+      if (all[3 * c + 2] > 0.0) {
+        all[3 * c] /= all[3 * c + 2];
+        all[3 * c + 1] /= all[3 * c + 2];
+      } else
+        all[3 * c] = all[3 * c + 1] = 0.0;
+    if (!cells) {
+      const double sx = all[0], sy = all[1];
+      for (int i = 0; i < nlocal; i++)
+        if (mask[i] & groupbit) {
+          v[i][0] -= sx;
+          v[i][1] -= sy;
         }
-      }
+    } else
+      for (int i = 0; i < nlocal; i++)
+        if (mask[i] & groupbit) {
+          const int c = cell_of(i);
+          v[i][0] -= all[3 * c];
+          v[i][1] -= all[3 * c + 1];
+        }
   }
 
   if (zmode != ZFIXED) {
