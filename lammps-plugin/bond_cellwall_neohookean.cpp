@@ -209,25 +209,41 @@ void BondCellwallNeohookean::compute(int eflag, int vflag)
     if (-lam > ext[1]) ext[1] = -lam;
   }
 
-  double all[5], allext[2];
+  double all[5];
   MPI_Allreduce(sum, all, 5, MPI_DOUBLE, MPI_SUM, world);
-  MPI_Allreduce(ext, allext, 2, MPI_DOUBLE, MPI_MAX, world);
   const double nb = std::round(all[4]);
   if (nb > 0.0) {
     stat[S_HEIGHT_STRETCH] = all[0] / all[4];
     stat[S_MEAN_STRETCH] = all[1] / all[4];
     stat[S_MEAN_TENSION] = all[2] / all[4];
     stat[S_HEIGHT] = all[3] / all[4];
-    stat[S_MAX_STRETCH] = allext[0];
-    stat[S_MIN_STRETCH] = -allext[1];
   }
   stat[S_NBONDS] = nb;
+  // the extremes are reduced when asked (reduce_extremes): the fluid fix needs the sums every step,
+  // the extremes only an output does
+  ext_local[0] = ext[0];
+  ext_local[1] = ext[1];
+  ext_serial++;
   if (permol) {
     molall.resize(molsum.size());
     MPI_Allreduce(molsum.data(), molall.data(), (int) molsum.size(), MPI_DOUBLE, MPI_SUM, world);
     for (int m = 1; m <= nmol; m++)
       if (molall[2 * m + 1] > 0.0) hsmol[m] = molall[2 * m] / molall[2 * m + 1];
   }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void BondCellwallNeohookean::reduce_extremes()
+{
+  if (ext_done == ext_serial) return;
+  double allext[2];
+  MPI_Allreduce(ext_local, allext, 2, MPI_DOUBLE, MPI_MAX, world);
+  if (stat[S_NBONDS] > 0.0) {
+    stat[S_MAX_STRETCH] = allext[0];
+    stat[S_MIN_STRETCH] = -allext[1];
+  }
+  ext_done = ext_serial;
 }
 
 /* ---------------------------------------------------------------------- */

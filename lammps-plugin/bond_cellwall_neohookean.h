@@ -45,6 +45,9 @@ class BondCellwallNeohookean : public Bond {
   void *extract(const char *, int &) override;
 
   const double *stats() const { return stat; }
+  // the extreme stretches of the last force evaluation into stats(): one reduction, made only when a
+  // consumer asks (compute cellwall/tension), not every step; collective
+  void reduce_extremes();
 
   // the dashpot of Eq. 4: along the element (axial) or on the whole relative velocity (full)
   enum { DAMP_AXIAL = 0, DAMP_FULL = 1 };
@@ -56,6 +59,8 @@ class BondCellwallNeohookean : public Bond {
  protected:
   double *G, *Z0, *T0, *L0, *beta, *gamma;
   double stat[NSTATS];
+  double ext_local[2] = {0.0, 0.0};    // this rank's max lam and -min lam of the last evaluation
+  long ext_serial = 0, ext_done = 0;   // evaluations made, and the one reduced last
   int damp;            // DAMP_AXIAL or DAMP_FULL
   double legacy_G1;    // G[1] of a restart file without settings (read_restart_settings), else 0
   int permol = 0;      // 1: also the height stretch of every molecule ('permolecule yes')

@@ -9,6 +9,7 @@
 #include "compute_cellwall_tension.h"
 
 #include "bond.h"
+#include "bond_cellwall_neohookean.h"
 #include "error.h"
 #include "force.h"
 #include "update.h"
@@ -38,6 +39,8 @@ void ComputeCellwallTension::init()
 {
   Bond *b = force->bond_match("cellwall/neohookean");
   if (!b) error->all(FLERR, "Compute cellwall/tension requires bond_style cellwall/neohookean");
+  bond = dynamic_cast<BondCellwallNeohookean *>(b);
+  if (!bond) error->all(FLERR, "Compute cellwall/tension: the bond style is not a cellwall/neohookean");
   const char *names[NVALUES] = {"mean_stretch", "height_stretch", "height", "mean_tension",
                                 "min_stretch",  "max_stretch",    "nbonds"};
   for (int k = 0; k < NVALUES; k++) {
@@ -55,5 +58,6 @@ void ComputeCellwallTension::compute_vector()
   if (*src[NBONDS] <= 0.0)
     error->all(FLERR, "Compute cellwall/tension: no bond forces evaluated yet (use it after 'run 0' "
                "or during a run)");
+  bond->reduce_extremes();
   for (int k = 0; k < NVALUES; k++) vector[k] = *src[k];
 }

@@ -30,6 +30,7 @@ class ComputeCellwallTension : public Compute {
 
  private:
   const double *src[NVALUES];
+  class BondCellwallNeohookean *bond = nullptr;
 };
 
 }    // namespace LAMMPS_NS
