@@ -143,8 +143,14 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
 
   if (moment_flag && !mom) nmax = 0;    // 'moment yes' set after the arrays were sized
   grow_peratom();
-  if (permol) eval<1>();
-  else eval<0>();
+  // the pair loop specialised on what varies by run or step, not by pair
+  if (permol) {
+    if (evflag) moment_flag ? eval<1, 1, 1>() : eval<1, 1, 0>();
+    else moment_flag ? eval<1, 0, 1>() : eval<1, 0, 0>();
+  } else {
+    if (evflag) moment_flag ? eval<0, 1, 1>() : eval<0, 1, 0>();
+    else moment_flag ? eval<0, 0, 1>() : eval<0, 0, 0>();
+  }
 
   // optional per-atom output: 'fix ... property/atom d_pressure'
   if (press_index >= 0) {
@@ -162,7 +168,7 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
    parted by their walls, yet closer than the kernel's support)
 ------------------------------------------------------------------------- */
 
-template <int CELLS> void PairSPHCellfluid::eval()
+template <int CELLS, int EVFLAG, int MOMENT> void PairSPHCellfluid::eval()
 {
   constexpr int PW = 8, AW = 4;    // per-atom record and accumulator widths (see the header)
   double *rho = atom->dvector[rho_index];
@@ -272,22 +278,22 @@ template <int CELLS> void PairSPHCellfluid::eval()
       const double vdotw = (dvx * delx + dvy * dely) * wfac;
       drhoi += mj * vdotw;
       // moment M_i = -(1/2) sum_j V_j x_ij . grad_i W_ij (1 in the continuum)
-      const double mw = moment_flag ? -0.5 * rsq * wfac : 0.0;
-      if (moment_flag) momi += mw * pj[7];
+      const double mw = MOMENT ? -0.5 * rsq * wfac : 0.0;
+      if (MOMENT) momi += mw * pj[7];
       if (newton_pair || j < nlocal) {
         double *aj = acc + (bigint) AW * j;
         aj[0] -= fx;
         aj[1] -= fy;
         aj[2] += mi * vdotw;
-        if (moment_flag) aj[3] += mw * vi;
+        if (MOMENT) aj[3] += mw * vi;
       }
-      if (evflag) ev_tally_xyz(i, j, nlocal, newton_pair, 0.0, 0.0, fx, fy, 0.0, delx, dely, 0.0);
+      if (EVFLAG) ev_tally_xyz(i, j, nlocal, newton_pair, 0.0, 0.0, fx, fy, 0.0, delx, dely, 0.0);
     }
     double *ai = acc + (bigint) AW * i;
     ai[0] += fxi;
     ai[1] += fyi;
     ai[2] += drhoi;
-    if (moment_flag) ai[3] += momi;
+    if (MOMENT) ai[3] += momi;
   }
 
   // the sums to their arrays: with 'moment yes' the forces wait in fbuf for the factor
@@ -295,7 +301,7 @@ template <int CELLS> void PairSPHCellfluid::eval()
   for (int i = 0; i < nall; i++) {
     const double *a = acc + (bigint) AW * i;
     drho[i] = a[2];
-    if (moment_flag) {
+    if (MOMENT) {
       fbuf[i][0] = a[0];
       fbuf[i][1] = a[1];
       fbuf[i][2] = 0.0;
@@ -308,12 +314,12 @@ template <int CELLS> void PairSPHCellfluid::eval()
 
   if (newton_pair) comm->reverse_comm(this);
   double gfac = zinv;
-  if (moment_flag) {
+  if (MOMENT) {
     apply_moment(nall);
     gfac *= moment_factor;
   }
   if (CELLS) {
-    const double c = moment_flag ? moment_factor : 1.0;
+    const double c = MOMENT ? moment_factor : 1.0;
     for (int ii = 0; ii < inum; ii++) drho[ilist[ii]] *= cellc[molecule[ilist[ii]]][0] * c;
   } else {
     for (int ii = 0; ii < inum; ii++) drho[ilist[ii]] *= gfac;

@@ -73,7 +73,7 @@ class PairSPHCellfluid : public Pair {
   double **cellc;        // per molecule and step: 1/Z, 1/h, (2h)^2, the (1/r) dW/dr prefactor
   int cell_of(tagint m) const { return (m >= 1 && m <= nmol) ? (int) m : 0; }
   void size_cells();
-  template <int CELLS> void eval();
+  template <int CELLS, int EVFLAG, int MOMENT> void eval();
 
   void allocate();
   void grow_peratom();

@@ -165,7 +165,7 @@ def main(argv: list[str] | None = None) -> int:
              f"Measured {datetime.date.today().isoformat()} by `scripts/bench_cell.py --steps {ns.steps} --repeats "
              f"{ns.repeats}` (medians of LAMMPS loop times of interleaved runs; the script's docstring says what "
              "each run is). Cost per particle-step: loop time / (steps x atoms of the run); the ratios are to "
-             "`taitwater`, of runs paired within one repeat.", ""]
+             "`taitwater`, the median of the ratios of runs paired within one repeat, with their quartiles and range.", ""]
     with tempfile.TemporaryDirectory() as td:
         tmp = Path(td)
         decks = fluid_decks(tmp, ns.steps)
@@ -192,11 +192,15 @@ def main(argv: list[str] | None = None) -> int:
                     (out / "log.lammps").unlink(missing_ok=True)
             base = cost["taitwater"]
             lines += [f"## {n} MPI rank{'s' if n > 1 else ''}", "",
-                      "| run | atoms | us per step | ns per particle-step | / taitwater |", "|---|---|---|---|---|"]
+                      "| run | atoms | us per step | ns per particle-step | / taitwater | paired ratios: quartiles (range) |",
+                      "|---|---|---|---|---|---|"]
             for k, v in cost.items():
                 med = statistics.median(v)
-                ratio = statistics.median(a / b for a, b in zip(v, base))
-                lines.append(f"| {k} | {natoms[k]} | {med * natoms[k] * 1e6:.1f} | {med * 1e9:.1f} | {ratio:.2f} |")
+                pairs = sorted(a / b for a, b in zip(v, base))
+                ratio = statistics.median(pairs)
+                q = statistics.quantiles(pairs, n=4) if len(pairs) > 1 else [ratio, ratio, ratio]
+                lines.append(f"| {k} | {natoms[k]} | {med * natoms[k] * 1e6:.1f} | {med * 1e9:.1f} | {ratio:.2f} | "
+                             f"{q[0]:.2f}-{q[2]:.2f} ({pairs[0]:.2f}-{pairs[-1]:.2f}) |")
             lines.append("")
             for label, pr in prof.items():
                 total = sum(statistics.median(v) for v in pr.values())
