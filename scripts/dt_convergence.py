@@ -1,13 +1,15 @@
 #!/usr/bin/env python3
-"""The stage-1 states at Table 1's dt = 1e-9 s against the stage-1 decks' dtstage1 = 2e-9 s.
+"""The stage-1 states at Table 1's dt = 1e-9 s against the stage-1 decks' dtstage1 (or a coarser step).
 
 For each n_w, runs fresh, turgor_100 and turgor_000 with ``cellsph-run-states`` twice: with
-``--var dt 1e-9`` and with the decks' own step (the criterion's sampling, minimum time and guard are
-model times, so both runs test the same relaxation), then writes a markdown table of the normalised
-geometry, the consistency error, the steps and the wall times, and the largest differences.
+``--var dt 1e-9`` and with the decks' own step, or with ``--coarse DT`` at that step (the criterion's
+sampling, minimum time and guard are model times, so both runs test the same relaxation), then writes a
+markdown table of the normalised geometry, the consistency error, the steps and the wall times, and the
+largest differences.
 
     .venv/bin/python scripts/dt_convergence.py --out runs/dtconv -o docs/results/dt_convergence.md
     .venv/bin/python scripts/dt_convergence.py --out runs/dtconv --no-run -o ...   # table only
+    .venv/bin/python scripts/dt_convergence.py --out runs/dtconv --coarse 4e-9     # 1e-9 s against 4e-9 s
 
 n_w other than 40 and 100 need a data file: ``cellsph-build-cell -o <out>/cell_nw<N>.data --nw N
 --jitter 0.01`` (made here when missing).  Runs use the runner's defaults (states side by side, one
@@ -47,12 +49,18 @@ def run(out: Path, nw: int, extra: list[str]) -> None:
     subprocess.run(cmd, check=True, cwd=REPO)
 
 
-def table(root: Path, nws: list[int]) -> list[str]:
-    lines = ["| n_w | state | steps 1e-9 / 2e-9 s | X/X0 | A/A0 | D/D0 | P/P0 | R/R0 | consistency error (%) | "
+def coarse_dir(coarse: float | None) -> str:
+    """The runs' directory suffix of the coarse step (the decks' own: dt2)."""
+    return "dt2" if coarse is None else f"dt{coarse / 1e-9:g}"
+
+
+def table(root: Path, nws: list[int], coarse: float | None = None) -> list[str]:
+    label = "2e-9" if coarse is None else f"{coarse:g}"
+    lines = [f"| n_w | state | steps 1e-9 / {label} s | X/X0 | A/A0 | D/D0 | P/P0 | R/R0 | consistency error (%) | "
              "wall time (s) |", "|---|---|---|---|---|---|---|---|---|---|"]
     worst: dict[str, float] = {}
     for nw in nws:
-        d1, d2 = root / f"nw{nw}_dt1", root / f"nw{nw}_dt2"
+        d1, d2 = root / f"nw{nw}_dt1", root / f"nw{nw}_{coarse_dir(coarse)}"
         f1, f2 = final(d1, "fresh"), final(d2, "fresh")
         if not (f1 and f2):
             continue
@@ -86,15 +94,18 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", default="runs/dtconv", help="directory of the runs (default %(default)s)")
     ap.add_argument("--nw", default="40,100,160", help="resolutions (default %(default)s)")
     ap.add_argument("--no-run", action="store_true", help="write the table from the runs there")
+    ap.add_argument("--coarse", type=float, default=None, metavar="DT",
+                    help="compare with this step (s) instead of the decks' dtstage1")
     ap.add_argument("-o", "--output", help="markdown file of the table (default: print it)")
     ns = ap.parse_args(argv)
     root = Path(ns.out).resolve()
     nws = [int(n) for n in ns.nw.split(",")]
     if not ns.no_run:
         for nw in nws:
-            run(root / f"nw{nw}_dt1", nw, ["--var", "dt", "1e-9"])
-            run(root / f"nw{nw}_dt2", nw, [])
-    text = "\n".join(table(root, nws)) + "\n"
+            if not (root / f"nw{nw}_dt1" / "states.csv").is_file():
+                run(root / f"nw{nw}_dt1", nw, ["--var", "dt", "1e-9"])
+            run(root / f"nw{nw}_{coarse_dir(ns.coarse)}", nw, [] if ns.coarse is None else ["--var", "dt", f"{ns.coarse:g}"])
+    text = "\n".join(table(root, nws, ns.coarse)) + "\n"
     if ns.output:
         Path(ns.output).write_text(text)
         print(f"wrote {ns.output}")
