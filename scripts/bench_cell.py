@@ -23,8 +23,11 @@ microseconds per step.
 ``--variant geomevery=10`` (repeatable; several settings joined by commas) adds a ``cell`` run with those
 deck variables beside the default one, interleaved with the rest.
 
+``--perf`` adds a profile per style (pair, bond, angle, fix, compute, neighbour lists, communication and
+MPI waiting) from ``perf record`` of one more ``cell`` run per rank count (skipped without ``perf``).
+
 Usage: .venv/bin/python scripts/bench_cell.py [--steps 20000] [--repeats 3] [--nprocs 1 2]
-[--variant NAME=VALUE[,NAME=VALUE]] [-o docs/results/bench_cell.md].  Never run it beside another job: timings here drift by 20-70 %.
+[--variant NAME=VALUE[,NAME=VALUE]] [--perf] [-o docs/results/bench_cell.md].  Never run it beside another job: timings here drift by 20-70 %.
 """
 
 from __future__ import annotations
@@ -33,6 +36,7 @@ import argparse
 import datetime
 import math
 import re
+import shutil
 import statistics
 import subprocess
 import sys
@@ -136,6 +140,69 @@ def loop_of(text: str) -> tuple[float, int, dict[str, float]]:
     return t, n, sec
 
 
+#: perf symbol prefix -> the style (or part of LAMMPS) it belongs to, in the order of the profile table
+STYLE_OF = (
+    ("PairSPHCellfluid::", "pair sph/cellfluid"),
+    ("PairCellwallLJ::", "pair cellwall/lj"),
+    ("BondCellwallNeohookean::", "bond cellwall/neohookean"),
+    ("AngleCellwallBending::", "angle cellwall/bending"),
+    ("FixCellfluidDrying::", "fix cellfluid/drying"),
+    ("ComputeCell", "compute cell/geometry, cellwall/tension"),
+    ("FixCellHistory::", "fix cell/history (steady state)"),
+    ("FixNVE::", "fix nve, enforce2d"),
+    ("FixEnforce2D::", "fix nve, enforce2d"),
+    ("NPair", "neighbour lists"),
+    ("NBin", "neighbour lists"),
+    ("NStencil", "neighbour lists"),
+    ("Neighbor::", "neighbour lists"),
+    ("CommBrick::", "communication (LAMMPS' comm)"),
+    ("AtomVec", "communication (LAMMPS' comm)"),
+)
+WAIT = "MPI and waiting (libmpi, yields, kernel)"
+PERF_STEPS = 60000    # the profiled run: long beside the 2 s it skips
+OTHER = "other (LAMMPS' core, start-up, output)"
+
+
+def style_of(dso: str, symbol: str) -> str:
+    """The profile row of one perf sample's shared object and symbol."""
+    for prefix, name in STYLE_OF:
+        if prefix in symbol:
+            return name
+    if "libmpi" in dso or "libucp" in dso or "libuc" in dso or "kernel" in dso or "sched_yield" in symbol:
+        return WAIT
+    return OTHER
+
+
+def perf_profile(cmd: list[str], nprocs: int, data: Path) -> dict[str, float] | None:
+    """Share of the CPU samples (%, all ranks) per style of one run under ``perf record`` (None without perf)."""
+    perf = shutil.which("perf")
+    if not perf:
+        return None
+    full = ([str(BIN / "mpiexec"), "-n", str(nprocs)] if nprocs > 1 else []) + cmd
+    # --delay: the samples start 2 s in, after LAMMPS' start-up and the data file
+    rec = subprocess.run([perf, "record", "-F", "2000", "--delay", "2000", "-o", str(data), "--"] + full,
+                         capture_output=True, text=True, cwd=REPO)
+    if rec.returncode != 0:
+        print(f"bench_cell: perf record failed ({rec.stderr.strip()[-300:]}); no per-style profile", flush=True)
+        return None
+    rep = subprocess.run([perf, "report", "-i", str(data), "--no-children", "--sort", "dso,symbol", "--stdio"],
+                         capture_output=True, text=True, cwd=REPO)
+    shares: dict[str, float] = {}
+    for line in rep.stdout.splitlines():
+        m = re.match(r"\s*([0-9.]+)%\s+(\S+)\s+\[[.k]\]\s+(.*)$", line)
+        if m:
+            key = style_of(m.group(2), m.group(3))
+            shares[key] = shares.get(key, 0.0) + float(m.group(1))
+    return shares
+
+
+def cell_cmd(start: Path, out: Path, steps: int) -> list[str]:
+    """The fresh deck from the steady state ``start``, ``steps`` steps, output into ``out``."""
+    return [str(BIN / "lmp"), "-in", "inputs/fresh.lmp", "-var", "datafile", str(start), "-var", "propsection",
+            "cellprops", "-var", "start", "cold", "-var", "outdir", str(out), "-var", "maxsteps", str(steps),
+            "-var", "restartevery", str(10 * steps), "-var", "dumpevery", str(10 * steps), "-log", "none", "-nocite"]
+
+
 def steady_start(tmp: Path) -> Path:
     """A steady fresh cell to time from: results/fresh/final.data, else a fresh run made here."""
     for cand in (REPO / "results" / "fresh" / "final.data", tmp / "fresh" / "final.data"):
@@ -153,6 +220,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--nprocs", type=int, nargs="+", default=[1, 2], help="MPI rank counts (default 1 2)")
     ap.add_argument("--variant", action="append", default=[], metavar="NAME=VALUE[,...]",
                     help="also time the cell with these deck variables (repeatable)")
+    ap.add_argument("--perf", action="store_true", help="also profile the cell per style with perf record "
+                    "(one more run per rank count)")
     ap.add_argument("-o", "--output", help="markdown report to write (default: print only)")
     ns = ap.parse_args(argv)
     variants = {"cell": []}
@@ -163,7 +232,7 @@ def main(argv: list[str] | None = None) -> int:
         variants[f"cell {v}"] = [x for kv in pairs for x in ("-var", kv[0], kv[1])]
     lines = ["# The whole cell against LAMMPS' SPH fluid, and where a step's time goes", "",
              f"Measured {datetime.date.today().isoformat()} by `scripts/bench_cell.py --steps {ns.steps} --repeats "
-             f"{ns.repeats}` (medians of LAMMPS loop times of interleaved runs; the script's docstring says what "
+             f"{ns.repeats}{' --perf' if ns.perf else ''}` (medians of LAMMPS loop times of interleaved runs; the script's docstring says what "
              "each run is). Cost per particle-step: loop time / (steps x atoms of the run); the ratios are to "
              "`taitwater`, the median of the ratios of runs paired within one repeat, with their quartiles and range.", ""]
     with tempfile.TemporaryDirectory() as td:
@@ -172,6 +241,7 @@ def main(argv: list[str] | None = None) -> int:
         start = steady_start(tmp)
         natoms = {k: 794 for k in decks}
         natoms.update({k: 894 for k in variants})
+        shares: dict[int, dict[str, float] | None] = {}
         for n in ns.nprocs:
             cost: dict[str, list[float]] = {k: [] for k in list(decks) + list(variants)}
             prof: dict[str, dict[str, list[float]]] = {k: {s: [] for s in SECTIONS} for k in variants}
@@ -181,10 +251,7 @@ def main(argv: list[str] | None = None) -> int:
                     cost[k].append(t / (steps * natoms[k]))
                 for label, extra in variants.items():
                     out = tmp / f"cell{n}"
-                    text = run([str(BIN / "lmp"), "-in", "inputs/fresh.lmp", "-var", "datafile", str(start), "-var",
-                                "propsection", "cellprops", "-var", "start", "cold", "-var", "outdir", str(out),
-                                "-var", "maxsteps", str(ns.steps), "-var", "restartevery", str(10 * ns.steps),
-                                "-var", "dumpevery", str(10 * ns.steps), "-log", "none", "-nocite"] + extra, n)
+                    text = run(cell_cmd(start, out, ns.steps) + extra, n)
                     t, steps, sec = loop_of(text)
                     cost[label].append(t / (steps * natoms[label]))
                     for s in SECTIONS:
@@ -208,6 +275,24 @@ def main(argv: list[str] | None = None) -> int:
                           + ", ".join(f"{s} {statistics.median(v) * 1e6:.1f} us ({100 * statistics.median(v) / total:.0f} %)"
                                       for s, v in pr.items()), ""]
             print("\n".join(lines[-len(cost) - 5:]), flush=True)
+            if ns.perf:
+                shares[n] = perf_profile(cell_cmd(start, tmp / f"perf{n}", PERF_STEPS), n, tmp / f"perf{n}.data")
+        if ns.perf and all(shares.get(n) for n in ns.nprocs):
+            rows = [name for _, name in STYLE_OF] + [WAIT, OTHER]
+            rows = list(dict.fromkeys(rows))
+            lines += ["## Per style (`perf record`, share of the CPU samples of the `cell` run, all ranks)", "",
+                      "| style | " + " | ".join(f"{n} rank{'s' if n > 1 else ''}" for n in ns.nprocs) + " |",
+                      "|---|" + "---|" * len(ns.nprocs)]
+            for r in rows:
+                if any(shares[n].get(r, 0.0) >= 0.05 for n in ns.nprocs):
+                    lines.append(f"| {r} | " + " | ".join(f"{shares[n].get(r, 0.0):.1f} %" for n in ns.nprocs) + " |")
+            lines += ["", f"LAMMPS' timing table above puts both pair styles under Pair, the bond and angle styles "
+                      "under Bond, and the fixes with the computes they call under Modify; a rank that waits for "
+                      "the other inside a style's exchange counts there. perf splits them by the function that "
+                      "was running, and puts a rank's waiting (MPI's polling, its yields to the kernel) in a row of "
+                      f"its own. One run of {PERF_STEPS} steps per rank count after the timed runs, sampled from 2 s in "
+                      "(after the start-up).", ""]
+            print("\n".join(lines[-len(rows) - 6:]), flush=True)
     if ns.output:
         Path(ns.output).write_text("\n".join(lines) + "\n")
         print(f"bench_cell: wrote {ns.output}")
