@@ -192,6 +192,17 @@ def test_tiny_report_runs_every_study(tmp_path) -> None:
     assert text3.count("Written by `cellsph-report --parts 2`") == 1
     again3 = subprocess.run(cmd + ["--parts", "2", "--no-run"], capture_output=True, text=True, timeout=600)
     assert again3.returncode == 0 and doc.read_text() == text3
+    assert "every run used here carries that hash" in text3
+    # a run made with other model files is reported as it ran, and the account says so
+    meta = next(m for m in out.glob("keys/*/meta.json") if json.loads(m.read_text())["run"]["deck"] == "moisture_020")
+    m = json.loads(meta.read_text())
+    m["model"] = "0123456789abcdef"
+    meta.write_text(json.dumps(m))
+    again4 = subprocess.run(cmd + ["--parts", "2", "--no-run"], capture_output=True, text=True, timeout=600)
+    assert again4.returncode == 0, again4.stderr[-3000:]
+    account = doc.read_text().split("<!-- cellsph-report account of parts 2 -->")[1].split("<!--")[0]
+    assert "1 of the runs used here carry another hash (`0123456789abcdef`" in account
+    assert "every run used here carries that hash" not in account
 
 
 def test_report_rejects_bad_arguments(tmp_path) -> None:

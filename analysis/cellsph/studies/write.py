@@ -84,6 +84,9 @@ def write_report(cache: Cache, plan: Plan, parts: Sequence[int], output: Path, t
     output.parent.mkdir(parents=True, exist_ok=True)
     stem = output.stem
     commits = sorted({cache.meta(r).get("commit", "?") for r in plan.runs if cache.meta(r)})
+    # runs made with other model files (a call with --no-run reports them as they ran)
+    older = [r for r in dict.fromkeys(plan.runs) if cache.meta(r) and cache.meta(r).get("model") != cache.model]
+    older_hashes = sorted({cache.meta(r).get("model", "?") for r in older})
     total, elapsed, n = campaign_time(cache, plan.runs)
     body, missing, heads = [], 0, []
     if 1 in parts:
@@ -130,8 +133,11 @@ def write_report(cache: Cache, plan: Plan, parts: Sequence[int], output: Path, t
         head += [
             f"Written by `cellsph-report --parts {','.join(map(str, parts))}` from {n} cached runs "
             f"(`runs/report/`), made with commit(s) {', '.join(commits)} of this repository on {machine()}. "
-            f"The model files (decks, data files, plugin sources, builder) hash to `{cache.model}`; every run "
-            f"used here carries that hash, so a rerun only computes what changed."
+            f"The model files (decks, data files, plugin sources, builder) hash to `{cache.model}`; "
+            + (f"every run used here carries that hash, so a rerun only computes what changed." if not older else
+               f"{len(older)} of the runs used here carry another hash ({', '.join(f'`{h}`' for h in older_hashes)}: "
+               f"made before a change of those files) and are reported as they ran; `cellsph-report` without "
+               f"`--no-run` computes them again.")
             + (" Part 4 runs its own sweeps (its account at its head)." if 4 in parts else ""), "",
             f"Wall time of the whole study: {total:.0f} s ({total / 3600:.2f} h) summed over the runs; {elapsed:.0f} s "
             f"({elapsed / 3600:.2f} h) elapsed from the first start to the last end of the runs (two 1-rank "
