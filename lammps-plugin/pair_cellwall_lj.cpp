@@ -66,6 +66,40 @@ inline double contact_law(double f0r, double f0a, double a, double b, double cut
   fmag = 0.0;
   return (energy && att && r <= b) ? f0a * (phi(b, cut) - 0.125) : 0.0;
 }
+
+// the vector (dx, dy, dz) from the midpoint of element (w, p) to atom o; returns its square, and in esq the
+// element's squared length
+inline double midpoint_delta(double *const *x, int w, int p, int o, double &dx, double &dy, double &dz, double &esq)
+{
+  const double ex = x[p][0] - x[w][0], ey = x[p][1] - x[w][1], ez = x[p][2] - x[w][2];
+  const double mx = x[w][0] + 0.5 * ex, my = x[w][1] + 0.5 * ey, mz = x[w][2] + 0.5 * ez;
+  dx = x[o][0] - mx;
+  dy = x[o][1] - my;
+  dz = x[o][2] - mz;
+  esq = ex * ex + ey * ey + ez * ez;
+  return dx * dx + dy * dy + dz * dz;
+}
+
+// the midpoint's law at distance d (dsq = d^2): repulsion below av, and with vatt the attraction beyond a up
+// to ca; fv = F/d (> 0 repulsive), the energy into *e if e is given.  false: the midpoint exerts nothing
+// (beyond av, no attraction)
+inline bool midpoint_law(bool vatt, double f0, double f0a, double av, double a, double ca, double d, double dsq,
+                         double &fv, double *e)
+{
+  if (vatt) {
+    double fmag;
+    const double en = contact_law(f0, f0a, av, a, ca, true, d, fmag, e != nullptr);
+    fv = fmag / d;
+    if (e) *e = en;
+    return true;
+  }
+  if (d > av) return false;
+  const double q2 = (av * av) / dsq;
+  const double q4 = q2 * q2;
+  fv = f0 * (q4 * q4 - q4) / dsq;
+  if (e) *e = f0 * (0.125 - phi(av, d));
+  return true;
+}
 }    // namespace
 
 /* ---------------------------------------------------------------------- */
@@ -296,7 +330,6 @@ template <int VIRT, int PERMOL> void PairCellwallLJ::eval_forces()
       c.att = (c.f0a > 0.0 && c.ca > c.a) ? 1 : 0;
       c.virt = (VIRT && it != jt && (c.f0r > 0.0 || virtual_att)) ? 1 : 0;
       c.va = r0v[it][jt];
-      c.vasq = c.va * c.va;
       c.vatt = (virtual_att && c.f0a > 0.0 && c.ca > c.va) ? 1 : 0;
       const double reach = c.vatt ? c.ca : c.va;
       c.vlim = reach + 0.5 * lmax;
@@ -361,27 +394,15 @@ template <int VIRT, int PERMOL> void PairCellwallLJ::eval_forces()
           if (p < 0) continue;
           if (type[p] != type[w]) continue;
           if (PERMOL && molecule[p] != molecule[w]) continue;
-          const double ex = x[p][0] - x[w][0], ey = x[p][1] - x[w][1], ez = x[p][2] - x[w][2];
-          const double mx = x[w][0] + 0.5 * ex, my = x[w][1] + 0.5 * ey, mz = x[w][2] + 0.5 * ez;
-          const double dx = x[o][0] - mx, dy = x[o][1] - my, dz = x[o][2] - mz;
-          const double dsq = dx * dx + dy * dy + dz * dz;
+          double dx, dy, dz, esq;
+          const double dsq = midpoint_delta(x, w, p, o, dx, dy, dz, esq);
           if (dsq >= c.vreachsq || dsq == 0.0) continue;
-          if (ex * ex + ey * ey + ez * ez > lmax * lmax)
+          if (esq > lmax * lmax)
             error->one(FLERR, "Pair cellwall/lj virtual: element {}-{} is longer than {} = "
                        "1.5 x the bond equilibrium length", tw, vpartner[m], lmax);
           const double d = std::sqrt(dsq);
           double fv;
-          if (c.vatt) {
-            double fmag;
-            contact_law(c.f0r, c.f0a, c.va, c.va, c.ca, true, d, fmag, false);
-            fv = fmag / d;
-          } else if (d > c.va) {
-            continue;
-          } else {
-            const double q2 = c.vasq / dsq;
-            const double q4 = q2 * q2;
-            fv = c.f0r * (q4 * q4 - q4) / dsq;
-          }
+          if (!midpoint_law(c.vatt, c.f0r, c.f0a, c.va, c.va, c.ca, d, dsq, fv, nullptr)) continue;
           const double fx = dx * fv, fy = dy * fv, fz = dz * fv;
           if (side) {    // o = i
             fxi += fx;
@@ -480,13 +501,11 @@ void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double
       if (type[p] != type[w]) continue;
       // 'permolecule yes': a bond between two cells (the middle lamella) is no wall element
       if (permol && atom->molecule[p] != atom->molecule[w]) continue;
-      const double ex = x[p][0] - x[w][0], ey = x[p][1] - x[w][1], ez = x[p][2] - x[w][2];
-      const double mx = x[w][0] + 0.5 * ex, my = x[w][1] + 0.5 * ey, mz = x[w][2] + 0.5 * ez;
-      const double dx = x[o][0] - mx, dy = x[o][1] - my, dz = x[o][2] - mz;
-      const double dsq = dx * dx + dy * dy + dz * dz;
+      double dx, dy, dz, esq;
+      const double dsq = midpoint_delta(x, w, p, o, dx, dy, dz, esq);
       if (dsq >= reach * reach || dsq == 0.0) continue;
       // the pair (o, w) is listed only while |o - w| < reach + lmax/2 (+ skin)
-      if (ex * ex + ey * ey + ez * ez > lmax * lmax)
+      if (esq > lmax * lmax)
         error->one(FLERR, "Pair cellwall/lj virtual: element {}-{} is longer than {} = "
                    "1.5 x the bond equilibrium length", tw, vpartner[m], lmax);
       const double d = std::sqrt(dsq);
@@ -508,18 +527,7 @@ void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double
         if (d0 > 0.0) av = std::min(std::max(d0, refmin), a);
       }
       double fv, e = 0.0;    // F/d and the energy
-      if (vatt) {
-        double fmag;
-        e = contact_law(f0, f0a, av, a, ca, true, d, fmag);
-        fv = fmag / d;
-      } else if (d > av) {
-        continue;
-      } else {
-        const double q2 = (av * av) / dsq;
-        const double q4 = q2 * q2;
-        fv = f0 * (q4 * q4 - q4) / dsq;
-        if (eflag) e = f0 * (0.125 - phi(av, d));
-      }
+      if (!midpoint_law(vatt, f0, f0a, av, a, ca, d, dsq, fv, eflag ? &e : nullptr)) continue;
       const double fx = dx * fv, fy = dy * fv, fz = dz * fv;
       f[o][0] += fx;
       f[o][1] += fy;

@@ -107,7 +107,7 @@ class PairCellwallLJ : public Pair {
     int att;                               // 1: the direct law attracts
     int virt;                              // 1: the pair meets the other's virtual midpoints
     int vatt;                              // 1: the midpoints attract as well
-    double va, vasq, vlim, vreachsq;       // midpoints: r0v, r0v^2, reach + lmax/2, reach^2
+    double va, vlim, vreachsq;             // midpoints: r0v, reach + lmax/2, reach^2
   };
   std::vector<TypeCoef> tcoef;
   template <int VIRT, int PERMOL> void eval_forces();
