@@ -85,8 +85,9 @@ def write_report(cache: Cache, plan: Plan, parts: Sequence[int], output: Path, t
     stem = output.stem
     commits = sorted({cache.meta(r).get("commit", "?") for r in plan.runs if cache.meta(r)})
     # runs made with other model files (a call with --no-run reports them as they ran)
-    older = [r for r in dict.fromkeys(plan.runs) if cache.meta(r) and cache.meta(r).get("model") != cache.model]
-    older_hashes = sorted({cache.meta(r).get("model", "?") for r in older})
+    metas = [m for m in (cache.meta(r) for r in dict.fromkeys(plan.runs)) if m]
+    older = [m for m in metas if m.get("model") != cache.model]
+    older_hashes = sorted({m.get("model", "?") for m in older})
     total, elapsed, n = campaign_time(cache, plan.runs)
     body, missing, heads = [], 0, []
     if 1 in parts:
