@@ -209,8 +209,29 @@ void BondCellwallNeohookean::compute(int eflag, int vflag)
     if (-lam > ext[1]) ext[1] = -lam;
   }
 
-  double all[5];
-  MPI_Allreduce(sum, all, 5, MPI_DOUBLE, MPI_SUM, world);
+  for (int k = 0; k < 5; k++) sum_local[k] = sum[k];
+  // the extremes are reduced when asked (reduce_extremes): the fluid fix needs the sums every step,
+  // the extremes only an output does
+  ext_local[0] = ext[0];
+  ext_local[1] = ext[1];
+  ext_serial++;
+  sums_serial++;
+  if (!defer) reduce_sums();
+}
+
+/* ----------------------------------------------------------------------
+   the sums of the last compute() into a reduction buffer, and back from it:
+   [alpha*lam, lam, F_e, Z0*alpha*lam, count, (per molecule: alpha*lam, count)]
+------------------------------------------------------------------------- */
+
+void BondCellwallNeohookean::pack_sums(double *buf) const
+{
+  for (int k = 0; k < 5; k++) buf[k] = sum_local[k];
+  if (permol) std::copy(molsum.begin(), molsum.end(), buf + 5);
+}
+
+void BondCellwallNeohookean::unpack_sums(const double *all)
+{
   const double nb = std::round(all[4]);
   if (nb > 0.0) {
     stat[S_HEIGHT_STRETCH] = all[0] / all[4];
@@ -219,23 +240,30 @@ void BondCellwallNeohookean::compute(int eflag, int vflag)
     stat[S_HEIGHT] = all[3] / all[4];
   }
   stat[S_NBONDS] = nb;
-  // the extremes are reduced when asked (reduce_extremes): the fluid fix needs the sums every step,
-  // the extremes only an output does
-  ext_local[0] = ext[0];
-  ext_local[1] = ext[1];
-  ext_serial++;
   if (permol) {
-    molall.resize(molsum.size());
-    MPI_Allreduce(molsum.data(), molall.data(), (int) molsum.size(), MPI_DOUBLE, MPI_SUM, world);
+    const double *mol = all + 5;
     for (int m = 1; m <= nmol; m++)
-      if (molall[2 * m + 1] > 0.0) hsmol[m] = molall[2 * m] / molall[2 * m + 1];
+      if (mol[2 * m + 1] > 0.0) hsmol[m] = mol[2 * m] / mol[2 * m + 1];
   }
+  sums_done = sums_serial;
+}
+
+void BondCellwallNeohookean::reduce_sums()
+{
+  if (!sums_pending()) return;
+  const int n = sums_count();
+  sumbuf.resize(n);
+  sumall.resize(n);
+  pack_sums(sumbuf.data());
+  MPI_Allreduce(sumbuf.data(), sumall.data(), n, MPI_DOUBLE, MPI_SUM, world);
+  unpack_sums(sumall.data());
 }
 
 /* ---------------------------------------------------------------------- */
 
 void BondCellwallNeohookean::reduce_extremes()
 {
+  reduce_sums();    // S_NBONDS, which the extremes are checked against
   if (ext_done == ext_serial) return;
   double allext[2];
   MPI_Allreduce(ext_local, allext, 2, MPI_DOUBLE, MPI_MAX, world);
@@ -343,6 +371,7 @@ void BondCellwallNeohookean::coeff(int narg, char **arg)
 
 void BondCellwallNeohookean::init_style()
 {
+  defer = 0;    // a consumer that carries the sums says so again in its own init()
   // the dashpot needs the velocity of ghost bond partners
   bool damped = false;
   for (int i = 1; i <= atom->nbondtypes; i++)

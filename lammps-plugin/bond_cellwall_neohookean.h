@@ -20,8 +20,8 @@ namespace LAMMPS_NS {
 // Neo-Hookean wall element of Karunasena et al. (2014), Eq. 2-4: tension
 // F_e = G Z0 T0 (lam - 1/(alpha^2 lam^5)), alpha from Eq. 3, plus a dashpot
 // (Eq. 4): -gamma (v_rel . e) e along the element ('damp axial', the default) or
-// -gamma v_rel on the whole relative velocity ('damp full').  Every compute() also reduces the
-// mean of alpha*lam, lam, F_e (and min/max lam) over all bonds of all ranks:
+// -gamma v_rel on the whole relative velocity ('damp full').  Every compute() also sums
+// alpha*lam, lam, F_e (and finds min/max lam) over its bonds, for the means over all ranks:
 // the cell height Z = Z0 <alpha lam> that the fluid needs (architecture.md).
 class BondCellwallNeohookean : public Bond {
  public:
@@ -48,6 +48,17 @@ class BondCellwallNeohookean : public Bond {
   // the extreme stretches of the last force evaluation into stats(): one reduction, made only when a
   // consumer asks (compute cellwall/tension), not every step; collective
   void reduce_extremes();
+  // the sums behind stats() (and the per-molecule height stretches) of the last force evaluation.
+  // By default compute() reduces them itself.  A consumer that reduces every step anyway (fix
+  // cellfluid/drying) can ask for them to wait (defer_sums, reset by init_style) and carry them in
+  // its own reduction: sums_pending/sums_count/pack_sums, one MPI_SUM, then unpack_sums.  Anyone
+  // else reads them after reduce_sums (collective; nothing to do once reduced).
+  void defer_sums(int flag) { defer = flag; }
+  bool sums_pending() const { return sums_serial != sums_done; }
+  int sums_count() const { return 5 + (permol ? (int) molsum.size() : 0); }
+  void pack_sums(double *buf) const;
+  void unpack_sums(const double *all);
+  void reduce_sums();
 
   // the dashpot of Eq. 4: along the element (axial) or on the whole relative velocity (full)
   enum { DAMP_AXIAL = 0, DAMP_FULL = 1 };
@@ -61,11 +72,15 @@ class BondCellwallNeohookean : public Bond {
   double stat[NSTATS];
   double ext_local[2] = {0.0, 0.0};    // this rank's max lam and -min lam of the last evaluation
   long ext_serial = 0, ext_done = 0;   // evaluations made, and the one reduced last
+  double sum_local[5] = {0.0, 0.0, 0.0, 0.0, 0.0};    // this rank's sums of the last evaluation
+  long sums_serial = 0, sums_done = 0;  // evaluations made, and the one whose sums were reduced last
+  int defer = 0;                        // 1: compute() leaves the sums to a consumer's reduction
+  std::vector<double> sumbuf, sumall;   // reduce_sums' buffers
   int damp;            // DAMP_AXIAL or DAMP_FULL
   double legacy_G1;    // G[1] of a restart file without settings (read_restart_settings), else 0
   int permol = 0;      // 1: also the height stretch of every molecule ('permolecule yes')
   int nmol = 0;
-  std::vector<double> hsmol, molsum, molall;
+  std::vector<double> hsmol, molsum;
   int shrink_on = 0;   // 1: the rest length of each element is rest_scale L0 (set by fix cellfluid/drying)
   std::vector<double> rest_scale;
   double rest_scale_of(int i) const;

@@ -54,7 +54,8 @@ void ComputeCellwallTension::init()
 void ComputeCellwallTension::compute_vector()
 {
   invoked_vector = update->ntimestep;
-  // the bond style reduces only when forces are evaluated: before the first run there is nothing
+  bond->reduce_sums();    // collective; nothing to do if the fluid fix has reduced them already
+  // the bond style sums only when forces are evaluated: before the first run there is nothing
   if (*src[NBONDS] <= 0.0)
     error->all(FLERR, "Compute cellwall/tension: no bond forces evaluated yet (use it after 'run 0' "
                "or during a run)");

@@ -18,6 +18,7 @@
 
 #include "atom.h"
 #include "bond.h"
+#include "bond_cellwall_neohookean.h"
 #include "cellsph_eos.h"
 #include "comm.h"
 #include "compute.h"
@@ -58,7 +59,7 @@ int FixCellfluidDrying::one_of(int narg, char **arg, int iarg, const char *what,
 
 FixCellfluidDrying::FixCellfluidDrying(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), pivarname(nullptr), ptvarname(nullptr), zvarname(nullptr), geomid(nullptr), geom(nullptr), pair(nullptr),
-    pz(nullptr), ph(nullptr), phmax(nullptr), bond_hs(nullptr), bond_hsmol(nullptr), pzmol(nullptr), phmol(nullptr)
+    pz(nullptr), ph(nullptr), phmax(nullptr), bond_hs(nullptr), bond_hsmol(nullptr), wallsums(nullptr), pzmol(nullptr), phmol(nullptr)
 {
   transfer = 0;
   implicit = 0;
@@ -382,11 +383,16 @@ void FixCellfluidDrying::init()
 
   bond_hs = nullptr;
   bond_hsmol = nullptr;
+  wallsums = nullptr;
   if (zmode == ZWALL) {
     Bond *wallbond = force->bond_match("cellwall/neohookean");
     if (!wallbond)
       error->all(FLERR, "Fix cellfluid/drying z wall needs a bond style that provides 'height_stretch' "
                  "(bond_style cellwall/neohookean, alone or in hybrid); use 'z fixed' for a fluid alone");
+    // its sums wait for this fix's reduction (one collective a step fewer); final_integrate
+    // reduces them before it reads the height stretch
+    wallsums = dynamic_cast<BondCellwallNeohookean *>(wallbond);
+    if (wallsums) wallsums->defer_sums(1);
     if (cells) {
       bond_hsmol = (double *) wallbond->extract("height_stretch_mol", dim);
       const int *bn = (const int *) wallbond->extract("nmol", dim);
@@ -745,9 +751,15 @@ void FixCellfluidDrying::final_integrate()
           cbuf[3 * c + 1] += rmass[i] * v[i][1];
           cbuf[3 * c + 2] += rmass[i];
         }
+    // the wall's sums ride along: the same sums, one collective fewer
+    const int nw = (wallsums && wallsums->sums_pending()) ? wallsums->sums_count() : 0;
+    const int nc = 3 * ncell;
+    cbuf.resize((size_t) nc + nw);
+    if (nw) wallsums->pack_sums(cbuf.data() + nc);
     std::vector<double> &all = red_all;
-    all.resize((size_t) 3 * ncell);
-    MPI_Allreduce(cbuf.data(), all.data(), 3 * ncell, MPI_DOUBLE, MPI_SUM, world);
+    all.resize((size_t) nc + nw);
+    MPI_Allreduce(cbuf.data(), all.data(), nc + nw, MPI_DOUBLE, MPI_SUM, world);
+    if (nw) wallsums->unpack_sums(all.data() + nc);
     // each cell's shift once (the same quotients), not once per atom
     for (int c = 0; c < ncell; c++)
       if (all[3 * c + 2] > 0.0) {
@@ -772,6 +784,7 @@ void FixCellfluidDrying::final_integrate()
   }
 
   if (zmode != ZFIXED) {
+    if (wallsums) wallsums->reduce_sums();    // nothing to do once they rode along above
     const double zv = (zmode == ZVARIABLE) ? input->variable->compute_equal(zvar) : 0.0;
     ratioc.resize(ncell);
     for (int c = 0; c < ncell; c++) {

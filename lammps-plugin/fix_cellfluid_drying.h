@@ -104,6 +104,8 @@ class FixCellfluidDrying : public Fix {
   double *pz, *ph, *phmax;
   double *bond_hs;       // bond style's "height_stretch"
   double *bond_hsmol;    // and per molecule ID, "height_stretch_mol" (a tissue)
+  // the wall's bond style, whose sums (the height stretch) ride in this fix's momentum reduction
+  class BondCellwallNeohookean *wallsums;
   double *pzmol, *phmol; // the pair's Z and h per molecule ID (a tissue)
 
   bigint cache_step;
