@@ -12,6 +12,7 @@
 #include <mpi.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <time.h>
 
 #define NSITE 1024
 enum { ALLREDUCE, SEND, ISEND, IRECV, SENDRECV, WAIT, WAITALL, BCAST, REDUCE, BARRIER, RECV, NKIND };
@@ -23,6 +24,14 @@ static long site_calls[NSITE];
 static double site_time[NSITE];
 static char site_name[NSITE][320];
 static int nsite = 0;
+
+/* the clock without MPI: LAMMPS may call MPI after MPI_Finalize has printed the table */
+static double now(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
 
 static int site_of(int kind, void *addr)
 {
@@ -40,16 +49,16 @@ static int site_of(int kind, void *addr)
   return i;
 }
 
-#define TIMED(kind, call)                                      \
-  do {                                                         \
-    const int s = site_of(kind, __builtin_return_address(0));  \
-    const double t0 = PMPI_Wtime();                            \
-    const int rc = call;                                       \
-    if (s >= 0) {                                              \
-      site_calls[s]++;                                         \
-      site_time[s] += PMPI_Wtime() - t0;                       \
-    }                                                          \
-    return rc;                                                 \
+#define TIMED(kind, call)                                                   \
+  do {                                                                      \
+    const int census_site = site_of(kind, __builtin_return_address(0));     \
+    const double census_t0 = now();                                         \
+    const int census_rc = call;                                             \
+    if (census_site >= 0) {                                                 \
+      site_calls[census_site]++;                                            \
+      site_time[census_site] += now() - census_t0;                          \
+    }                                                                       \
+    return census_rc;                                                       \
   } while (0)
 
 int MPI_Allreduce(const void *sb, void *rb, int n, MPI_Datatype t, MPI_Op op, MPI_Comm c)

@@ -74,7 +74,7 @@ def table(rows: list[tuple[int, str, int, float, str]], steps: int, every: int, 
         (fn, _), v = keep[i]
         calls = max(c for c, _ in v.values())
         per = " | ".join(f"{1e6 * v[r][1] / steps:.1f}" if r in v else "-" for r in range(nprocs))
-        out.append(f"| `{names[i].split('(')[0]}` | {fn} | {calls / steps:.2f} | {per} |")
+        out.append(f"| `{names[i].replace('LAMMPS_NS::', '')}` | {fn} | {calls / steps:.2f} | {per} |")
     return out
 
 
