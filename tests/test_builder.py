@@ -281,7 +281,7 @@ def test_rings_cells_cell_runs_in_lammps(tmp_path) -> None:
     spec = CellSpec(n_w=40, eps_ratio=0.5, layout="rings", volumes="cells")
     cell = build_cell(spec)
     path = write_data(cell, tmp_path / "rc40.data")
-    # at Table 1's step (the fresh deck's own is 2e-9 s): the bounds below are for these 0.1 us
+    # at Table 1's step (the fresh deck's own is 4e-9 s at n_w = 40): the bounds below are for these 0.1 us
     f = run_state(tmp_path, "fresh", nprocs=1, maxsteps=100, dt="1e-9", transfer="no", datafile=path, start="cold")
     fl = cell.types == FLUID_TYPE
     assert f["step"] == 100 and f["mass"] == pytest.approx(cell.mass[fl].sum(), rel=1e-11)

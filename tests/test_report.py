@@ -194,7 +194,10 @@ def test_tiny_report_runs_every_study(tmp_path) -> None:
     assert again3.returncode == 0 and doc.read_text() == text3
     assert "every run used here carries that hash" in text3
     # a run made with other model files is reported as it ran, and the account says so
-    meta = next(m for m in out.glob("keys/*/meta.json") if json.loads(m.read_text())["run"]["deck"] == "moisture_020")
+    # (part 2's own moisture_020 run, the tiny_jump case: other parts run that deck too)
+    meta = next(m for m in sorted(out.glob("keys/*/meta.json"))
+                if json.loads(m.read_text())["run"]["deck"] == "moisture_020"
+                and json.loads(m.read_text())["run"]["var"].get("rampsteps") == "1")
     m = json.loads(meta.read_text())
     m["model"] = "0123456789abcdef"
     meta.write_text(json.dumps(m))

@@ -135,18 +135,31 @@ def test_time_step_past_the_stability_limit_is_warned_at_setup(tmp_path, dt, war
         assert len(lines) == 1                              # once, not once per run segment
 
 
-@pytest.mark.parametrize("state,dt,steps", [("turgor_150", 2e-9, 3000), ("moisture_080", 1e-9, 6000)])
-def test_guard_is_a_model_time_over_the_decks_step(tmp_path, state: str, dt: float, steps: int) -> None:
-    """maxtime 6 us: 3000 steps of a stage-1 deck (dtstage1 = 2e-9 s), 6000 of a stage-2 deck (1e-9 s); the
-    Python rule (cellsph.model.params.run_steps) gives the same counts, and the checks come every 2 us."""
+@pytest.mark.parametrize("state,nw,dt,steps", [("turgor_150", 40, 4e-9, 1500), ("moisture_080", 40, 1e-9, 6000),
+                                                ("turgor_150", 160, 2.45574811421e-09, 2443)])
+def test_guard_is_a_model_time_over_the_decks_step(tmp_path, state: str, nw: int, dt: float, steps: int) -> None:
+    """maxtime 6 us: 1500 steps of a stage-1 deck at n_w = 40 (dtstage1 auto: dtstage1max = 4e-9 s), 2443 at
+    n_w = 160 (0.24 h0/c = 2.456e-9 s), 6000 of a stage-2 deck (1e-9 s); the Python rule
+    (cellsph.model.params.deck_dt, run_steps) gives the same step and counts, and the checks come every 2 us."""
     from cellsph.model.params import deck_dt, deck_stage, run_steps
 
-    f = run_state(tmp_path, state, nprocs=1, maxtime=6e-6, restartevery=3000)
+    var = {"nw": str(nw)}
     stage = deck_stage(INPUTS / f"{state}.lmp")
-    assert f["step"] == steps == run_steps("maxsteps", {"maxtime": "6e-6"}, stage)
-    assert deck_dt({}, stage) == dt and float(f["time"]) == pytest.approx(6e-6, rel=1e-12)
+    if nw == 160:    # the step alone (the deck's timestep line), not a run of the fine cell
+        from cellsph.model.builder import CellSpec, build_cell, write_data
+
+        data = write_data(build_cell(CellSpec(n_w=nw, jitter=0.01)), tmp_path / "cell.data")
+        run_lmp(INPUTS / f"{state}.lmp", {"nw": nw, "datafile": data, "maxsteps": 0, "outdir": tmp_path / "o"})
+        log = (tmp_path / "o" / "log.lammps").read_text().splitlines()
+        printed = [l for l in log if l.startswith("timestep") and "$" not in l][0]
+        assert float(printed.split()[1]) == dt == deck_dt(var, stage)
+        assert run_steps("maxsteps", {**var, "maxtime": "6e-6"}, stage) == steps
+        return
+    f = run_state(tmp_path, state, nprocs=1, maxtime=6e-6, restartevery=3000, nw=nw)
+    assert f["step"] == steps == run_steps("maxsteps", {**var, "maxtime": "6e-6"}, stage)
+    assert deck_dt(var, stage) == dt and float(f["time"]) == pytest.approx(6e-6, rel=1e-12)
     checks = [int(l.split()[3]) for l in (f["outdir"] / "steady.txt").read_text().splitlines() if l.startswith("steady")]
-    assert checks[1] - checks[0] == run_steps("check", {}, stage) == round(2e-6 / dt)
+    assert checks[1] - checks[0] == run_steps("check", var, stage) == round(2e-6 / dt)
 
 
 def test_consistency_error_over_the_window_and_virial_pressure(tmp_path) -> None:

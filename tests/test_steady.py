@@ -83,9 +83,11 @@ def test_speed_and_minsteps_gate_the_stop() -> None:
 def test_criterion_defaults_are_the_decks() -> None:
     c = Criterion.from_params()
     assert (c.tol, c.k, c.baseline, c.check, c.minsteps) == (1e-3, 3.0, 100, 2000, 20000)
-    # a stage-1 deck samples at the same model times in half the steps (dtstage1 = 2e-9 s)
+    # a stage-1 deck samples at the same model times in fewer steps (dtstage1 auto: 3.93e-9 s at n_w = 100,
+    # 4e-9 s at n_w = 40)
     c1 = Criterion.from_params(stage=1)
-    assert (c1.check, c1.minsteps) == (1000, 10000)
+    assert (c1.check, c1.minsteps) == (509, 5091)
+    assert (Criterion.from_params({"nw": "40"}, stage=1).check) == 500
     assert Criterion.from_params({"dt": "5e-10"}, stage=1).check == 4000
     assert Criterion.from_params({"tol": "1e-2", "baseline": 7}).tol == 1e-2
 

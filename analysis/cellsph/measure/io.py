@@ -363,5 +363,5 @@ def log_timestep(log: str | Path, default: float = TABLE1_DT) -> float:
 
 def dump_timestep(dump: str | Path, default: float = TABLE1_DT) -> float:
     """The time step (s) of the run that wrote ``dump``: the last ``timestep`` of the ``log.lammps``
-    beside it (the stage-1 state decks run at 2e-9 s, the others at 1e-9 s), else ``default``."""
+    beside it (the stage-1 state decks run at their own step, 3.93e-9 s at n_w = 100, the others at 1e-9 s), else ``default``."""
     return log_timestep(Path(dump).parent / "log.lammps", default)

@@ -16,6 +16,7 @@ A value that reads as a number is returned as a ``float``, any other (a keyword 
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass
 from functools import lru_cache
@@ -86,12 +87,30 @@ def deck_stage(deck: Path | str) -> int:
     return int(m.group(1)) if m else 0
 
 
+def _value(name: str, variables: Mapping[str, str]) -> float:
+    """A numeric parameter as a deck run with ``-var`` ``variables`` sees it."""
+    return float(variables[name]) if name in variables else float(param(name))
+
+
+def stage1_dt(variables: Mapping[str, str]) -> float:
+    """The stage-1 decks' step (s) for ``-var`` ``variables``: ``dtstage1``, or for 0 (auto) the rule of
+    params.lmp, min(dtstage1max, dtcfl h0 / c) with h0 = h0ratio D0 sin(pi / n_w) and c = sqrt(7 K / rho0),
+    rounded as the deck prints it (12 significant digits)."""
+    dt = _value("dtstage1", variables)
+    if dt != 0.0:
+        return dt
+    acoustic = (_value("dtcfl", variables) * _value("h0ratio", variables) * _value("D0", variables)
+                * math.sin(math.pi / _value("nw", variables))
+                / math.sqrt(7.0 * _value("K", variables) / _value("rho0", variables)))
+    return float(f"{min(acoustic, _value('dtstage1max', variables)):.12g}")
+
+
 def deck_dt(variables: Mapping[str, str], stage: int = 0) -> float:
-    """The time step (s) of a deck run with ``-var`` ``variables``: their ``dt``, else ``dtstage1`` for a
-    stage-1 state deck, else Table 1's ``dt`` (the rule of params.lmp)."""
+    """The time step (s) of a deck run with ``-var`` ``variables``: their ``dt``, else the stage-1 step
+    (:func:`stage1_dt`) for a stage-1 state deck, else Table 1's ``dt`` (the rule of params.lmp)."""
     if "dt" in variables:
         return float(variables["dt"])
-    return float(param("dtstage1") if int(float(variables.get("stage", stage))) == 1 else param("dt"))
+    return stage1_dt(variables) if int(float(variables.get("stage", stage))) == 1 else float(param("dt"))
 
 
 def run_steps(name: str, variables: Mapping[str, str], stage: int = 0) -> int:

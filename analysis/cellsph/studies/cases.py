@@ -47,7 +47,7 @@ def walltime_hours(run: Run) -> float:
     """The wall time (h) to request for ``run`` as a batch job: its guard in steps (the decks' default
     maxtime / dt without one) x its particles (n_w + about 0.08 n_w^2 fluid) x the measured cost,
     with no speed-up assumed for more ranks."""
-    steps = run_steps("maxsteps", run.vars, deck_stage(run.deck))
+    steps = run_steps("maxsteps", {"nw": str(run.nw), **run.vars}, deck_stage(run.deck))
     particles = run.nw + 0.08 * run.nw ** 2
     return max(0.25, round(WALL_MARGIN * steps * particles * WALL_NS_PER_PARTICLE_STEP * 1e-9 / 3600, 2))
 
@@ -96,8 +96,8 @@ def part1_points(resolutions=RESOLUTIONS, h0=H0_RATIOS, eps0=EPS0_RATIOS, dts=TI
             pts.append(Point("h0/x0" + ranks, r, f"h0/x0 = {r:g}", run))
         for e in eps0:
             pts.append(Point("eps0/x0" + ranks, e, f"eps0/x0 = {e:g}", fresh(nw, p, eps0=e, maxtime=guard)))
-    dt0 = deck_dt({}, stage=1)         # the fresh deck's own step (dtstage1)
-    for dt in dts:
+    dt0 = deck_dt({"nw": str(nw)}, stage=1)    # the fresh deck's own step at this n_w (dtstage1's rule)
+    for dt in sorted(set(dts) | {dt0}):
         if dt == dt0:
             run = fresh(nw, maxtime=guard)
         elif dt > dt0:   # beyond the deck's step: the hard-case runs (their guard)
@@ -158,8 +158,9 @@ _STAGE2_SLOW = ('Keeps every invariant; 0.4 of the 0.7 ms are the ramp and the s
     'the same case with a 1.5 ms guard (next rows) tells whether a longer run finishes it.')
 _RESOLUTION = ('The coarsest and finest cells of the study with the decks\' contact (its strengths scaled as x0^2, '
     'contactscale yes); their consistency errors beside the other resolutions: part 1, n_w axis.')
-_DT = ("The fresh deck runs at dtstage1 = 2e-9 s; pair sph/cellfluid warns above the fluid's acoustic limit "
-    '0.25 h/c (4e-9 s at n_w = 100). The verdict says whether the cell holds at this step.')
+_DT = ("The fresh deck runs at its stage-1 step, min(4e-9 s, 0.24 h0/c) = 3.93e-9 s at n_w = 100; pair "
+    'sph/cellfluid warns above the fluid\'s acoustic limit 0.25 h/c (4.09e-9 s at n_w = 100). The verdict says '
+    'whether the cell holds at this step.')
 _DT_STAGE2 = ('Stage 2 starts from the built cell at P_T = 0: the first steps stir the fluid to a few m/s, and at '
     '2e-9 s that start-up is what breaks or inflates the cell (docs/results/timestep.md); the stage-2 decks '
     "keep Table 1's 1e-9 s.")
@@ -174,7 +175,7 @@ HARD_CASES = (
          remedy=_RAMP),
     *(Case(f"lp_x{k}", "fresh", f"fresh cell, L_p x {k}", {"Lp": times("Lp", k)}, remedy=_LP)
       for k in (2, 5, 10, 20)),
-    # at the stage-1 decks' 2e-9 s the explicit step's limit is below 50 x Table 1 (about 120 x at 1e-9 s)
+    # the explicit step's limit falls as 1/dt: about 120 x Table 1 at 1e-9 s, 30 x at the stage-1 decks' 3.93e-9 s
     Case("lp_x50", "fresh", "fresh cell, L_p x 50 (explicit Eq. 17)", {"Lp": times("Lp", 50)},
          remedy=_LP_EXPLICIT),
     Case("lp_x100", "fresh", "fresh cell, L_p x 100 (explicit Eq. 17)", {"Lp": times("Lp", 100)},

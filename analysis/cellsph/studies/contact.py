@@ -193,7 +193,7 @@ def write_report(path: Path, variants: list[Variant], fresh: dict, dts: dict, st
                 continue
             s = f"{f['cerr_mean_pct']:+.3f} +- {f['cerr_std_pct']:.3f}" + ("" if f["steady"] else " (guard)")
             cells.append(s)
-            rows_csv.append({"variant": v.name, "kind": "fresh", "nw": n, "dt": deck_dt(v.var, stage=1), **f})
+            rows_csv.append({"variant": v.name, "kind": "fresh", "nw": n, "dt": deck_dt({"nw": str(n), **v.var}, stage=1), **f})
         L.append(f"| {v.name} | " + " | ".join(cells) + " |")
     if dtlist:
         L += ["", f"## Larger time steps (fresh cell, n_w = {nw2}): stable and steady?", "",

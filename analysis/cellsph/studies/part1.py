@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..model.params import param, parameters
+from ..model.params import param, parameters, stage1_dt
 from ..runs.cache import Cache
 from . import cases as S
 from .common import Fresh, Spans, md_table, num, shared_fraction
@@ -229,7 +229,7 @@ def _end(fr: Fresh) -> str:
 def _base_setting() -> str:
     t = parameters()
     return (f"n_w = {t['nw'].text}, h0/x0 = {t['h0ratio'].text}, eps0/x0 = {t['eps0ratio'].text}, "
-            f"dt = {t['dtstage1'].text} s, the stage-1 decks' step")
+            f"dt = {stage1_dt({}):.3g} s, the stage-1 decks' step")
 
 
 def write(r: Part1, figdir: Path, stem: str) -> list[str]:

@@ -33,7 +33,7 @@ def plan(parts: Sequence[int], tiny: bool = False) -> S.Plan:
     """The runs of the requested parts (and, for tiny, the miniature settings)."""
     if tiny:
         guard = 3000
-        dt1 = S.deck_dt({}, stage=1)
+        dt1 = S.deck_dt({"nw": "40"}, stage=1)
         p1 = S.part1_points(resolutions=(40,), h0=(S.param("h0ratio"), 1.45), eps0=(S.EPS0_DEFAULT, 0.5),
                             dts=(dt1,), nw=40, guard=guard * dt1)
         hard = (S.Case("tiny_lp_x100", "fresh", "n_w = 40, L_p x 100 (explicit)", {"Lp": S.times("Lp", 100)}, None, 40),
