@@ -90,7 +90,9 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory() as td:
         tmp = Path(td)
         shim = build_shim(tmp)
-        cmd = [str(BIN / "mpiexec"), "-n", str(ns.nprocs), "-env", "LD_PRELOAD", str(shim), str(BIN / "lmp"),
+        # the shim prints the sites called at least CENSUS_MIN times: once per --every steps
+        cmd = [str(BIN / "mpiexec"), "-n", str(ns.nprocs), "-env", "LD_PRELOAD", str(shim),
+               "-env", "CENSUS_MIN", str(max(1, ns.steps // ns.every)), str(BIN / "lmp"),
                "-in", ns.deck, "-var", "outdir", str(tmp / "run"), "-var", "maxsteps", str(ns.steps),
                "-var", "minsteps", str(ns.steps), "-var", "restartevery", str(10 * ns.steps),
                "-var", "dumpevery", str(10 * ns.steps), "-log", "none", "-nocite"]

@@ -1,0 +1,35 @@
+"""scripts/mpi_census.py: the per-step MPI exchanges of the fresh deck on 2 ranks, counted by its PMPI shim.
+
+The wall bond style's stretch sums ride in fix cellfluid/drying's momentum reduction (docs/styles/
+bond_cellwall_neohookean.md): a step has exactly three MPI_Allreduce call sites (the mean lattice moment,
+LAMMPS' neighbour check, the fix's sums), and none in the bond style.  A change that brings a reduction
+back into every step fails here.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+from helpers import REPO
+
+
+def test_fresh_deck_has_three_reductions_a_step(tmp_path) -> None:
+    out = tmp_path / "census.md"
+    p = subprocess.run([sys.executable, str(REPO / "scripts" / "mpi_census.py"), "--np", "2", "--steps", "400",
+                        "--var", "nw=40", "-o", str(out)], capture_output=True, text=True, cwd=REPO, timeout=600)
+    assert p.returncode == 0, p.stderr[-3000:]
+    rows = [l for l in out.read_text().splitlines() if l.startswith("| `")]
+    per_step = {}
+    for row in rows:
+        site, fn, calls = (c.strip() for c in row.strip("|").split("|")[:3])
+        if float(calls) >= 0.99:
+            per_step.setdefault(fn, set()).add(site.strip("`"))
+    # (substrings: the names are demangled where c++filt exists, and carry the same words where not)
+    reductions = sorted(per_step["Allreduce"])
+    assert len(reductions) == 3, reductions
+    for name in ("apply_moment", "check_distance", "final_integrate"):
+        assert sum(name in r for r in reductions) == 1, (name, reductions)
+    assert not any("BondCellwallNeohookean" in r for r in reductions)
+    # the point-to-point exchanges: LAMMPS' forward and reverse communication and the fluid's own pair
+    assert len(per_step["Wait"]) == 4
