@@ -64,13 +64,14 @@ def _fluid_of_final_dump(f: dict) -> dict[str, np.ndarray]:
 
 
 def test_stage2_transfer_beside_the_ramp(tmp_path) -> None:
-    """-var s2transfer yes: Eq. 17 with Pi = 0 on during the ramp.  The total follows the ramp as
+    """-var s2transfer yes from the built cell: Eq. 17 with Pi = 0 on during the ramp.  The total follows the ramp as
     without it (the transfer's net is taken off again); what remains moves mass between particles,
     from high to low pressure, so the pressure field is far less spread and less negative.  (The mean
     pressure of this fast ramp swings with the cell's breathing, by +-0.3 MPa, with or without it.)"""
     from cellsph.measure.io import thermo_series
 
-    run = dict(nprocs=1, rampsteps=6000, maxsteps=3000, thermoevery=500)   # a fast ramp: strong tension
+    # a fast ramp: strong tension; from the built cell (start cold), where s2transfer auto is no
+    run = dict(nprocs=1, rampsteps=6000, maxsteps=3000, thermoevery=500, start="cold")
     off = run_state(tmp_path, "moisture_060", **run)
     on = run_state(tmp_path / "on", "moisture_060", s2transfer="yes", **run)
     assert "transfer 2.5e-6 0 share particle ramp 0.6 6000" in (on["outdir"] / "log.lammps").read_text()
@@ -135,31 +136,38 @@ def test_time_step_past_the_stability_limit_is_warned_at_setup(tmp_path, dt, war
         assert len(lines) == 1                              # once, not once per run segment
 
 
-@pytest.mark.parametrize("state,nw,dt,steps", [("turgor_150", 40, 4e-9, 1500), ("moisture_080", 40, 1e-9, 6000),
-                                                ("turgor_150", 160, 2.45574811421e-09, 2443)])
-def test_guard_is_a_model_time_over_the_decks_step(tmp_path, state: str, nw: int, dt: float, steps: int) -> None:
+@pytest.mark.parametrize("state,nw,extra,dt,steps", [
+    ("turgor_150", 40, {}, 4e-9, 1500), ("moisture_080", 40, {}, 4e-9, 1500),
+    ("moisture_080", 40, {"start": "cold"}, 1e-9, 6000), ("turgor_150", 160, {}, 2.45574811421e-09, 2443),
+    ("moisture_020", 100, {}, 1.7570141733e-09, 3415)])
+def test_guard_is_a_model_time_over_the_decks_step(tmp_path, state: str, nw: int, extra: dict, dt: float,
+                                                     steps: int) -> None:
     """maxtime 6 us: 1500 steps of a stage-1 deck at n_w = 40 (dtstage1 auto: dtstage1max = 4e-9 s), 2443 at
-    n_w = 160 (0.24 h0/c = 2.456e-9 s), 6000 of a stage-2 deck (1e-9 s); the Python rule
-    (cellsph.model.params.deck_dt, run_steps) gives the same step and counts, and the checks come every 2 us."""
-    from cellsph.model.params import deck_dt, deck_stage, run_steps
+    n_w = 160 (0.24 h0/c = 2.456e-9 s); 1500 of a flaccid stage-2 deck at n_w = 40 (dtstage2 auto: dtstage2max),
+    3415 of X/X0 = 0.2 at n_w = 100 (0.24 h0 sqrt(0.2)/c = 1.757e-9 s), 6000 of a stage-2 deck started cold
+    (1e-9 s); the Python rule (cellsph.model.params.deck_dt, run_steps) gives the same step and counts, and
+    the checks come every 2 us."""
+    from cellsph.model.params import deck_dt, deck_stage, deck_xfrac, run_steps
 
-    var = {"nw": str(nw)}
-    stage = deck_stage(INPUTS / f"{state}.lmp")
-    if nw == 160:    # the step alone (the deck's timestep line), not a run of the fine cell
-        from cellsph.model.builder import CellSpec, build_cell, write_data
+    var = {"nw": str(nw), **extra}
+    stage, xfrac = deck_stage(INPUTS / f"{state}.lmp"), deck_xfrac(INPUTS / f"{state}.lmp")
+    if nw > 40:    # the step alone (the deck's timestep line), not a run of the fine cell
+        data = INPUTS / "data" / f"cell_nw{nw}.data"
+        if not data.is_file():
+            from cellsph.model.builder import CellSpec, build_cell, write_data
 
-        data = write_data(build_cell(CellSpec(n_w=nw, jitter=0.01)), tmp_path / "cell.data")
-        run_lmp(INPUTS / f"{state}.lmp", {"nw": nw, "datafile": data, "maxsteps": 0, "outdir": tmp_path / "o"})
+            data = write_data(build_cell(CellSpec(n_w=nw, jitter=0.01)), tmp_path / "cell.data")
+        run_lmp(INPUTS / f"{state}.lmp", {**var, "datafile": data, "maxsteps": 0, "outdir": tmp_path / "o"})
         log = (tmp_path / "o" / "log.lammps").read_text().splitlines()
         printed = [l for l in log if l.startswith("timestep") and "$" not in l][0]
-        assert float(printed.split()[1]) == dt == deck_dt(var, stage)
-        assert run_steps("maxsteps", {**var, "maxtime": "6e-6"}, stage) == steps
+        assert float(printed.split()[1]) == dt == deck_dt(var, stage, xfrac)
+        assert run_steps("maxsteps", {**var, "maxtime": "6e-6"}, stage, xfrac) == steps
         return
-    f = run_state(tmp_path, state, nprocs=1, maxtime=6e-6, restartevery=3000, nw=nw)
-    assert f["step"] == steps == run_steps("maxsteps", {**var, "maxtime": "6e-6"}, stage)
-    assert deck_dt(var, stage) == dt and float(f["time"]) == pytest.approx(6e-6, rel=1e-12)
+    f = run_state(tmp_path, state, nprocs=1, maxtime=6e-6, restartevery=3000, **var)
+    assert f["step"] == steps == run_steps("maxsteps", {**var, "maxtime": "6e-6"}, stage, xfrac)
+    assert deck_dt(var, stage, xfrac) == dt and float(f["time"]) == pytest.approx(6e-6, rel=1e-12)
     checks = [int(l.split()[3]) for l in (f["outdir"] / "steady.txt").read_text().splitlines() if l.startswith("steady")]
-    assert checks[1] - checks[0] == run_steps("check", var, stage) == round(2e-6 / dt)
+    assert checks[1] - checks[0] == run_steps("check", var, stage, xfrac) == round(2e-6 / dt)
 
 
 def test_consistency_error_over_the_window_and_virial_pressure(tmp_path) -> None:
@@ -236,6 +244,54 @@ def test_start_stretched_leaves_an_unpressurised_cell_as_built(tmp_path) -> None
     cold = run_state(tmp_path / "cold", "turgor_000", nprocs=1, maxsteps=0, start="cold")
     hot = run_state(tmp_path / "hot", "turgor_000", nprocs=1, maxsteps=0)
     assert (hot["outdir"] / "final.lammpstrj").read_text() == (cold["outdir"] / "final.lammpstrj").read_text()
+
+
+def _logged(outdir: Path, command: str) -> str:
+    """The last echoed (fully substituted) ``command`` line of a deck's log."""
+    lines = [l for l in (outdir / "log.lammps").read_text().splitlines() if l.startswith(command) and "$" not in l]
+    return lines[-1]
+
+
+def test_stage2_starts_from_the_flaccid_cell(tmp_path) -> None:
+    """start stretched (default) of a stage-2 deck: the fluid alone drawn in about the wall's centre by
+    s = (R0 - r0fw) / (R0 - eps0), so the builder's outermost ring (at R0 - eps0) stands r0fw = 1.15 x0 from
+    the wall line where the contact exerts no force; its masses x s^2 at the same density; the wall as
+    built.  Its step is min(dtstage2max, dtcfl h0 sqrt(X/X0) / c) (the Python mirror
+    cellsph.model.params.deck_dt), the ramp lasts ramptime = 0.4 ms in that step, and Eq. 17 acts beside it
+    (s2transfer auto = yes).  start cold: the built cell at Table 1's 1e-9 s, no transfer, 400 000 ramp steps."""
+    from cellsph.model.params import deck_dt
+
+    cold = run_state(tmp_path / "cold", "moisture_060", nprocs=1, maxsteps=0, start="cold")
+    hot = run_state(tmp_path / "hot", "moisture_060", nprocs=1, maxsteps=0)
+    a, b = _dump_rows(cold["outdir"] / "final.lammpstrj"), _dump_rows(hot["outdir"] / "final.lammpstrj")
+    wall, fl = a["type"] == 2, a["type"] == 1
+    x0 = 150e-6 * math.sin(math.pi / 40)
+    s = (75e-6 - 1.15 * x0) / (75e-6 - 0.5 * x0)
+    cx, cy = a["x"][wall].mean(), a["y"][wall].mean()
+    np.testing.assert_array_equal(b["x"][wall], a["x"][wall])
+    np.testing.assert_array_equal(b["y"][wall], a["y"][wall])
+    np.testing.assert_allclose(b["x"][fl] - cx, s * (a["x"][fl] - cx), rtol=0, atol=1e-11 * 75e-6)   # dump: 12 digits
+    np.testing.assert_allclose(b["y"][fl] - cy, s * (a["y"][fl] - cy), rtol=0, atol=1e-11 * 75e-6)
+    np.testing.assert_allclose(b["mass"][fl], s**2 * a["mass"][fl], rtol=1e-11)
+    np.testing.assert_array_equal(b["d_rho"], a["d_rho"])
+    r = np.hypot(b["x"][fl] - cx, b["y"][fl] - cy)
+    assert r.max() == pytest.approx(75e-6 - 1.15 * x0, abs=0.02 * x0)    # the outermost ring (jitter 0.01 x0)
+    assert hot["mass"] == pytest.approx(s**2 * cold["mass"], rel=1e-11)
+    c = math.sqrt(7 * 20e6 / 1000.0)
+    dt = min(4e-9, 0.24 * 1.3 * x0 * math.sqrt(0.6) / c)
+    assert float(_logged(hot["outdir"], "timestep").split()[1]) == pytest.approx(dt, rel=1e-11)
+    assert float(_logged(hot["outdir"], "timestep").split()[1]) == deck_dt({"nw": "40"}, 2, 0.6)
+    assert float(_logged(cold["outdir"], "timestep").split()[1]) == 1e-9 == deck_dt({"nw": "40", "start": "cold"}, 2, 0.6)
+    fix_hot, fix_cold = _logged(hot["outdir"], "fix             fl"), _logged(cold["outdir"], "fix             fl")
+    assert "transfer 2.5e-6 0 " in fix_hot and "transfer no " in fix_cold
+    assert f"ramp 0.6 {round(4e-4 / deck_dt({'nw': '40'}, 2, 0.6))} " in fix_hot and "ramp 0.6 400000 " in fix_cold
+
+
+def test_flaccid_start_needs_the_contact_beyond_the_built_gap(tmp_path) -> None:
+    proc = run_lmp(INPUTS / "moisture_060.lmp", {"nw": 40, "maxsteps": 0, "outdir": tmp_path / "o", "r0fwratio": 0.4},
+                   check=False)
+    assert proc.returncode != 0
+    assert any(l.startswith("ERROR") and "r0fwratio = 0.4 must exceed eps0ratio = 0.5" in l for l in proc.stdout.splitlines())
 
 
 @pytest.mark.parametrize("var, text", [({"start": "warm"}, "start = warm must be stretched or cold"),

@@ -70,9 +70,10 @@ def param(name: str, path: Path = PARAMS_FILE) -> float | str:
 
 
 #: the decks' run-control step counts and the model time (s) each is derived from (inputs/params.lmp)
-STEP_TIMES = {"maxsteps": "maxtime", "minsteps": "mintime", "check": "checktime"}
+STEP_TIMES = {"maxsteps": "maxtime", "minsteps": "mintime", "check": "checktime", "rampsteps": "ramptime"}
 
 _STAGE = re.compile(r"^variable\s+stage\s+index\s+(\d+)", re.MULTILINE)
+_XFRAC = re.compile(r"^variable\s+xfrac\s+index\s+(\S+)", re.MULTILINE)
 
 
 def deck_path(deck: Path | str) -> Path:
@@ -82,9 +83,15 @@ def deck_path(deck: Path | str) -> Path:
 
 def deck_stage(deck: Path | str) -> int:
     """The ``stage`` a deck (a file, or a name in inputs/) sets before it includes params.lmp (1: a
-    stage-1 state deck), else 0."""
+    stage-1 state deck, 2: a stage-2 state deck), else 0."""
     m = _STAGE.search(deck_path(deck).read_text())
     return int(m.group(1)) if m else 0
+
+
+def deck_xfrac(deck: Path | str) -> float | None:
+    """The ``xfrac`` (X/X0) a stage-2 deck sets, else None."""
+    m = _XFRAC.search(deck_path(deck).read_text())
+    return float(m.group(1)) if m else None
 
 
 def _value(name: str, variables: Mapping[str, str]) -> float:
@@ -99,25 +106,64 @@ def stage1_dt(variables: Mapping[str, str]) -> float:
     dt = _value("dtstage1", variables)
     if dt != 0.0:
         return dt
-    acoustic = (_value("dtcfl", variables) * _value("h0ratio", variables) * _value("D0", variables)
-                * math.sin(math.pi / _value("nw", variables))
-                / math.sqrt(7.0 * _value("K", variables) / _value("rho0", variables)))
-    return float(f"{min(acoustic, _value('dtstage1max', variables)):.12g}")
+    return float(f"{min(_acoustic(variables), _value('dtstage1max', variables)):.12g}")
 
 
-def deck_dt(variables: Mapping[str, str], stage: int = 0) -> float:
+def _acoustic(variables: Mapping[str, str]) -> float:
+    """dtcfl h0 / c of params.lmp (s): h0 = h0ratio D0 sin(pi / n_w), c = sqrt(7 K / rho0)."""
+    return (_value("dtcfl", variables) * _value("h0ratio", variables) * _value("D0", variables)
+            * math.sin(math.pi / _value("nw", variables))
+            / math.sqrt(7.0 * _value("K", variables) / _value("rho0", variables)))
+
+
+def s2transfer(variables: Mapping[str, str]) -> str:
+    """``s2transfer`` as the decks resolve it: ``auto`` is ``yes`` with ``start stretched`` (the flaccid
+    stage-2 start) and ``no`` otherwise (``start cold``; a tissue, ``cells yes``, always starts cold)."""
+    value = str(variables.get("s2transfer", param("s2transfer")))
+    if value != "auto":
+        return value
+    start = "cold" if str(variables.get("cells", param("cells"))) == "yes" else \
+        str(variables.get("start", param("start")))
+    return "yes" if start == "stretched" else "no"
+
+
+def stage2_dt(variables: Mapping[str, str], xfrac: float) -> float:
+    """The stage-2 decks' step (s) for ``-var`` ``variables`` and X/X0 = ``xfrac``: ``dtstage2``, or for 0
+    (auto) with the flaccid start (``start stretched``) and ``s2transfer yes`` the rule of params.lmp,
+    min(dtstage2max, dtcfl h0 sqrt(xfrac) / c) (rounded as the deck prints it), else Table 1's ``dt``."""
+    dt = _value("dtstage2", variables)
+    if dt != 0.0:
+        return dt
+    cells = str(variables.get("cells", param("cells"))) == "yes"
+    start = "cold" if cells else str(variables.get("start", param("start")))
+    if start != "stretched" or s2transfer(variables) != "yes":
+        return float(param("dt"))
+    acoustic = _acoustic(variables) * math.sqrt(float(variables.get("xfrac", xfrac)))
+    return float(f"{min(acoustic, _value('dtstage2max', variables)):.12g}")
+
+
+def deck_dt(variables: Mapping[str, str], stage: int = 0, xfrac: float | None = None) -> float:
     """The time step (s) of a deck run with ``-var`` ``variables``: their ``dt``, else the stage-1 step
-    (:func:`stage1_dt`) for a stage-1 state deck, else Table 1's ``dt`` (the rule of params.lmp)."""
+    (:func:`stage1_dt`) for a stage-1 state deck, the stage-2 step (:func:`stage2_dt`, X/X0 = ``xfrac``)
+    for a stage-2 state deck, else Table 1's ``dt`` (the rule of params.lmp)."""
     if "dt" in variables:
         return float(variables["dt"])
-    return stage1_dt(variables) if int(float(variables.get("stage", stage))) == 1 else float(param("dt"))
+    stage = int(float(variables.get("stage", stage)))
+    if stage == 1:
+        return stage1_dt(variables)
+    if stage == 2:
+        if xfrac is None and "xfrac" not in variables:
+            raise ValueError("the step of a stage-2 deck depends on its X/X0: pass xfrac (cellsph.model.params.deck_xfrac)")
+        return stage2_dt(variables, xfrac if xfrac is not None else float(variables["xfrac"]))
+    return float(param("dt"))
 
 
-def run_steps(name: str, variables: Mapping[str, str], stage: int = 0) -> int:
-    """``maxsteps``, ``minsteps`` or ``check`` of such a run: the ``-var`` value, else its model time
-    (``maxtime``, ``mintime``, ``checktime``) over the run's time step, rounded as the deck rounds it."""
+def run_steps(name: str, variables: Mapping[str, str], stage: int = 0, xfrac: float | None = None) -> int:
+    """``maxsteps``, ``minsteps``, ``check`` or ``rampsteps`` of such a run: the ``-var`` value, else its
+    model time (``maxtime``, ``mintime``, ``checktime``, ``ramptime``) over the run's time step, rounded as
+    the deck rounds it."""
     if name in variables:
         return int(float(variables[name]))
     t = float(variables.get(STEP_TIMES[name], param(STEP_TIMES[name])))
-    return int(round(t / deck_dt(variables, stage)))
+    return int(round(t / deck_dt(variables, stage, xfrac)))
 

@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Mapping, TextIO
 
 from .. import REPO_ROOT, mpistack
-from ..model.params import deck_path, deck_stage, param, run_steps
+from ..model.params import deck_path, deck_stage, deck_xfrac, param, run_steps
 from .steady import parse_check
 
 RESTART_FILES = ("restart.a", "restart.b")
@@ -157,11 +157,12 @@ class SteadyProgress:
     (dM/M / tol, dA/A / tol, vrms / vtol); the guard bounds it."""
 
     def __init__(self, outdir: Path, label: str, variables: Mapping[str, str], stream: TextIO | None = None,
-                 position: int = 0, interval: float = 60.0, poll: float = 0.5, stage: int = 0):
+                 position: int = 0, interval: float = 60.0, poll: float = 0.5, stage: int = 0,
+                 xfrac: float | None = None):
         self.path = outdir / "steady.txt"
         self.label = label
-        self.maxsteps = run_steps("maxsteps", variables, stage)
-        self.minsteps = run_steps("minsteps", variables, stage)
+        self.maxsteps = run_steps("maxsteps", variables, stage, xfrac)
+        self.minsteps = run_steps("minsteps", variables, stage, xfrac)
         self.tol = float(variables.get("tol", param("tol")))
         self.vtol = float(variables.get("vtol", param("vtol")))
         self.stream = stream if stream is not None else sys.stderr
@@ -306,7 +307,8 @@ def run_deck(deck: str | Path, outdir: Path, variables: Mapping[str, str], nproc
     if progress is None:
         proc = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True, env=dict(os.environ))
     else:
-        with SteadyProgress(outdir, progress, var, stream=stream, position=position, stage=deck_stage(path)):
+        with SteadyProgress(outdir, progress, var, stream=stream, position=position, stage=deck_stage(path),
+                            xfrac=deck_xfrac(path)):
             proc = subprocess.run(cmd, cwd=REPO_ROOT, capture_output=True, text=True, env=dict(os.environ))
     wall = time.perf_counter() - t0
     if restart is not None:

@@ -73,9 +73,11 @@ class Criterion:
     check: int          #: steps between samples
 
     @classmethod
-    def from_params(cls, overrides: Mapping[str, object] | None = None, stage: int = 0) -> "Criterion":
+    def from_params(cls, overrides: Mapping[str, object] | None = None, stage: int = 0,
+                    xfrac: float | None = None) -> "Criterion":
         """The decks' criterion, with ``-var`` style ``overrides`` (name -> value), for a deck of ``stage``
-        (1: a stage-1 state deck, whose step counts follow its time step dtstage1)."""
+        (1: a stage-1 state deck, whose step counts follow its time step dtstage1; 2: a stage-2 deck of
+        X/X0 = ``xfrac``, whose step is dtstage2's)."""
         o = dict(overrides or {})
 
         def get(name: str) -> float:
@@ -83,7 +85,7 @@ class Criterion:
 
         svars = {k: str(v) for k, v in o.items()}
         return cls(tol=get("tol"), k=get("steadyk"), baseline=int(get("baseline")), vtol=get("vtol"),
-                   minsteps=run_steps("minsteps", svars, stage), check=run_steps("check", svars, stage))
+                   minsteps=run_steps("minsteps", svars, stage, xfrac), check=run_steps("check", svars, stage, xfrac))
 
     def bounds(self, steps: Sequence[float], mass: Sequence[float], area: Sequence[float]) -> tuple[Drift, Drift]:
         """(:class:`Drift` of the mass, of the area) over the newest ``baseline`` samples."""
