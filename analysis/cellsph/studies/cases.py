@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ..model.params import deck_dt, deck_stage, param, run_steps
+from ..model.params import deck_dt, deck_stage, deck_xfrac, param, run_steps
 from ..runs.cache import EPS0_DEFAULT, Run, make_run
 
 #: Table 1's resolution n_w
@@ -47,7 +47,7 @@ def walltime_hours(run: Run) -> float:
     """The wall time (h) to request for ``run`` as a batch job: its guard in steps (the decks' default
     maxtime / dt without one) x its particles (n_w + about 0.08 n_w^2 fluid) x the measured cost,
     with no speed-up assumed for more ranks."""
-    steps = run_steps("maxsteps", {"nw": str(run.nw), **run.vars}, deck_stage(run.deck))
+    steps = run_steps("maxsteps", {"nw": str(run.nw), **run.vars}, deck_stage(run.deck), deck_xfrac(run.deck))
     particles = run.nw + 0.08 * run.nw ** 2
     return max(0.25, round(WALL_MARGIN * steps * particles * WALL_NS_PER_PARTICLE_STEP * 1e-9 / 3600, 2))
 
@@ -161,15 +161,18 @@ _RESOLUTION = ('The coarsest and finest cells of the study with the decks\' cont
 _DT = ("The fresh deck runs at its stage-1 step, min(4e-9 s, 0.24 h0/c) = 3.93e-9 s at n_w = 100; pair "
     'sph/cellfluid warns above the fluid\'s acoustic limit 0.25 h/c (4.09e-9 s at n_w = 100). The verdict says '
     'whether the cell holds at this step.')
-_DT_STAGE2 = ('Stage 2 starts from the built cell at P_T = 0: the first steps stir the fluid to a few m/s, and at '
-    '2e-9 s that start-up is what breaks or inflates the cell (docs/results/timestep.md); the stage-2 decks '
-    "keep Table 1's 1e-9 s.")
+_DT_STAGE2 = ('From the built cell at P_T = 0 (start cold) the first steps stir the fluid to a few m/s, and at '
+    '2e-9 s that start-up is what breaks or inflates the cell (docs/results/timestep.md); from the built cell the '
+    "stage-2 decks keep Table 1's 1e-9 s. Their default, the flaccid start with Eq. 17 beside the ramp, runs at "
+    'min(4e-9 s, 0.24 h0 sqrt(X/X0)/c) (docs/decks.md, \'Stage 2\').')
 _LONGER = 'Does a longer run reach the steady state? (the verdict says)'
 
 HARD_CASES = (
-    Case("jump_x020", "moisture_020", "X/X0 = 0.2 set at once (rho = 0.2 rho0) on the full cell", {"rampsteps": "1"}, 0.2,
+    Case("jump_x020", "moisture_020", "X/X0 = 0.2 set at once (rho = 0.2 rho0) on the full cell",
+         {"rampsteps": "1", "start": "cold"}, 0.2,
          remedy=_JUMP),
-    Case("jump_x010", "moisture_020", "X/X0 = 0.1 set at once on the full cell", {"xfrac": "0.1", "rampsteps": "1"}, 0.1,
+    Case("jump_x010", "moisture_020", "X/X0 = 0.1 set at once on the full cell",
+         {"xfrac": "0.1", "rampsteps": "1", "start": "cold"}, 0.1,
          remedy=_JUMP),
     Case("ramp_x010", "moisture_020", "X/X0 = 0.1 by the decks' 0.4 ms mass ramp", {"xfrac": "0.1"}, 0.1,
          remedy=_RAMP),
@@ -208,8 +211,8 @@ HARD_CASES = (
          remedy=_RESOLUTION),
     Case("nw160", "fresh", "fresh cell, n_w = 160", {}, None, 160,
          remedy=_RESOLUTION),
-    Case("dt_2e-9_x060", "moisture_060", "X/X0 = 0.6, dt = 2e-9 s (the ramp's 0.4 ms in 2e5 steps)",
-         {"dt": "2e-9", "rampsteps": "200000"}, 0.6, remedy=_DT_STAGE2),
+    Case("dt_2e-9_x060", "moisture_060", "X/X0 = 0.6 from the built cell (start cold), dt = 2e-9 s",
+         {"dt": "2e-9", "start": "cold"}, 0.6, remedy=_DT_STAGE2),
     Case("dt_4e-9", "fresh", "fresh cell, dt = 4e-9 s (the acoustic limit 0.25 h/c)", {"dt": "4e-9"},
          remedy=_DT),
     Case("dt_8e-9", "fresh", "fresh cell, dt = 8e-9 s (twice the acoustic limit)", {"dt": "8e-9"},
@@ -222,7 +225,7 @@ HARD_CASES = (
 SENS_STATES = (("fresh", None), ("turgor_100", None), ("turgor_000", None),
                ("moisture_060", 0.6), ("moisture_040", 0.4), ("moisture_020", 0.2))
 SENS_STAGE1 = {"tol": "1e-2", "maxtime": "3e-4"}
-SENS_STAGE2 = {"tol": "1e-2", "maxtime": "3.5e-4", "rampsteps": "200000"}
+SENS_STAGE2 = {"tol": "1e-2", "maxtime": "3.5e-4", "ramptime": "2e-4"}
 
 
 @dataclass(frozen=True)

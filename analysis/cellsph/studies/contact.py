@@ -31,7 +31,7 @@ import numpy as np
 from cellsph.measure.cell import detached_fraction
 from cellsph.measure.io import Dump
 from cellsph.measure.table import measure_dump
-from cellsph.model.params import deck_dt, param
+from cellsph.model.params import deck_dt, deck_stage, deck_xfrac, param
 
 REPO = Path(__file__).resolve().parents[3]
 
@@ -62,8 +62,9 @@ class Variant:
 
 #: the model the study started from (the decks' defaults before 2026-12-14): the square grid with equal
 #: masses 0.2 x0 inside the wall, Table 1's contact strengths at every n_w, the plain SPH gradient, a
-#: transfer at fixed velocities.  The variants built on it name it in full, whatever the defaults now are.
-LEGACY_VAR = {"sphmoment": "no", "contactscale": "no", "transfermomentum": "free"}
+#: transfer at fixed velocities, every state from the cell as built (stage 2 without the transfer, at 1e-9 s).
+#: The variants built on it name it in full, whatever the defaults now are.
+LEGACY_VAR = {"sphmoment": "no", "contactscale": "no", "transfermomentum": "free", "start": "cold"}
 LEGACY_BUILD = {"layout": "grid", "volumes": "uniform", "eps": "0.2"}
 #: the cell of the decks' defaults since 2026-12-14 (cellsph-build-cell's defaults, inputs/params.lmp)
 RINGS = {"layout": "rings", "volumes": "cells", "eps": "0.5"}
@@ -100,7 +101,8 @@ VARIANTS: dict[str, Variant] = {v.name: v for v in [
            "mean lattice moment (pair sph/cellfluid moment yes)", RINGS),
     legacy("rings-moment-scaled", {"sphmoment": "yes", "contactscale": "yes", "transfermomentum": "keep"},
            "rings-moment with the fluid-wall strengths scaled as x0^2 (Table 1 at n_w = 100) and a transfer "
-           "that keeps the momentum: the decks' defaults since 2026-12-14", RINGS),
+           "that keeps the momentum: the decks' defaults from 2026-12-14 (stage 2 from the built cell, as until "
+           "2026-12-15)", RINGS),
     legacy("rings-moment-scaled-vattract", {"sphmoment": "yes", "contactscale": "yes", "transfermomentum": "keep",
                                             "virtual": "attract"},
            "rings-moment-scaled, and the virtual midpoints also attract", RINGS),
@@ -227,7 +229,7 @@ def write_report(path: Path, variants: list[Variant], fresh: dict, dts: dict, st
                     f"{f[c]:.0f}" if c in ("sign_changes",) else
                     ("yes" if f[c] else "no") if c == "steady" else f"{f[c]:.3f}" for c in cols]
             L.append(f"| {v.name} | {s} | " + " | ".join(vals) + " |")
-            rows_csv.append({"variant": v.name, "kind": s, "nw": nw2, "dt": deck_dt(v.var), **f})
+            rows_csv.append({"variant": v.name, "kind": s, "nw": nw2, "dt": deck_dt(v.var, deck_stage(s), deck_xfrac(s)), **f})
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(L) + "\n")
     keys = sorted({k for r in rows_csv for k in r}, key=lambda k: (k not in ("variant", "kind", "nw", "dt"), k))

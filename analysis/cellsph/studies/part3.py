@@ -322,7 +322,7 @@ def write(r: Part3, figdir: Path, stem: str) -> list[str]:
              + ", ".join(d for d, _ in r.states) + ", each from the built cell on 1 rank (two side by side), "
              f"steady-state tolerance {s1['tol']} (the decks: {parameters()['tol'].text}), stage 1 guard "
              f"{_guard(s1)}, "
-             f"stage 2 mass ramp over {int(s2['rampsteps']):.1e} steps and guard {_guard(s2)}. "
+             f"stage 2 mass ramp over {_ramp(s2)} and guard {_guard(s2)}. "
              "Descriptors normalised by the variant's own fresh state; X/X0 of stage 1 = steady mass / fresh mass. "
              "Detached = wall particles with no fluid within the attraction's reach 2 h0. Max curvature in units "
              "of 1/R0. Curvature sign changes are those of each run's last frame: the bends that form while the "
@@ -357,6 +357,13 @@ def write(r: Part3, figdir: Path, stem: str) -> list[str]:
     return lines
 
 
+def _ramp(proto: dict[str, str]) -> str:
+    """The stage-2 protocol's ramp: its model time, or the steps it gives."""
+    if "rampsteps" in proto:
+        return f"{int(float(proto['rampsteps'])):.1e} steps"
+    return f"{float(proto.get('ramptime', parameters()['ramptime'].text)) * 1e3:g} ms"
+
+
 def _guard(proto: dict[str, str]) -> str:
     """A protocol's guard as the text of the report: a model time (maxtime) or a step count (maxsteps)."""
     if "maxtime" in proto:
@@ -369,7 +376,7 @@ def _protocol_lines(pc: ProtocolCheck) -> list[str]:
         return []
     out = ["Protocol check, Table 1 at n_w = 100: sensitivity protocol / the full decks on 2 ranks "
            f"(docs/results/states.md, tolerance {parameters()['tol'].text}, guard {float(parameters()['maxtime'].text) * 1e3:g} ms, "
-           f"ramp {parameters()['rampsteps'].text} steps):", ""]
+           f"ramp {float(parameters()['ramptime'].text) * 1e3:g} ms):", ""]
     out += md_table(["state", "A/A0", "D/D0", "P/P0", "R/R0", "EL/EL0", "C/C0"],
                     [[deck] + [f"{a:.4f} / {b:.4f}" for a, b in pairs] for deck, pairs in pc.rows]) + [""]
     out += ["The stage-2 shape depends on the protocol (ramp speed, run length): the largest stage-2 difference "

@@ -37,7 +37,8 @@ def plan(parts: Sequence[int], tiny: bool = False) -> S.Plan:
         p1 = S.part1_points(resolutions=(40,), h0=(S.param("h0ratio"), 1.45), eps0=(S.EPS0_DEFAULT, 0.5),
                             dts=(dt1,), nw=40, guard=guard * dt1)
         hard = (S.Case("tiny_lp_x100", "fresh", "n_w = 40, L_p x 100 (explicit)", {"Lp": S.times("Lp", 100)}, None, 40),
-                S.Case("tiny_jump", "moisture_020", "n_w = 40, X/X0 = 0.2 at once", {"rampsteps": "1"}, 0.2, 40))
+                S.Case("tiny_jump", "moisture_020", "n_w = 40, X/X0 = 0.2 at once", {"rampsteps": "1", "start": "cold"}, 0.2,
+                       40))
         hard_guard = guard * dt1
         states = (("fresh", None), ("moisture_020", 0.2))
         stage1 = {"tol": "1e-4", "maxsteps": str(guard), "minsteps": "1000", "check": "500"}
