@@ -24,7 +24,7 @@ from pathlib import Path
 from cellsph.measure.io import Dump
 from cellsph.measure.cell import detached_fraction
 from cellsph.measure.table import measure_dump, wall_history
-from cellsph.model.params import param
+from cellsph.model.params import deck_stage, deck_xfrac, param, run_steps
 from cellsph.model.wall import young_laplace_stretch
 
 REPO = Path(__file__).resolve().parents[1]
@@ -129,12 +129,11 @@ def main(argv: list[str] | None = None) -> int:
 def stage2_in_time(res: Path, states: list[str], data: Path, reach: float, a_fresh: float) -> list[str]:
     """The table of each stage-2 state's bends and detachment at the end of its mass ramp and at its
     end, from the frames of its trajectory dump."""
-    ramp = int(param("rampsteps"))
     out = ["", "## Stage 2 in time", "",
            f"From each state's trajectory dump (`dump.lammpstrj`): curvature sign changes of the wall (bends), the "
            f"share of wall particles with no fluid within the attraction's reach 2 h0 (detached) and the wall's bending "
            f"energy (Eq. 7's, k_b = {param('kb'):g} N m/rad, about the round ring; pJ), in the first frame at or after "
-           f"the end of the mass ramp (step {ramp}) and in the last frame.", "",
+           f"the end of the mass ramp (its `ramptime`, {param('ramptime'):g} s, in the state's steps) and in the last frame.", "",
            "| state | bends at the ramp's end | most bends (step) | bends at the end | detached at the ramp's end | "
            "detached at the end | A/A0 at the ramp's end | A/A0 at the end | bending energy at the ramp's end (pJ) | "
            "bending energy at the end (pJ) | last frame |", "|" + "---|" * 11]
@@ -143,6 +142,7 @@ def stage2_in_time(res: Path, states: list[str], data: Path, reach: float, a_fre
         if not dump.exists():
             continue
         hist = wall_history(dump, data, reach, param("kb"))
+        ramp = run_steps("rampsteps", {}, deck_stage(s), deck_xfrac(s))
         end_ramp = next((h for h in hist if h["step"] >= ramp), hist[-1])
         most = max(hist, key=lambda h: h["bends"])
         last = hist[-1]
