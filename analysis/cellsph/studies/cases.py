@@ -164,7 +164,7 @@ _DT = ("The fresh deck runs at its stage-1 step, min(4e-9 s, 0.24 h0/c) = 3.93e-
 _DT_STAGE2 = ('From the built cell at P_T = 0 (start cold) the first steps stir the fluid to a few m/s, and at '
     '2e-9 s that start-up is what breaks or inflates the cell (docs/results/timestep.md); from the built cell the '
     "stage-2 decks keep Table 1's 1e-9 s. Their default, the flaccid start with Eq. 17 beside the ramp, runs at "
-    'min(4e-9 s, 0.24 h0 sqrt(X/X0)/c) (docs/decks.md, \'Stage 2\').')
+    'min(2e-9 s, 0.24 h0 sqrt(X/X0)/c) (docs/decks.md, \'Stage 2\').')
 _LONGER = 'Does a longer run reach the steady state? (the verdict says)'
 
 HARD_CASES = (
