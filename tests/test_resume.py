@@ -51,10 +51,10 @@ def _segments(log: Path) -> list[int]:
 
 @pytest.mark.parametrize("which", ["a", "b"])
 def test_stage2_run_stopped_by_the_h_guard_resumes_bit_for_bit(tmp_path, which) -> None:
-    """A violent stage-2 start (n_w = 40, a 3000-step ramp): h rebounds by 5 % within a segment; the hguard of
+    """A violent stage-2 start (from the built cell, start cold; n_w = 40, a 3000-step ramp): h rebounds by 5 % within a segment; the hguard of
     fix cellfluid/drying (hfollow yes) stops that run short of its neighbour bound, the next run re-bounds, and a
     run resumed from either restart file before that stop (2000, 4000) repeats all of it, bit for bit."""
-    var = {"rampsteps": 3000}
+    var = {"rampsteps": 3000, "start": "cold"}
     whole, part = tmp_path / "whole", tmp_path / "part"
     _deck(whole, "moisture_060", maxsteps=8000, **var)
     runs = _segments(whole / "log.lammps")
