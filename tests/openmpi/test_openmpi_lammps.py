@@ -75,7 +75,9 @@ def test_stage2_deck_holds_the_target_mass(tmp_path) -> None:
     assert f["mass"] == pytest.approx(0.6 * M0, rel=1e-9)
     g = measure_dump(f["outdir"] / "final.lammpstrj", DATA40, quiet=True)[-1]
     assert g["n_outside"] == 0 and g["n_self_intersections"] == 0
-    assert f["A"] / (math.pi * 75e-6**2) < 0.97              # the cell starts to shrink
+    # the flaccid start (the default): the fast ramp has put the fluid under tension (-6.2 kPa with MPICH),
+    # calmly (r.m.s. speed 0.017 m/s), before the wall follows it
+    assert -20e3 < f["Pmean"] < -1e3 and f["vrms"] < 0.05
 
 
 def test_same_cell_on_one_and_two_ranks(tmp_path) -> None:
