@@ -116,15 +116,20 @@ def _acoustic(variables: Mapping[str, str]) -> float:
             / math.sqrt(7.0 * _value("K", variables) / _value("rho0", variables)))
 
 
+def deck_start(variables: Mapping[str, str]) -> str:
+    """``start`` as the decks resolve it: a tissue (``cells yes``) always starts ``cold``."""
+    if str(variables.get("cells", param("cells"))) == "yes":
+        return "cold"
+    return str(variables.get("start", param("start")))
+
+
 def s2transfer(variables: Mapping[str, str]) -> str:
     """``s2transfer`` as the decks resolve it: ``auto`` is ``yes`` with ``start stretched`` (the flaccid
-    stage-2 start) and ``no`` otherwise (``start cold``; a tissue, ``cells yes``, always starts cold)."""
+    stage-2 start) and ``no`` otherwise (:func:`deck_start`)."""
     value = str(variables.get("s2transfer", param("s2transfer")))
     if value != "auto":
         return value
-    start = "cold" if str(variables.get("cells", param("cells"))) == "yes" else \
-        str(variables.get("start", param("start")))
-    return "yes" if start == "stretched" else "no"
+    return "yes" if deck_start(variables) == "stretched" else "no"
 
 
 def stage2_dt(variables: Mapping[str, str], xfrac: float) -> float:
@@ -134,9 +139,7 @@ def stage2_dt(variables: Mapping[str, str], xfrac: float) -> float:
     dt = _value("dtstage2", variables)
     if dt != 0.0:
         return dt
-    cells = str(variables.get("cells", param("cells"))) == "yes"
-    start = "cold" if cells else str(variables.get("start", param("start")))
-    if start != "stretched" or s2transfer(variables) != "yes":
+    if deck_start(variables) != "stretched" or s2transfer(variables) != "yes":
         return float(param("dt"))
     acoustic = _acoustic(variables) * math.sqrt(float(variables.get("xfrac", xfrac)))
     return float(f"{min(acoustic, _value('dtstage2max', variables)):.12g}")
