@@ -3,7 +3,8 @@
 
    pair_style cellwall/lj: wall-fluid and wall-wall contacts, Eq. 5-6 of
    Karunasena et al. (2014), with optional virtual particles at the midpoints
-   of wall elements.  See docs/styles/pair_cellwall_lj.md.
+   of wall elements, or the elements themselves pushing along their normals
+   (virtual segment).  See docs/styles/pair_cellwall_lj.md.
 ------------------------------------------------------------------------- */
 
 #include "pair_cellwall_lj.h"
@@ -100,6 +101,47 @@ inline bool midpoint_law(bool vatt, double f0, double f0a, double av, double a, 
   if (e) *e = f0 * (0.125 - phi(av, d));
   return true;
 }
+
+// 'virtual segment': atom o against the line of element (w, p), weighted by a smooth bump of o's
+// projection t along the element: s(t) = S(t + 1/2) for t < 1/2, S(3/2 - t) beyond, S(x) = 3x^2 - 2x^3,
+// zero outside -1/2 < t < 3/2.  The bumps of a straight wall's elements sum to 1, so a flat wall pushes
+// normal to itself wherever o is.  U = s(t) u(d), d the distance from o to the element's line, u the
+// contact law (repulsion below a, attraction beyond a up to ca if att).  fo, fp: the forces on o and
+// p (the force on w is -(fo + fp)); e the energy, v the virial tensor.  false: nothing within reach.
+inline bool segment_force(double *const *x, int w, int p, int o, double f0, double f0a, double a, double ca,
+                          bool att, double reach, double fo[3], double fp[3], double &e, double v[6], double &esq)
+{
+  const double ex = x[p][0] - x[w][0], ey = x[p][1] - x[w][1], ez = x[p][2] - x[w][2];
+  const double qx = x[o][0] - x[w][0], qy = x[o][1] - x[w][1], qz = x[o][2] - x[w][2];
+  esq = ex * ex + ey * ey + ez * ez;
+  const double t = (qx * ex + qy * ey + qz * ez) / esq;
+  if (t <= -0.5 || t >= 1.5) return false;
+  const double dx = qx - t * ex, dy = qy - t * ey, dz = qz - t * ez;
+  const double dsq = dx * dx + dy * dy + dz * dz;
+  if (dsq >= reach * reach || dsq == 0.0) return false;
+  const double d = std::sqrt(dsq);
+  double fmag;
+  const double u = contact_law(f0, f0a, a, a, ca, att, d, fmag, true);
+  const double xx = (t < 0.5) ? t + 0.5 : 1.5 - t;
+  const double sw = xx * xx * (3.0 - 2.0 * xx);
+  const double dsw = (t < 0.5 ? 6.0 : -6.0) * xx * (1.0 - xx);
+  const double fn = sw * fmag / d;
+  const double g = u * dsw / esq;
+  fo[0] = fn * dx - g * ex;
+  fo[1] = fn * dy - g * ey;
+  fo[2] = fn * dz - g * ez;
+  fp[0] = -fn * t * dx - g * (qx - 2.0 * t * ex);
+  fp[1] = -fn * t * dy - g * (qy - 2.0 * t * ey);
+  fp[2] = -fn * t * dz - g * (qz - 2.0 * t * ez);
+  e = sw * u;
+  v[0] = qx * fo[0] + ex * fp[0];
+  v[1] = qy * fo[1] + ey * fp[1];
+  v[2] = qz * fo[2] + ez * fp[2];
+  v[3] = qx * fo[1] + ex * fp[1];
+  v[4] = qx * fo[2] + ex * fp[2];
+  v[5] = qy * fo[2] + ey * fp[2];
+  return true;
+}
 }    // namespace
 
 /* ---------------------------------------------------------------------- */
@@ -138,14 +180,15 @@ PairCellwallLJ::~PairCellwallLJ()
 
 /* ----------------------------------------------------------------------
    force magnitude F (> 0 repulsive) of the direct law at distance r for the
-   type pair (i,j); returns the energy U(r) = integral_r^cut F ds
+   type pair (i,j), without its repulsion if !repel; returns the energy U(r) = integral_r^cut F ds
 ------------------------------------------------------------------------- */
 
-double PairCellwallLJ::pair_force(int i, int j, double r, double &fmag, bool energy) const
+double PairCellwallLJ::pair_force(int i, int j, double r, double &fmag, bool energy, bool repel) const
 {
   const double a = r0[i][j];
   const double ca = cut_att[i][j] * cut_scale;
-  return contact_law(f0rep[i][j], f0att[i][j], a, a, ca, f0att[i][j] > 0.0 && ca > a, r, fmag, energy);
+  return contact_law(repel ? f0rep[i][j] : 0.0, f0att[i][j], a, a, ca, f0att[i][j] > 0.0 && ca > a, r, fmag,
+                     energy);
 }
 
 /* ----------------------------------------------------------------------
@@ -256,10 +299,13 @@ void PairCellwallLJ::compute(int eflag, int vflag)
       if (rsq >= cutsq[itype][jtype]) continue;
       const double r = std::sqrt(rsq);
 
-      // direct contact of the pair
-      if (factor_lj > 0.0 && r > 0.0) {
+      // direct contact of the pair ('virtual segment': unlike types keep only its attraction, and with
+      // segment/attract nothing: the elements carry the rest)
+      const bool segpair = seg_flag && itype != jtype;
+      if (factor_lj > 0.0 && r > 0.0 && !(segpair && virtual_att)) {
         double fmag;
-        double evdwl = (ref_mode && itype != jtype)
+        double evdwl = segpair ? pair_force(itype, jtype, r, fmag, eflag, false)
+            : (ref_mode && itype != jtype)
             ? pair_force_ref(itype, jtype, r, fix_ref->find(i, tag[j]), fmag, eflag)
             : pair_force(itype, jtype, r, fmag, eflag);
         if (fmag != 0.0 || evdwl != 0.0) {
@@ -332,7 +378,7 @@ template <int VIRT, int PERMOL> void PairCellwallLJ::eval_forces()
       c.va = r0v[it][jt];
       c.vatt = (virtual_att && c.f0a > 0.0 && c.ca > c.va) ? 1 : 0;
       const double reach = c.vatt ? c.ca : c.va;
-      c.vlim = reach + 0.5 * lmax;
+      c.vlim = seg_reach(reach);
       c.vreachsq = reach * reach;
     }
 
@@ -359,13 +405,17 @@ template <int VIRT, int PERMOL> void PairCellwallLJ::eval_forces()
       if (rsq >= c.cutsq) continue;
       const double r = std::sqrt(rsq);
 
-      // direct contact (contact_law with b = a, no energy)
-      if (factor_lj > 0.0 && r > 0.0) {
+      // direct contact (contact_law with b = a, no energy); 'virtual segment': unlike types repel through
+      // the elements only (and with segment/attract attract through them too)
+      const bool segpair = seg_flag && itype != jtype;
+      if (factor_lj > 0.0 && r > 0.0 && !(segpair && virtual_att)) {
         double fmag = 0.0;
         if (r <= c.a) {
-          const double q2 = c.asq / (r * r);
-          const double q4 = q2 * q2;
-          fmag = c.f0r * (q4 * q4 - q4) / r;
+          if (!segpair) {
+            const double q2 = c.asq / (r * r);
+            const double q4 = q2 * q2;
+            fmag = c.f0r * (q4 * q4 - q4) / r;
+          }
         } else if (c.att && r > c.a && r < c.ca) {
           const double q2 = c.asq / (r * r);
           const double q4 = q2 * q2;
@@ -394,6 +444,34 @@ template <int VIRT, int PERMOL> void PairCellwallLJ::eval_forces()
           if (p < 0) continue;
           if (type[p] != type[w]) continue;
           if (PERMOL && molecule[p] != molecule[w]) continue;
+          if (seg_flag) {
+            double fo[3], fpp[3], e, v[6], esq;
+            const bool hit =
+                segment_force(x, w, p, o, c.f0r, c.f0a, c.va, c.ca, c.vatt, c.vatt ? c.ca : c.va, fo, fpp, e, v, esq);
+            if (esq > lmax * lmax)
+              error->one(FLERR, "Pair cellwall/lj virtual: element {}-{} is longer than {} = "
+                         "1.5 x the bond equilibrium length", tw, vpartner[m], lmax);
+            if (!hit) continue;
+            if (side) {    // o = i
+              fxi += fo[0];
+              fyi += fo[1];
+              fzi += fo[2];
+              f[w][0] -= fo[0] + fpp[0];
+              f[w][1] -= fo[1] + fpp[1];
+              f[w][2] -= fo[2] + fpp[2];
+            } else {    // w = i
+              f[o][0] += fo[0];
+              f[o][1] += fo[1];
+              f[o][2] += fo[2];
+              fxi -= fo[0] + fpp[0];
+              fyi -= fo[1] + fpp[1];
+              fzi -= fo[2] + fpp[2];
+            }
+            f[p][0] += fpp[0];
+            f[p][1] += fpp[1];
+            f[p][2] += fpp[2];
+            continue;
+          }
           double dx, dy, dz, esq;
           const double dsq = midpoint_delta(x, w, p, o, dx, dy, dz, esq);
           if (dsq >= c.vreachsq || dsq == 0.0) continue;
@@ -480,8 +558,8 @@ void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double
   const double f0a = f0att[itype][jtype], ca = cut_att[itype][jtype] * cut_scale;
   const bool vatt = virtual_att && f0a > 0.0 && ca > a;
   const double reach = vatt ? ca : a;
-  // a midpoint within reach of o needs |o - w| < reach + lmax/2
-  if (r >= reach + 0.5 * lmax) return;
+  // a midpoint within reach of o needs |o - w| < reach + lmax/2 (an element: seg_reach)
+  if (r >= seg_reach(reach)) return;
 
   double **x = atom->x;
   double **f = atom->f;
@@ -501,6 +579,40 @@ void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double
       if (type[p] != type[w]) continue;
       // 'permolecule yes': a bond between two cells (the middle lamella) is no wall element
       if (permol && atom->molecule[p] != atom->molecule[w]) continue;
+      if (seg_flag) {
+        double fo[3], fpp[3], e, v[6], esq;
+        const bool hit = segment_force(x, w, p, o, f0, f0a, a, ca, vatt, reach, fo, fpp, e, v, esq);
+        if (esq > lmax * lmax)
+          error->one(FLERR, "Pair cellwall/lj virtual: element {}-{} is longer than {} = "
+                     "1.5 x the bond equilibrium length", tw, vpartner[m], lmax);
+        if (!hit) continue;
+        for (int k = 0; k < 3; k++) {
+          f[o][k] += fo[k];
+          f[w][k] -= fo[k] + fpp[k];
+          f[p][k] += fpp[k];
+        }
+        if (load_now) {
+          add_load(1, w, -(fo[0] + fpp[0]), -(fo[1] + fpp[1]));
+          add_load(1, p, fpp[0], fpp[1]);
+        }
+        if (evflag) {
+          if (eflag_global) eng_vdwl += e;
+          if (eflag_atom) {
+            eatom[o] += 0.5 * e;
+            eatom[w] += 0.25 * e;
+            eatom[p] += 0.25 * e;
+          }
+          if (vflag_global)
+            for (int k = 0; k < 6; k++) virial[k] += v[k];
+          if (vflag_atom)
+            for (int k = 0; k < 6; k++) {
+              vatom[o][k] += 0.5 * v[k];
+              vatom[w][k] += 0.25 * v[k];
+              vatom[p][k] += 0.25 * v[k];
+            }
+        }
+        continue;
+      }
       double dx, dy, dz, esq;
       const double dsq = midpoint_delta(x, w, p, o, dx, dy, dz, esq);
       if (dsq >= reach * reach || dsq == 0.0) continue;
@@ -590,7 +702,7 @@ void PairCellwallLJ::allocate()
 
 void PairCellwallLJ::reset_settings()
 {
-  virtual_flag = virtual_att = 0;
+  virtual_flag = virtual_att = seg_flag = 0;
   load_type = 0;
   load_now = 0;
   hcut_h0 = 0.0;
@@ -622,6 +734,11 @@ void PairCellwallLJ::settings(int narg, char **arg)
       if (iarg + 2 > narg) error->all(FLERR, "Pair cellwall/lj: missing value after 'virtual'");
       if (strcmp(arg[iarg + 1], "attract") == 0) {
         virtual_flag = virtual_att = 1;
+      } else if (strcmp(arg[iarg + 1], "segment") == 0 || strcmp(arg[iarg + 1], "segment/attract") == 0) {
+        // virtual_flag 2 marks the segments (and keeps the restart layout); virtual_att: they attract too
+        virtual_flag = 2;
+        seg_flag = 1;
+        virtual_att = (strcmp(arg[iarg + 1], "segment/attract") == 0) ? 1 : 0;
       } else {
         const int v = utils::logical(FLERR, arg[iarg + 1], false, lmp);
         virtual_flag = v;
@@ -676,6 +793,11 @@ void PairCellwallLJ::settings(int narg, char **arg)
     } else
       error->all(FLERR, "Pair cellwall/lj: unknown keyword {}", arg[iarg]);
   }
+  // the segments replace the direct unlike-type contacts, which the references belong to
+  if (seg_flag && ref_mode != REF_NONE)
+    error->all(FLERR, "Pair cellwall/lj: ref {} needs the direct fluid-wall contacts, which virtual segment "
+               "replaces; use ref none, or the point contacts (virtual yes, attract or no)",
+               ref_mode == REF_ATT ? "attract" : (ref_mode == REF_REP ? "repel" : "both"));
   // reset per-pair cut-offs that followed the old global one
   if (allocated)
     for (int i = 1; i <= atom->ntypes; i++)
@@ -933,11 +1055,12 @@ double PairCellwallLJ::init_one(int i, int j)
   const double grow = (hcut_h0 > 0.0) ? std::max(1.0, *hcut_hmax / hcut_h0) : 1.0;
   if (f0att[i][j] > 0.0) c = std::max(c, cut_att[i][j] * grow);
   // virtual midpoints: the pair (o, w) must be listed while the midpoint of an element of
-  // length up to lmax is within r0v of o, i.e. |o - w| < r0v + lmax/2
-  if (virtual_flag && i != j && f0rep[i][j] > 0.0) c = std::max(c, r0v[i][j] + 0.5 * lmax);
+  // length up to lmax is within r0v of o, i.e. |o - w| < r0v + lmax/2 ('virtual segment': while o is
+  // within r0v of the element's line and its projection within half an element of it, seg_reach)
+  if (virtual_flag && i != j && f0rep[i][j] > 0.0) c = std::max(c, seg_reach(r0v[i][j]));
   // 'virtual attract': the midpoint attracts up to the attraction cut-off
   if (virtual_att && i != j && f0att[i][j] > 0.0 && cut_att[i][j] > r0v[i][j])
-    c = std::max(c, cut_att[i][j] * grow + 0.5 * lmax);
+    c = std::max(c, seg_reach(cut_att[i][j] * grow));
   // 'ref': the partners are recorded from the pair's neighbour list
   if (ref_mode && i != j && ref_radius(i, j) > std::max(c, cut_att[i][j]))
     error->all(FLERR, "Pair cellwall/lj: refcut = {} exceeds the cut-off {} of type pair {} {}",
@@ -1035,6 +1158,7 @@ void PairCellwallLJ::read_restart_settings(FILE *fp)
   MPI_Bcast(&refmin, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&ref_virtual, 1, MPI_INT, 0, world);
   MPI_Bcast(&permol, 1, MPI_INT, 0, world);
+  seg_flag = (virtual_flag == 2) ? 1 : 0;
 }
 
 void PairCellwallLJ::write_data(FILE *fp)

@@ -13,6 +13,8 @@ PairStyle(cellwall/lj,PairCellwallLJ);
 
 #include "pair.h"
 
+#include <cmath>
+
 #include <string>
 
 #include <vector>
@@ -48,6 +50,13 @@ class PairCellwallLJ : public Pair {
   int virtual_flag;
   double **f0rep, **f0att, **r0, **r0v, **cut_att, **cut;
   double lmax;    // longest element the virtual-particle search covers
+  int seg_flag;    // 1: 'virtual segment', the elements push along their normals (virtual_flag = 2)
+  // how far from an element's lower-ID end an atom can be felt at distance reach ('virtual segment':
+  // up to 3/2 element lengths along it; midpoints: half an element)
+  double seg_reach(double reach) const
+  {
+    return seg_flag ? std::sqrt(reach * reach + 2.25 * lmax * lmax) : reach + 0.5 * lmax;
+  }
   int virtual_att;    // 1: the virtual midpoints also attract (virtual attract)
 
   // per-pair reference distances (keyword 'ref'): each pair of unlike types acts relative to its
@@ -91,7 +100,7 @@ class PairCellwallLJ : public Pair {
   void allocate();
   void reset_settings();
   void gather_elements();
-  double pair_force(int, int, double, double &, bool energy = true) const;
+  double pair_force(int, int, double, double &, bool energy = true, bool repel = true) const;
   double pair_force_ref(int, int, double, double, double &, bool energy = true) const;
   void record_partners();
   void add_load(int kind, int atom, double fx, double fy);

@@ -220,3 +220,99 @@ def test_write_data_pair_ii_round_trip(lmp_factory, tmp_path) -> None:
         lmp2.command(c)
     _, f_back = energy_forces(lmp2)
     np.testing.assert_array_equal(f_back, f_ref)
+
+
+# --- 'virtual segment': the wall elements push (and attract) along their normals ---------------------
+
+def segment_styles(f0a: float = F0A, r0v: float = X0, mode: str = "segment/attract") -> list[str]:
+    return ["bond_style zero", f"bond_coeff * {X0!r}", "angle_style zero", "angle_coeff *",
+            "special_bonds lj 0 1 1",
+            f"pair_style cellwall/lj {CUT!r} virtual {mode}", f"pair_coeff 1 1 0 0 {X0!r}",
+            f"pair_coeff 1 2 {F0RF} {f0a} {X0!r} {CUT!r} {r0v!r}", f"pair_coeff 2 2 {F0RW} 0 {X0!r}"]
+
+
+def line_law(d: float, f0a: float, r0v: float = X0) -> tuple[float, float]:
+    """(F, U) of the contact law at distance d from a straight wall: repulsion f0_rf below r0v, the
+    attraction f0a beyond it up to CUT (U = integral_d^CUT F)."""
+    well = f0a * (phi(CUT, r0v) - 0.125)
+    if d <= r0v:
+        return law(d, F0RF, r0v), F0RF * (0.125 - phi(d, r0v)) + well
+    if d < CUT:
+        return law(d, f0a, r0v), f0a * (phi(CUT, r0v) - phi(d, r0v))
+    return 0.0, 0.0
+
+
+@pytest.mark.parametrize("s", [-0.5, -0.37, -0.1, 0.0, 0.21, 0.5])
+@pytest.mark.parametrize("d,f0a", [(0.45, 0.0), (0.8, 0.0), (0.45, F0A), (1.3, F0A), (2.2, F0A)])
+def test_segment_flat_wall_pushes_normal(lmp_factory, tmp_path, s: float, d: float, f0a: float) -> None:
+    """segment/attract: over a straight wall of three elements the elements' bumps sum to one, so a fluid
+    atom at height d feels the contact law of its distance to the wall line, normal to it, wherever it
+    stands along the middle element (hand values), and no direct contact with the wall atoms."""
+    wall = [[(k - 1.5) * X0, 0.0] for k in range(4)]
+    xy = np.array(wall + [[s * X0, d * X0]])
+    cell = custom_cell(xy, [2, 2, 2, 2, 1], bonds=[[1, 2], [2, 3], [3, 4]])
+    lmp = open_system(lmp_factory, cell, tmp_path, segment_styles(f0a))
+    pe, f = energy_forces(lmp)
+    fref, uref = line_law(d * X0, f0a)
+    assert abs(fref) > 0
+    np.testing.assert_allclose(f[4, :2], [0.0, fref], rtol=1e-12, atol=1e-12 * abs(fref))
+    # the wall atoms take the reaction; wall-wall pairs 2 x0 and more apart are beyond r0 = x0
+    np.testing.assert_allclose(f[:4, :2].sum(axis=0), [0.0, -fref], rtol=1e-12, atol=1e-12 * abs(fref))
+    assert pe == pytest.approx(uref, rel=1e-12)
+
+
+@pytest.mark.parametrize("s", [-0.4, 0.0, 0.3])
+@pytest.mark.parametrize("d", [0.45, 0.8, 1.3, 2.2])
+def test_segment_repels_pairs_attract(lmp_factory, tmp_path, s: float, d: float) -> None:
+    """virtual segment (without /attract): the elements repel along their normal as above, and the
+    attraction stays with the direct fluid-wall pairs beyond r0 (Eq. 5, the paper's pairs), whose
+    repulsion below r0 the elements replace: hand values of force and energy on the straight wall."""
+    wall = [[(k - 1.5) * X0, 0.0] for k in range(4)]
+    xy = np.array(wall + [[s * X0, d * X0]])
+    cell = custom_cell(xy, [2, 2, 2, 2, 1], bonds=[[1, 2], [2, 3], [3, 4]])
+    lmp = open_system(lmp_factory, cell, tmp_path, segment_styles(F0A, mode="segment"))
+    pe, f = energy_forces(lmp)
+    fn, uref = line_law(d * X0, 0.0)            # the elements: repulsion only
+    fref = np.array([0.0, fn])
+    for w in wall:                              # the pairs: attraction only, U = integral to the cut
+        dv = xy[4] - np.asarray(w)
+        r = float(np.linalg.norm(dv))
+        if r < CUT:
+            if r > X0:
+                fref += law(r, F0A) * dv / r
+                uref += F0A * (phi(CUT) - phi(r))
+            else:
+                uref += F0A * (phi(CUT) - 0.125)
+    np.testing.assert_allclose(f[4, :2], fref, rtol=1e-12, atol=1e-12 * np.abs(fref).max())
+    assert pe == pytest.approx(uref, rel=1e-12)
+    assert fd_check(lmp, xy, [0, 1, 2, 3, 4], h=1e-6 * X0) < 1e-6
+
+
+@pytest.mark.parametrize("s,d", [(0.3, 0.5), (0.0, 0.7), (-0.8, 0.6), (0.9, 0.4), (0.45, 1.5), (-0.6, 2.0)])
+@pytest.mark.parametrize("f0a,mode", [(0.0, "segment/attract"), (F0A, "segment/attract"), (F0A, "segment")])
+def test_segment_tilted_element(lmp_factory, tmp_path, s: float, d: float, f0a: float, mode: str) -> None:
+    """One tilted element and a fluid atom, inside and beyond the element's span (t from -0.3 to 1.3),
+    in the repulsion and in the attraction: F = -dE/dx (finite differences), no net force or torque."""
+    xy = np.array([[-0.5 * X0, 0.0], [0.5 * X0, 0.2 * X0], [s * X0, d * X0]])
+    cell = custom_cell(xy, [2, 2, 1], bonds=[[1, 2]])
+    lmp = open_system(lmp_factory, cell, tmp_path, segment_styles(f0a, mode=mode))
+    _, f = energy_forces(lmp)
+    scale = np.abs(f[:, :2]).max()
+    if scale == 0.0:
+        assert f0a == 0.0 and d > 1.0       # beyond the repulsion, and no attraction
+        return
+    assert np.abs(f[:, :2].sum(axis=0)).max() <= 1e-12 * scale
+    torque = float(np.sum(xy[:, 0] * f[:, 1] - xy[:, 1] * f[:, 0]))
+    assert abs(torque) <= 1e-11 * X0 * scale
+    assert fd_check(lmp, xy, [0, 1, 2], h=1e-6 * X0) < 1e-6
+
+
+@pytest.mark.parametrize("mode", ["segment", "segment/attract"])
+def test_segment_refuses_references(tmp_path, mode: str) -> None:
+    deck = tmp_path / "bad.lmp"
+    deck.write_text("units si\ndimension 2\nboundary f f p\natom_style angle\n"
+                    "region b block -1e-4 1e-4 -1e-4 1e-4 -1e-6 1e-6 units box\n"
+                    "create_box 2 b bond/types 1 angle/types 1\n"
+                    f"pair_style cellwall/lj 1.2e-5 virtual {mode} ref both\n")
+    err = lmp_error(run_lmp(deck, check=False))
+    assert "ref both needs the direct fluid-wall contacts, which virtual segment replaces" in err, err

@@ -248,10 +248,11 @@ def _dump_forces(path: Path) -> list[np.ndarray]:
     return [np.loadtxt(fr.split("ITEM: ATOMS id fx fy fz")[1].strip().splitlines()) for fr in frames]
 
 
-def test_one_and_two_ranks_identical(tmp_path) -> None:
+@pytest.mark.parametrize("virtual", ["yes", "segment"])
+def test_one_and_two_ranks_identical(tmp_path, virtual: str) -> None:
     data = _cell_data(tmp_path)
     deck = tmp_path / "mpi.lmp"
-    deck.write_text(DECK.format(inputs=INPUTS))
+    deck.write_text(DECK.format(inputs=INPUTS).replace("virtual yes", f"virtual {virtual}"))
     out = {}
     for np_ in (1, 2):
         dump = tmp_path / f"f{np_}.dump"
@@ -308,11 +309,11 @@ def test_newton_off_on_one_and_two_ranks(tmp_path, newton: str, virtual: str) ->
         np.testing.assert_allclose(t_off, t_ref, rtol=1e-12)
 
 
-def _full_system(lmp_factory, data: Path, extra: list[str] | None = None):
+def _full_system(lmp_factory, data: Path, extra: list[str] | None = None, virtual: str = "yes"):
     lmp = lmp_factory()
     for c in cell_setup_commands(data, N):
         lmp.command(c)
-    for line in DECK.format(inputs=INPUTS).splitlines():
+    for line in DECK.format(inputs=INPUTS).replace("virtual yes", f"virtual {virtual}").splitlines():
         if line.startswith(("include", "dump", "run", "thermo_style", "thermo_modify")) or not line.strip():
             continue
         lmp.command(line)
@@ -323,9 +324,10 @@ def _full_system(lmp_factory, data: Path, extra: list[str] | None = None):
     return lmp
 
 
-def test_restart_round_trip(lmp_factory, tmp_path) -> None:
+@pytest.mark.parametrize("virtual", ["yes", "segment"])
+def test_restart_round_trip(lmp_factory, tmp_path, virtual: str) -> None:
     data = _cell_data(tmp_path)
-    lmp = _full_system(lmp_factory, data)
+    lmp = _full_system(lmp_factory, data, virtual=virtual)
     f_ref, pe_ref = by_id(lmp, "f"), lmp.get_thermo("pe")
     lmp.command(f"write_restart {tmp_path / 'w.restart'}")
     lmp2 = lmp_factory()
