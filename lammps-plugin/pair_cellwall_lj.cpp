@@ -114,14 +114,30 @@ inline bool segment_force(double *const *x, int w, int p, int o, double f0, doub
   const double ex = x[p][0] - x[w][0], ey = x[p][1] - x[w][1], ez = x[p][2] - x[w][2];
   const double qx = x[o][0] - x[w][0], qy = x[o][1] - x[w][1], qz = x[o][2] - x[w][2];
   esq = ex * ex + ey * ey + ez * ez;
-  const double t = (qx * ex + qy * ey + qz * ez) / esq;
-  if (t <= -0.5 || t >= 1.5) return false;
+  const double qe = qx * ex + qy * ey + qz * ez;
+  if (qe <= -0.5 * esq || qe >= 1.5 * esq) return false;    // -1/2 < t < 3/2, without a division
+  const double t = qe / esq;
   const double dx = qx - t * ex, dy = qy - t * ey, dz = qz - t * ez;
   const double dsq = dx * dx + dy * dy + dz * dz;
   if (dsq >= reach * reach || dsq == 0.0) return false;
   const double d = std::sqrt(dsq);
-  double fmag;
-  const double u = contact_law(f0, f0a, a, a, ca, att, d, fmag, true);
+  // the contact law and its energy U(d) = integral_d^ca F (contact_law's, with one division)
+  double fmag = 0.0, u = 0.0;
+  if (d <= a || (att && d < ca)) {
+    const double q2 = (a * a) / dsq;
+    const double q4 = q2 * q2;
+    const double ph = 0.25 * q4 - 0.125 * q4 * q4;    // phi(a, d)
+    const double wellcut = att ? phi(a, ca) : 0.125;
+    if (d <= a) {
+      fmag = f0 * (q4 * q4 - q4) / d;
+      u = f0 * (0.125 - ph) + (att ? f0a * (wellcut - 0.125) : 0.0);
+    } else {
+      fmag = f0a * (q4 * q4 - q4) / d;
+      u = f0a * (wellcut - ph);
+    }
+  } else {
+    return false;
+  }
   const double xx = (t < 0.5) ? t + 0.5 : 1.5 - t;
   const double sw = xx * xx * (3.0 - 2.0 * xx);
   const double dsw = (t < 0.5 ? 6.0 : -6.0) * xx * (1.0 - xx);
@@ -240,11 +256,16 @@ void PairCellwallLJ::compute(int eflag, int vflag)
   // most steps need the forces alone: the lean loop gives the same forces, bit for bit
   if (!evflag && !ref_mode && newton_pair) {
     if (virtual_flag) {
-      if (permol) eval_forces<1, 1>();
-      else eval_forces<1, 0>();
+      if (seg_flag) {
+        if (permol) eval_forces<1, 1, 1>();
+        else eval_forces<1, 0, 1>();
+      } else {
+        if (permol) eval_forces<1, 1, 0>();
+        else eval_forces<1, 0, 0>();
+      }
     } else {
-      if (permol) eval_forces<0, 1>();
-      else eval_forces<0, 0>();
+      if (permol) eval_forces<0, 1, 0>();
+      else eval_forces<0, 0, 0>();
     }
     return;
   }
@@ -347,8 +368,10 @@ void PairCellwallLJ::compute(int eflag, int vflag)
    every force on i within its loop is a direct or a midpoint term of i.
 ------------------------------------------------------------------------- */
 
-template <int VIRT, int PERMOL> void PairCellwallLJ::eval_forces()
+template <int VIRT, int PERMOL, int SEG> void PairCellwallLJ::eval_forces()
 {
+  const bool segatt = SEG && virtual_att;    // segment/attract: unlike types have no direct contact
+  const double lmaxsq = lmax * lmax;
   double **x = atom->x;
   double **f = atom->f;
   const int *type = atom->type;
@@ -407,8 +430,8 @@ template <int VIRT, int PERMOL> void PairCellwallLJ::eval_forces()
 
       // direct contact (contact_law with b = a, no energy); 'virtual segment': unlike types repel through
       // the elements only (and with segment/attract attract through them too)
-      const bool segpair = seg_flag && itype != jtype;
-      if (factor_lj > 0.0 && r > 0.0 && !(segpair && virtual_att)) {
+      const bool segpair = SEG && itype != jtype;
+      if (factor_lj > 0.0 && r > 0.0 && !(segpair && segatt)) {
         double fmag = 0.0;
         if (r <= c.a) {
           if (!segpair) {
@@ -444,11 +467,11 @@ template <int VIRT, int PERMOL> void PairCellwallLJ::eval_forces()
           if (p < 0) continue;
           if (type[p] != type[w]) continue;
           if (PERMOL && molecule[p] != molecule[w]) continue;
-          if (seg_flag) {
+          if (SEG) {
             double fo[3], fpp[3], e, v[6], esq;
             const bool hit =
                 segment_force(x, w, p, o, c.f0r, c.f0a, c.va, c.ca, c.vatt, c.vatt ? c.ca : c.va, fo, fpp, e, v, esq);
-            if (esq > lmax * lmax)
+            if (esq > lmaxsq)
               error->one(FLERR, "Pair cellwall/lj virtual: element {}-{} is longer than {} = "
                          "1.5 x the bond equilibrium length", tw, vpartner[m], lmax);
             if (!hit) continue;

@@ -119,7 +119,7 @@ class PairCellwallLJ : public Pair {
     double va, vlim, vreachsq;             // midpoints: r0v, reach + lmax/2, reach^2
   };
   std::vector<TypeCoef> tcoef;
-  template <int VIRT, int PERMOL> void eval_forces();
+  template <int VIRT, int PERMOL, int SEG> void eval_forces();
 };
 
 }    // namespace LAMMPS_NS
