@@ -273,9 +273,9 @@ def test_masses_section_is_the_mean_for_unequal_masses() -> None:
 
 def test_rings_cells_cell_runs_in_lammps(tmp_path) -> None:
     """LAMMPS reads a rings/cells cell: 100 steps of the fresh deck (transfer off) keep the builder's
-    per-particle masses and total.  eps0/x0 = 0.5 (the defaults): the contact (r0 = 1.15 x0, strength
-    scaled with x0^2) holds the outermost ring about 0.52 x0 from the wall line at 200 kPa, so the
-    cell starts near its balance."""
+    per-particle masses and total.  eps0/x0 = 0.5 (the defaults): the contact (the wall elements, r0 = x0,
+    strength scaled with x0^2) holds the outermost ring about 0.51 x0 from the wall line at 200 kPa, so
+    the cell starts near its balance."""
     from helpers import run_state
 
     spec = CellSpec(n_w=40, eps_ratio=0.5, layout="rings", volumes="cells")

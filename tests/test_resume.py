@@ -53,8 +53,10 @@ def _segments(log: Path) -> list[int]:
 def test_stage2_run_stopped_by_the_h_guard_resumes_bit_for_bit(tmp_path, which) -> None:
     """A violent stage-2 start (from the built cell, start cold; n_w = 40, a 3000-step ramp): h rebounds by 5 % within a segment; the hguard of
     fix cellfluid/drying (hfollow yes) stops that run short of its neighbour bound, the next run re-bounds, and a
-    run resumed from either restart file before that stop (2000, 4000) repeats all of it, bit for bit."""
-    var = {"rampsteps": 3000, "start": "cold"}
+    run resumed from either restart file before that stop (2000, 4000) repeats all of it, bit for bit.
+    With the point contacts (r0 = 1.15 x0): the decks' segment contacts, whose repulsion at a given distance
+    is (1/1.15)^8 = 0.33 times theirs, let this 3 us ramp tear the wall ("Bond atoms missing" at step 4174)."""
+    var = {"rampsteps": 3000, "start": "cold", "virtual": "yes", "r0fwratio": 1.15}
     whole, part = tmp_path / "whole", tmp_path / "part"
     _deck(whole, "moisture_060", maxsteps=8000, **var)
     runs = _segments(whole / "log.lammps")

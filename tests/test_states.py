@@ -47,7 +47,9 @@ def test_stage2_ramp_reaches_target_mass_inside_an_uncrossed_wall(tmp_path) -> N
     assert f["mass"] == pytest.approx(0.6 * M0, rel=1e-9)   # within 1 %: the ramp holds it exactly
     g = final_frame(f)
     assert g["n_outside"] == 0 and g["n_self_intersections"] == 0
-    assert f["A"] / (math.pi * 75e-6**2) < 0.9              # the cell shrank
+    # the cell shrank: the fluid pulls the wall in (after this 24 us ramp A/A0 = 0.96 with the segment
+    # contacts, 0.86 with the point contacts, whose attraction about r0 = 1.15 x0 is stronger at a given r)
+    assert f["A"] / (math.pi * 75e-6**2) < 0.98
     assert g["P_m"] / (2 * math.pi * 75e-6) == pytest.approx(1.0, abs=0.05)  # perimeter kept
     # no tensile blow-up: this fast ramp (12 us) sets the cell breathing, with the mean pressure
     # swinging by about +-0.6 MPa; a jump of the mass to 0.6 M0 at rho = 0.6 rho0 gives -19 MPa
@@ -185,8 +187,9 @@ def test_consistency_error_over_the_window_and_virial_pressure(tmp_path) -> None
 
 def test_wall_load_split_carries_the_wall_tension(tmp_path) -> None:
     f = run_state(tmp_path, "fresh", nprocs=2, maxsteps=20000)
-    # a round cell: the fluid pushes through its direct contacts and the virtual midpoints, no wall-wall
-    assert f["loadfw"] > 0 and f["loadvm"] > 0 and f["loadww"] == 0
+    # a round cell (the decks' virtual segment): the fluid pushes through the wall elements, its pairs with
+    # the wall particles only pull (their attraction beyond r0, a small share), no wall-wall
+    assert f["loadvm"] > 0 and -0.01 * f["loadvm"] < f["loadfw"] < 0 and f["loadww"] == 0
     # the ring's equilibrium: the outward load over 2 pi is its hoop tension (to the ring's motion)
     assert f["loadfw"] + f["loadvm"] == pytest.approx(f["tension"], rel=0.02)
     assert f["PrZ"] == pytest.approx(f["Pmean"] * 0.5 * f["D"] * f["Z"], rel=1e-8)
@@ -254,7 +257,7 @@ def _logged(outdir: Path, command: str) -> str:
 
 def test_stage2_starts_from_the_flaccid_cell(tmp_path) -> None:
     """start stretched (default) of a stage-2 deck: the fluid alone drawn in about the wall's centre by
-    s = (R0 - r0fw) / (R0 - eps0), so the builder's outermost ring (at R0 - eps0) stands r0fw = 1.15 x0 from
+    s = (R0 - r0fw) / (R0 - eps0), so the builder's outermost ring (at R0 - eps0) stands r0fw = x0 from
     the wall line where the contact exerts no force; its masses x s^2 at the same density; the wall as
     built.  Its step is min(dtstage2max, dtcfl h0 sqrt(X/X0) / c) (the Python mirror
     cellsph.model.params.deck_dt), the ramp lasts ramptime = 0.4 ms in that step, and Eq. 17 acts beside it
@@ -266,7 +269,7 @@ def test_stage2_starts_from_the_flaccid_cell(tmp_path) -> None:
     a, b = _dump_rows(cold["outdir"] / "final.lammpstrj"), _dump_rows(hot["outdir"] / "final.lammpstrj")
     wall, fl = a["type"] == 2, a["type"] == 1
     x0 = 150e-6 * math.sin(math.pi / 40)
-    s = (75e-6 - 1.15 * x0) / (75e-6 - 0.5 * x0)
+    s = (75e-6 - 1.0 * x0) / (75e-6 - 0.5 * x0)
     cx, cy = a["x"][wall].mean(), a["y"][wall].mean()
     np.testing.assert_array_equal(b["x"][wall], a["x"][wall])
     np.testing.assert_array_equal(b["y"][wall], a["y"][wall])
@@ -275,7 +278,7 @@ def test_stage2_starts_from_the_flaccid_cell(tmp_path) -> None:
     np.testing.assert_allclose(b["mass"][fl], s**2 * a["mass"][fl], rtol=1e-11)
     np.testing.assert_array_equal(b["d_rho"], a["d_rho"])
     r = np.hypot(b["x"][fl] - cx, b["y"][fl] - cy)
-    assert r.max() == pytest.approx(75e-6 - 1.15 * x0, abs=0.02 * x0)    # the outermost ring (jitter 0.01 x0)
+    assert r.max() == pytest.approx(75e-6 - 1.0 * x0, abs=0.02 * x0)    # the outermost ring (jitter 0.01 x0)
     assert hot["mass"] == pytest.approx(s**2 * cold["mass"], rel=1e-11)
     c = math.sqrt(7 * 20e6 / 1000.0)
     dt = min(2e-9, 0.24 * 1.3 * x0 * math.sqrt(0.6) / c)

@@ -64,7 +64,8 @@ class Variant:
 #: masses 0.2 x0 inside the wall, Table 1's contact strengths at every n_w, the plain SPH gradient, a
 #: transfer at fixed velocities, every state from the cell as built (stage 2 without the transfer, at 1e-9 s).
 #: The variants built on it name it in full, whatever the defaults now are.
-LEGACY_VAR = {"sphmoment": "no", "contactscale": "no", "transfermomentum": "free", "start": "cold"}
+LEGACY_VAR = {"sphmoment": "no", "contactscale": "no", "transfermomentum": "free", "start": "cold",
+              "virtual": "yes", "r0fwratio": "1.15"}
 LEGACY_BUILD = {"layout": "grid", "volumes": "uniform", "eps": "0.2"}
 #: the cell of the decks' defaults since 2026-12-14 (cellsph-build-cell's defaults, inputs/params.lmp)
 RINGS = {"layout": "rings", "volumes": "cells", "eps": "0.5"}

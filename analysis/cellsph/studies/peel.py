@@ -20,8 +20,8 @@ the lattice sum of the law of docs/styles/pair_cellwall_lj.md over the pairs of 
 one element midpoint with the infinite fluid lattice (a periodic strip: every wall atom and every
 midpoint sees the same lattice).
 
-The contact is the decks' (inputs/cell_model.lmp, inputs/params.lmp): f0_rf, f0_a, r0 = r0_virtual =
-r0fwratio x0 = 1.15 x0, cut = 2 h0 = 2.6 x0, with the variants ``ref`` none|attract|repel|both and
+The contact is the decks' point contact until 2026-12-21 (inputs/cell_forces.lmp with `-var virtual yes`): f0_rf, f0_a, r0 = r0_virtual =
+POINTS_R0 x0 = 1.15 x0, cut = 2 h0 = 2.6 x0, with the variants ``ref`` none|attract|repel|both and
 ``virtual`` yes|attract.  Limits of the test: a rigid flat wall on a frozen slab, no fluid pressure;
 the cell's contact sees a curved wall and a fluid that moves (docs/results/peel.md).
 """
@@ -106,9 +106,15 @@ class Contact:
         return f"{self.ref}/{self.virtual}"
 
 
+#: the point contacts' r0 / x0 (``virtual yes|attract|no``, the decks' contact until 2026-12-21; the
+#: decks' ``r0fwratio`` now belongs to the segment contacts, which this study does not model)
+POINTS_R0 = 1.15
+
+
 def deck_contact(x0: float, ref: str = "none", virtual: str = "yes") -> Contact:
-    """The decks' fluid-wall contact at wall spacing x0 (inputs/cell_model.lmp with inputs/params.lmp)."""
-    r0 = param("r0fwratio") * x0
+    """The point contact of the decks until 2026-12-21 at wall spacing x0 (inputs/cell_forces.lmp with
+    inputs/params.lmp and ``-var virtual yes -var r0fwratio 1.15``)."""
+    r0 = POINTS_R0 * x0
     return Contact(param("f0rf"), param("f0a"), r0, 2.0 * param("h0ratio") * x0, r0, ref, virtual)
 
 
