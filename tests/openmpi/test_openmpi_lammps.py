@@ -63,9 +63,11 @@ def test_fresh_deck_two_ranks(tmp_path) -> None:
     assert g["n_outside"] == 0 and g["n_self_intersections"] == 0
     assert f["R"] > 0.985                                     # turgid: stays round
     # the wall, pushed out by the contact at the start, rings about its turgid size (steady D/D0 =
-    # 1.035 at n_w = 40): D/D0 = 1.037, 1.018, 1.030 at steps 300, 1000, 3000 (MPICH, 2 ranks)
+    # 1.035 at n_w = 40): D/D0 = 1.037, 1.018, 1.030 at steps 300, 1000, 3000 (MPICH, 2 ranks, the point contacts)
     assert 1.002 < f["D"] / 150e-6 < 1.045
-    assert 1.005 * M0 < f["mass"] < 1.08 * M0                 # water flows in (1.017 M0 at step 3000)
+    # water flows in: 1.080 M0 at step 3000 with the decks' segment contacts (1.017 M0 with the point
+    # contacts of before 2026-12-21); the steady fresh cell holds about 1.10 M0
+    assert 1.005 * M0 < f["mass"] < 1.12 * M0
     assert 50e3 < f["Pmean"] < 230e3
 
 
