@@ -618,22 +618,7 @@ void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double
           add_load(1, w, -(fo[0] + fpp[0]), -(fo[1] + fpp[1]));
           add_load(1, p, fpp[0], fpp[1]);
         }
-        if (evflag) {
-          if (eflag_global) eng_vdwl += e;
-          if (eflag_atom) {
-            eatom[o] += 0.5 * e;
-            eatom[w] += 0.25 * e;
-            eatom[p] += 0.25 * e;
-          }
-          if (vflag_global)
-            for (int k = 0; k < 6; k++) virial[k] += v[k];
-          if (vflag_atom)
-            for (int k = 0; k < 6; k++) {
-              vatom[o][k] += 0.5 * v[k];
-              vatom[w][k] += 0.25 * v[k];
-              vatom[p][k] += 0.25 * v[k];
-            }
-        }
+        if (evflag) tally_element(o, w, p, e, v);
         continue;
       }
       double dx, dy, dz, esq;
@@ -679,26 +664,35 @@ void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double
       }
       if (evflag) {
         // like a pair (o, midpoint); the midpoint's share split between w and p
-        if (eflag_global) eng_vdwl += e;
-        if (eflag_atom) {
-          eatom[o] += 0.5 * e;
-          eatom[w] += 0.25 * e;
-          eatom[p] += 0.25 * e;
-        }
-        if (vflag_either) {
-          const double v[6] = {dx * fx, dy * fy, dz * fz, dx * fy, dx * fz, dy * fz};
-          if (vflag_global)
-            for (int k = 0; k < 6; k++) virial[k] += v[k];
-          if (vflag_atom)
-            for (int k = 0; k < 6; k++) {
-              vatom[o][k] += 0.5 * v[k];
-              vatom[w][k] += 0.25 * v[k];
-              vatom[p][k] += 0.25 * v[k];
-            }
-        }
+        const double v[6] = {dx * fx, dy * fy, dz * fz, dx * fy, dx * fz, dy * fz};
+        tally_element(o, w, p, e, v);
       }
     }
   }
+}
+
+/* ----------------------------------------------------------------------
+   energy e and virial v of an (atom o, element (w, p)) term: o holds half,
+   w and p a quarter each, as for a pair (o, virtual particle) whose share
+   the element's two atoms split
+------------------------------------------------------------------------- */
+
+void PairCellwallLJ::tally_element(int o, int w, int p, double e, const double v[6])
+{
+  if (eflag_global) eng_vdwl += e;
+  if (eflag_atom) {
+    eatom[o] += 0.5 * e;
+    eatom[w] += 0.25 * e;
+    eatom[p] += 0.25 * e;
+  }
+  if (vflag_global)
+    for (int k = 0; k < 6; k++) virial[k] += v[k];
+  if (vflag_atom)
+    for (int k = 0; k < 6; k++) {
+      vatom[o][k] += 0.5 * v[k];
+      vatom[w][k] += 0.25 * v[k];
+      vatom[p][k] += 0.25 * v[k];
+    }
 }
 
 /* ---------------------------------------------------------------------- */

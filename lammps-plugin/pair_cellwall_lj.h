@@ -107,6 +107,7 @@ class PairCellwallLJ : public Pair {
 
  private:
   // forces of the virtual midpoints met through the listed pair (i, j)
+  void tally_element(int, int, int, double, const double[6]);
   void virtual_contacts(int, int, int, int, double, int, bool);
 
   // the forces alone (no energy, virial, load or per-pair references): the loop of most steps,
