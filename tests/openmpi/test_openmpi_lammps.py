@@ -67,7 +67,7 @@ def test_fresh_deck_two_ranks(tmp_path) -> None:
     assert 1.002 < f["D"] / 150e-6 < 1.045
     # water flows in: 1.080 M0 at step 3000 with the decks' segment contacts (1.017 M0 with the point
     # contacts of before 2026-12-21); the steady fresh cell holds about 1.10 M0
-    assert 1.005 * M0 < f["mass"] < 1.12 * M0
+    assert 1.04 * M0 < f["mass"] < 1.10 * M0
     assert 50e3 < f["Pmean"] < 230e3
 
 
