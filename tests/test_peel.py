@@ -18,9 +18,11 @@ from cellsph.studies import peel as P
 X0 = P.wall_spacing(100)       # the n_w = 100 cell's spacing
 TOL = 1e-10
 
-#: the default contact's capacity at g = 0.404 x0, offset 0.5 x0 (Pa): the hand calculation's value,
+#: the point contacts' capacity (none/yes, offset 0.5 x0; any gap) (Pa): the hand calculation's value,
 #: kept here so that a change of both LAMMPS and the hand calculation is still seen
 DEFAULT_CAPACITY = 419.77653368748
+#: the decks' segment contact's (none/segment, offset 0.5 x0; any gap), the same way
+SEGMENT_CAPACITY = 446.4491053274395
 
 
 def lammps_case(lmp_factory, strip: P.Strip, contact: P.Contact, ds: float = 0.01) -> P.Case:
@@ -40,8 +42,98 @@ def assert_matches(case: P.Case) -> None:
 
 
 def test_default_capacity_against_hand(lmp_factory) -> None:
-    """Today's contact (ref none, virtual yes): the curve, its capacity and where it lies."""
-    strip, contact = P.Strip(X0), P.deck_contact(X0)
+    """The decks' contact (virtual segment, r0 = r0_virtual = x0): the curve, its capacity and where
+    it lies, against the hand calculation."""
+    strip, contact = P.Strip(X0), P.deck_contact(X0, "none", "segment")
+    assert (contact.ref, contact.virtual, strip.gap, strip.offset) == ("none", "segment", 0.49, 0.5)
+    assert contact.r0 == contact.r0_virtual == pytest.approx(X0, rel=1e-15)
+    case = lammps_case(lmp_factory, strip, contact)
+    assert_matches(case)
+    best = minimize_scalar(lambda s: -P.hand_traction(strip, contact, s * X0), bounds=(0.3, 0.8),
+                           method="bounded", options={"xatol": 1e-10})
+    cap = case.lammps.capacity
+    print(f"\ndecks' contact (none/segment, g 0.49 x0, offset 0.5 x0): capacity {cap:.12g} Pa at "
+          f"s = {case.lammps.s_peak / X0:.5f} x0 (hand maximum {-best.fun:.12g} Pa at {best.x:.5f} x0); "
+          f"sigma(0) = {case.lammps.sigma0:.6g} Pa, W = {case.lammps.work:.6g} J/m^2")
+    assert cap == pytest.approx(-best.fun, rel=1e-9)
+    assert case.lammps.s_peak / X0 == pytest.approx(best.x, abs=1e-4)
+    assert not case.lammps.peak_at_jump
+    assert cap == pytest.approx(SEGMENT_CAPACITY, rel=1e-9)
+    # the elements' repulsion (r0_virtual = x0 > g) pushes the wall away at the start; the direct
+    # pairs beyond r0 = x0 pull it back a little
+    direct, elements = P.hand_force_y(strip, contact, 0.0)
+    assert direct < 0.0 < elements
+    assert case.lammps.sigma0 < -1e5
+
+
+def test_segment_attract_is_the_sum_over_rows(lmp_factory) -> None:
+    """segment/attract on a straight wall: the element weights sum to 1 at every fluid particle, so the
+    traction is each fluid row's law at its distance to the wall line, -sum_k F(g + k x0 + s) / (x0 Z0),
+    whatever the offset (a one-dimensional sum, independent of the lattice sum)."""
+    c = P.deck_contact(X0, "none", "segment/attract")
+
+    def law(d: float) -> float:           # |F| > 0 repulsive: Eq. 6 about r0_virtual, attraction to cut
+        q = (c.r0_virtual / d) ** 4
+        f0 = c.f0_rep if d <= c.r0_virtual else (c.f0_att if d < c.cut else 0.0)
+        return f0 * (q * q - q) / d
+
+    for offset in (0.0, 0.25, 0.5):
+        strip = P.Strip(X0, offset=offset)
+        rig = P.LammpsPeel(strip, c, lmp=lmp_factory())
+        for s in (0.0, 0.3, 0.6, 1.1):
+            rows = [(strip.gap + k) * X0 + s * X0 for k in range(strip.rows)]
+            want = -sum(law(d) for d in rows) / (X0 * strip.z0)
+            assert rig.traction(s * X0) == pytest.approx(want, rel=1e-10), (offset, s)
+
+
+def test_work_of_adhesion_is_the_energy_difference(lmp_factory) -> None:
+    """sigma = dE/ds per unit area: the integral of the LAMMPS traction over [s1, s2] equals LAMMPS'
+    own energy difference (the work of adhesion rests on it), for segment and point contacts."""
+    for virtual, start in (("segment", 0.3), ("yes", 0.8)):    # from beyond each one's repulsion
+        c = P.deck_contact(X0, "none", virtual)
+        rig = P.LammpsPeel(P.Strip(X0), c, lmp=lmp_factory())
+        s1, s2 = start * X0, 2.0 * X0
+        s = np.linspace(s1, s2, 1001)
+        sigma = np.array([rig.traction(float(v)) for v in s])
+        integral = float(np.sum(0.5 * (sigma[1:] + sigma[:-1]) * np.diff(s)))
+        assert integral == pytest.approx(rig.energy(s2) - rig.energy(s1), rel=2e-4), virtual
+        assert integral > 0.0
+
+
+def test_turgor_gap_carries_the_turgor(lmp_factory) -> None:
+    """The gap at which the segment contact carries P_T (the fresh cell's load): LAMMPS' traction there
+    is -P_T, and the gap is the 0.504 x0 the fresh cell measures."""
+    strip, c = P.Strip(X0), P.deck_contact(X0, "none", "segment")
+    case = lammps_case(lmp_factory, strip, c, ds=0.05)
+    g = P._turgor_gap(case)
+    rig = P.LammpsPeel(strip, c, lmp=lmp_factory())
+    assert rig.traction(g - strip.gap * X0) == pytest.approx(-200e3, rel=1e-9)
+    assert 0.50 < g / X0 < 0.51
+
+
+def test_segments_refuse_ref() -> None:
+    with pytest.raises(ValueError, match="ref 'both'"):
+        P.deck_contact(X0, "both", "segment")
+
+
+def test_fold_radius_by_hand() -> None:
+    """b = kb x0 / (2 Z0) from the joint energy kb dtheta^2/4 (its second derivative kb/2 checked by
+    finite differences), the ring's buckling unit 0.56 Pa, and rho_min = sqrt(b / (2 W))."""
+    kb, z0, r0 = 1e-11, 100e-6, 75e-6
+    e = lambda t: -2.0 * kb * math.log(math.cos(0.5 * t))
+    h = 1e-4
+    assert (e(h) - 2 * e(0.0) + e(-h)) / h ** 2 == pytest.approx(0.5 * kb, rel=1e-6)
+    b = P.bending_stiffness(X0)
+    assert b == pytest.approx(kb * X0 / (2 * z0), rel=1e-15)
+    assert b / r0 ** 3 == pytest.approx(P.BUCKLING_UNIT, rel=0.01)
+    assert P.fold_radius(1e-3, X0) == pytest.approx(math.sqrt(b / 2e-3), rel=1e-15)
+    assert P.elastocapillary_length(1e-3, X0) == pytest.approx(math.sqrt(b / 1e-3), rel=1e-15)
+
+
+def test_points_capacity_against_hand(lmp_factory) -> None:
+    """The point contacts of the decks until 2026-12-21 (ref none, virtual yes): the curve, its
+    capacity and where it lies."""
+    strip, contact = P.Strip(X0, gap=0.404), P.deck_contact(X0)
     assert (contact.ref, contact.virtual, strip.gap, strip.offset) == ("none", "yes", 0.404, 0.5)
     case = lammps_case(lmp_factory, strip, contact)
     assert_matches(case)
@@ -61,7 +153,8 @@ def test_default_capacity_against_hand(lmp_factory) -> None:
 
 
 @pytest.mark.parametrize("offset", [0.5, 0.0])
-@pytest.mark.parametrize("ref,virtual", [("none", "yes"), ("both", "yes"), ("both", "attract")])
+@pytest.mark.parametrize("ref,virtual", [("none", "yes"), ("both", "yes"), ("both", "attract"),
+                                         ("none", "segment/attract")])
 def test_variant_against_hand(lmp_factory, ref: str, virtual: str, offset: float) -> None:
     case = lammps_case(lmp_factory, P.Strip(X0, offset=offset), P.deck_contact(X0, ref, virtual), ds=0.02)
     assert_matches(case)

@@ -1,7 +1,7 @@
 """``cellsph-peel``: the static peel test of the fluid-wall contact.
 
     cellsph-peel [--out docs/results/peel.md] [--csv PATH] [--curves PATH] [--nw 100] [--n 24]
-                 [--rows 4] [--gaps 0.2,0.404,0.6] [--offsets 0.5,0] [--variants none/yes,both/attract]
+                 [--rows 4] [--gaps 0.2,0.49,0.6] [--offsets 0.5,0] [--variants none/segment,none/yes]
                  [--ds 0.01] [--quiet]
 
 A straight wall strip (``n`` atoms on y = 0 spaced x0, periodic in x with box length n x0, consecutive
@@ -20,9 +20,10 @@ the lattice sum of the law of docs/styles/pair_cellwall_lj.md over the pairs of 
 one element midpoint with the infinite fluid lattice (a periodic strip: every wall atom and every
 midpoint sees the same lattice).
 
-The contact is the decks' point contact until 2026-12-21 (inputs/cell_forces.lmp with `-var virtual yes`): f0_rf, f0_a, r0 = r0_virtual =
-POINTS_R0 x0 = 1.15 x0, cut = 2 h0 = 2.6 x0, with the variants ``ref`` none|attract|repel|both and
-``virtual`` yes|attract.  Limits of the test: a rigid flat wall on a frozen slab, no fluid pressure;
+The contact is the decks' (inputs/cell_forces.lmp): f0_rf, f0_a, cut = 2 h0 = 2.6 x0, and either the
+segment contacts (``virtual segment|segment/attract``, the decks' default since 2026-12-21: r0 =
+r0_virtual = ``r0fwratio`` x0 = x0) or the point contacts (``virtual yes|attract``, the decks until
+then: r0 = r0_virtual = POINTS_R0 x0 = 1.15 x0, with ``ref`` none|attract|repel|both).  Limits of the test: a rigid flat wall on a frozen slab, no fluid pressure;
 the cell's contact sees a curved wall and a fluid that moves (docs/results/peel.md).
 """
 
@@ -44,13 +45,21 @@ from ..model.params import param
 from ..measure.format import fmt
 from .common import md_table, num
 
-#: (ref, virtual) of the study: today's default first
-VARIANTS: tuple[tuple[str, str], ...] = (("none", "yes"), ("none", "attract"), ("attract", "yes"),
-                                         ("repel", "yes"), ("both", "yes"), ("both", "attract"))
+#: the segment contacts (the wall elements push along their normals; ``ref`` is refused with them)
+SEGMENTS = ("segment", "segment/attract")
+#: (ref, virtual) of the study: the decks' default (since 2026-12-21) first, then the point contacts
+VARIANTS: tuple[tuple[str, str], ...] = (("none", "segment"), ("none", "segment/attract"), ("none", "yes"),
+                                         ("none", "attract"), ("attract", "yes"), ("repel", "yes"),
+                                         ("both", "yes"), ("both", "attract"))
+#: the decks' contact (inputs/params.lmp: virtual segment, no per-pair references)
+DEFAULT_LABEL = "none/segment"
+#: the point contacts' default until 2026-12-21
+POINTS_LABEL = "none/yes"
 REFS = ("none", "attract", "repel", "both")
-VIRTUALS = ("no", "yes", "attract")
-#: the builder's smallest initial fluid-wall distance at n_w = 100 (x0; docs/styles/pair_cellwall_lj.md)
-GAP_DEFAULT = 0.404
+VIRTUALS = ("no", "yes", "attract") + SEGMENTS
+#: the builder's smallest initial fluid-wall distance at n_w = 100 (x0): 0.491 x0 to a wall atom on the
+#: rings (inputs/data/cell_nw100.data; the outermost ring lies 0.481 x0 inside the wall's chords)
+GAP_DEFAULT = 0.49
 GAPS = (0.2, GAP_DEFAULT, 0.6)
 OFFSETS = (0.5, 0.0)
 #: stage 2's demand on the contact (the design notes, Section 8): a mass ramp over 0.4 ms demands
@@ -86,6 +95,8 @@ class Contact:
             raise ValueError(f"ref {self.ref!r} is not one of {', '.join(REFS)}")
         if self.virtual not in VIRTUALS:
             raise ValueError(f"virtual {self.virtual!r} is not one of {', '.join(VIRTUALS)}")
+        if self.segment and self.ref != "none":
+            raise ValueError(f"ref {self.ref!r} needs the direct contacts: not with virtual {self.virtual}")
         if not (self.f0_rep >= 0 and self.f0_att >= 0 and self.r0 > 0 and self.cut > 0 and self.r0_virtual > 0):
             raise ValueError(f"contact coefficients out of range: {self}")
         if self.f0_att > 0 and not self.cut > self.r0:
@@ -102,19 +113,27 @@ class Contact:
 
     @property
     def label(self) -> str:
-        """``ref/virtual``, e.g. ``none/yes`` (today's default)."""
+        """``ref/virtual``, e.g. ``none/segment`` (the decks' default)."""
         return f"{self.ref}/{self.virtual}"
+
+    @property
+    def segment(self) -> bool:
+        """True for ``virtual segment|segment/attract``: the elements carry the contact."""
+        return self.virtual in SEGMENTS
 
 
 #: the point contacts' r0 / x0 (``virtual yes|attract|no``, the decks' contact until 2026-12-21; the
-#: decks' ``r0fwratio`` now belongs to the segment contacts, which this study does not model)
+#: decks' ``r0fwratio`` now belongs to the segment contacts)
 POINTS_R0 = 1.15
 
 
 def deck_contact(x0: float, ref: str = "none", virtual: str = "yes") -> Contact:
-    """The point contact of the decks until 2026-12-21 at wall spacing x0 (inputs/cell_forces.lmp with
-    inputs/params.lmp and ``-var virtual yes -var r0fwratio 1.15``)."""
-    r0 = POINTS_R0 * x0
+    """The decks' contact at wall spacing x0 (inputs/cell_forces.lmp with inputs/params.lmp) and
+    ``-var virtual <virtual>``: the segment contacts with r0 = r0_virtual = ``r0fwratio`` x0 (the
+    decks' default), the point contacts with r0 = r0_virtual = 1.15 x0 (``-var r0fwratio 1.15``, the
+    decks until 2026-12-21).  f0_rf and f0_a are Table 1's (``contactscale`` is 1 at n_w = 100)."""
+    ratio = float(param("r0fwratio")) if virtual in SEGMENTS else POINTS_R0
+    r0 = ratio * x0
     return Contact(param("f0rf"), param("f0a"), r0, 2.0 * param("h0ratio") * x0, r0, ref, virtual)
 
 
@@ -297,6 +316,12 @@ class LammpsPeel:
         """sigma(s) (Pa): see :meth:`Strip.traction`."""
         return self.strip.traction(self.wall_force_y(s))
 
+    def energy(self, s: float) -> float:
+        """The contact's energy per unit wall area (J m^-2) at separation s: LAMMPS' pe / (n x0 Z0).
+        sigma = dE/ds, so the work of adhesion is an energy difference."""
+        self.wall_force_y(s)
+        return float(self.lmp.get_thermo("pe")) / (self.strip.length * self.strip.z0)
+
 
 # --------------------------------------------------------------------------------------------------
 # the hand calculation
@@ -346,15 +371,29 @@ def _sites(strip: Strip, reach: float) -> np.ndarray:
     return np.column_stack([(jj.ravel() + strip.offset) * strip.x0, -(strip.gap + kk.ravel()) * strip.x0])
 
 
+def _segment_weight(t: np.ndarray) -> np.ndarray:
+    """The elements' weight s(t): S(t + 1/2) for t < 1/2, S(3/2 - t) beyond, S(x) = 3 x^2 - 2 x^3,
+    zero outside -1/2 < t < 3/2 (docs/styles/pair_cellwall_lj.md, 'Segment contacts')."""
+    xx = np.where(t < 0.5, t + 0.5, 1.5 - t)
+    return np.where((t > -0.5) & (t < 1.5), xx * xx * (3.0 - 2.0 * xx), 0.0)
+
+
 def hand_pairs(strip: Strip, contact: Contact, s: float) -> tuple[np.ndarray, np.ndarray]:
-    """The y-force (N) on the wall of each pair of one wall atom and of one midpoint with the fluid.
+    """The y-force (N) on the wall of each pair of one wall atom and of one midpoint (or element) with
+    the fluid.
 
     Direct: wall atom (0, s) with every fluid site, each pair with its references from its distance
-    at s = 0 (:func:`references`).  Midpoints (``virtual yes|attract``): the element midpoint
+    at s = 0 (:func:`references`); with ``virtual segment`` only the attraction beyond r0, with
+    ``segment/attract`` none.  Midpoints (``virtual yes|attract``): the element midpoint
     (x0/2, s) with every site, repulsion f0_rep about r0_virtual below it (under ``ref repel|both``
     with ``refvirtual`` about min(d0, r0_virtual) for a site closer than r0_virtual at s = 0), and under ``attract``
     also the attraction f0_att about r0_virtual up to cut; its reaction goes to the element's two
-    atoms, so one midpoint's per element = per wall atom (n elements, n atoms)."""
+    atoms, so one midpoint's per element = per wall atom (n elements, n atoms).  Elements
+    (``virtual segment|segment/attract``): the element from (0, s) to (x0, s) with every site whose
+    projection t = x / x0 lies in (-1/2, 3/2), weight s(t) times the law of the site's distance
+    d = s - y to the wall line (repulsion below r0_virtual; with ``segment/attract`` also the attraction
+    up to cut); the weight's derivative pushes along the wall only, so the wall's y-force is
+    -s(t) F(d) (y - s)/d."""
     c = contact
     sites = _sites(strip, c.cut)
     wx, wy = 0.0, float(s)
@@ -363,11 +402,25 @@ def hand_pairs(strip: Strip, contact: Contact, s: float) -> tuple[np.ndarray, np
     dy0 = 0.0 - sites[:, 1]
     d0 = np.sqrt(dx * dx + dy0 * dy0)
     a, b, att = references(c, d0)
-    fmag = _law(r, c.f0_rep, c.f0_att, a, b, c.cut, att)
-    direct = fmag * dy / r
+    if c.virtual == "segment/attract":
+        direct = np.zeros_like(r)
+    else:
+        f0r = 0.0 if c.segment else c.f0_rep        # segment: the pairs keep their attraction only
+        direct = _law(r, f0r, c.f0_att, a, b, c.cut, att) * dy / r
 
     virtual = np.zeros(0)
-    if c.virtual != "no":
+    if c.segment:
+        t = sites[:, 0] / strip.x0
+        ey = sites[:, 1] - float(s)                       # from the wall line to the fluid atom
+        d = np.abs(ey)
+        av = np.full_like(d, c.r0_virtual)
+        if c.virtual == "segment":
+            fe = np.where(d < c.r0_virtual, _law(d, c.f0_rep, 0.0, av, av, c.cut, np.zeros_like(d, bool)), 0.0)
+        else:
+            fe = _law(d, c.f0_rep, c.f0_att, av, av, c.cut,
+                      np.full_like(d, c.f0_att > 0 and c.cut > c.r0_virtual, dtype=bool))
+        virtual = -_segment_weight(t) * fe * ey / d
+    elif c.virtual != "no":
         mx, my = 0.5 * strip.x0, float(s)
         ex, ey = sites[:, 0] - mx, sites[:, 1] - my       # from the midpoint to the fluid atom
         d = np.sqrt(ex * ex + ey * ey)
@@ -413,6 +466,10 @@ def at_cut(strip: Strip, contact: Contact, s: float, rel: float = 1e-10) -> bool
     if c.f0_att <= 0:
         return False
     sites = _sites(strip, c.cut)
+    if c.virtual == "segment/attract":      # the elements' attraction ends at d = cut from the line
+        t = sites[:, 0] / strip.x0
+        d = np.abs(sites[:, 1] - float(s))
+        return bool(np.any((t > -0.5) & (t < 1.5) & (np.abs(d - c.cut) <= rel * c.cut)))
     centres = [(0.0, float(s))] + ([(0.5 * strip.x0, float(s))] if c.virtual == "attract" else [])
     for cx, cy in centres:
         d = np.hypot(cx - sites[:, 0], cy - sites[:, 1])
@@ -461,6 +518,14 @@ class Peel:
         leaves the cut-off, where the truncated law jumps to zero, not a smooth peak."""
         k = int(np.argmax(self.sigma))
         return k + 1 < len(self.s) and bool(self.sigma[k] - self.sigma[k + 1] > 1e-4 * abs(self.sigma[k]))
+
+    @property
+    def work(self) -> float:
+        """The work of adhesion W (J m^-2 = N m^-1): the trapezoid integral of max(sigma, 0) over the
+        curve, the energy per unit wall area that takes the wall from its unloaded rest (sigma = 0,
+        where the repulsion ends) to beyond the attraction's reach."""
+        pos = np.maximum(self.sigma, 0.0)
+        return float(np.sum(0.5 * (pos[1:] + pos[:-1]) * np.diff(self.s)))
 
     def at(self, f: Callable[[float], float]) -> "Peel":
         """The curve of another traction function at the same separations."""
@@ -539,6 +604,25 @@ def run_case(strip: Strip, contact: Contact, ds: float = 0.01, s_max: float | No
     return Case(strip, contact, curve, curve.at(lambda v: hand_traction(strip, contact, v)))
 
 
+def bending_stiffness(x0: float) -> float:
+    """The wall's bending stiffness per unit height b (N m): angle cellwall/bending's joint energy
+    -2 kb ln cos(dtheta/2) = kb dtheta^2/4 + ..., with dtheta = kappa x0 on a wall of curvature kappa,
+    is kb x0 kappa^2/4 per unit length = b kappa^2/2 per unit height with b = kb x0 / (2 Z0).  (The ring's
+    buckling pressure (n^2 - 1) b / R0^3 is the 0.56 (n^2 - 1) Pa of BUCKLING_UNIT at n_w = 100.)"""
+    return param("kb") * x0 / (2.0 * param("Z0"))
+
+
+def fold_radius(work: float, x0: float) -> float:
+    """The tightest fold the adhesion holds (m): a wall bent to radius rho stores b/(2 rho^2) per unit
+    area, so it stays on the fluid while that is below the work of adhesion W: rho_min = sqrt(b/(2W))."""
+    return math.sqrt(bending_stiffness(x0) / (2.0 * work)) if work > 0 else math.inf
+
+
+def elastocapillary_length(work: float, x0: float) -> float:
+    """l_ec = sqrt(b / W) (m), the length over which the wall's bending and the adhesion balance."""
+    return math.sqrt(bending_stiffness(x0) / work) if work > 0 else math.inf
+
+
 def wrinkles(capacity: float) -> float:
     """The highest buckling mode n the capacity holds: 0.56 (n^2 - 1) Pa = capacity (~ sqrt(capacity/0.56))."""
     return math.sqrt(max(capacity, 0.0) / BUCKLING_UNIT + 1.0)
@@ -563,7 +647,7 @@ def study(nw: int = 100, gaps: Sequence[float] = GAPS, offsets: Sequence[float] 
 
 CSV_FIELDS = ("ref", "virtual", "gap_x0", "offset_x0", "capacity_Pa", "s_peak_x0", "sigma0_Pa",
               "sigma0_direct_Pa", "sigma0_midpoints_Pa", "hand_capacity_Pa", "peak_at_jump", "mismatch", "points",
-              "points_at_cut", "ramp_margin", "wrinkles")
+              "points_at_cut", "ramp_margin", "wrinkles", "work_J_m2", "l_ec_m", "fold_radius_m")
 
 
 def rows_of(cases: Iterable[Case]) -> list[dict[str, float | str]]:
@@ -578,7 +662,9 @@ def rows_of(cases: Iterable[Case]) -> list[dict[str, float | str]]:
                     "hand_capacity_Pa": c.hand.capacity, "peak_at_jump": int(c.lammps.peak_at_jump),
                     "mismatch": c.mismatch,
                     "points": len(c.lammps.s), "points_at_cut": int(np.sum(c.edge)),
-                    "ramp_margin": c.lammps.capacity / RAMP_DEMAND, "wrinkles": wrinkles(c.lammps.capacity)})
+                    "ramp_margin": c.lammps.capacity / RAMP_DEMAND, "wrinkles": wrinkles(c.lammps.capacity),
+                    "work_J_m2": c.lammps.work, "l_ec_m": elastocapillary_length(c.lammps.work, x0),
+                    "fold_radius_m": fold_radius(c.lammps.work, x0)})
     return out
 
 
@@ -617,12 +703,150 @@ def _spread(values: Sequence[float]) -> str:
     return f"{lo:.4g} Pa" if hi - lo <= 1e-9 * abs(hi) else f"{lo:.4g}-{hi:.4g} Pa"
 
 
+def _reading(cases: Sequence[Case], geoms: list[tuple[float, float]], default: Case) -> list[str]:
+    """The bullets under the capacity tables: what each family's numbers say."""
+    lines: list[str] = []
+    x0 = default.strip.x0
+    seg = [c for c in cases if c.contact.virtual == "segment"]
+    sega = [c for c in cases if c.contact.virtual == "segment/attract"]
+    pts = [c for c in cases if c.contact.label == POINTS_LABEL]
+    if seg or sega:
+        caps = ", ".join(f"`{lab}` {_spread([c.lammps.capacity for c in grp])}"
+                         for lab, grp in ((DEFAULT_LABEL, seg), ("none/segment/attract", sega),
+                                          (POINTS_LABEL, pts)) if grp)
+        lines.append(
+            "* Every law without `ref` sees only the current distances, so the curve is one curve shifted by g "
+            f"and the capacity does not depend on the gap (only s_peak moves): {caps} over the gaps and "
+            "offsets.")
+    if sega:
+        lines.append(
+            "* `segment/attract` holds about half of `segment`: a straight wall's element weights sum to 1 "
+            "at every fluid particle, so each particle meets the wall's attraction once, at its distance "
+            "to the wall line, where the direct pairs of `segment` (and of the point contacts) attract "
+            "it through every wall atom within cut = 2.6 x0 (about five). Its curve does not depend on the "
+            "offset at all: the wall line is the same wherever the particle stands along it.")
+    if seg and pts:
+        lines.append(
+            "* `segment` keeps the point contacts' attraction (the same direct pairs, r0 = x0 in place of "
+            "1.15 x0), so its capacity is close to theirs; its repulsion acts along the wall's normal only "
+            "and ends at d = r0_virtual = x0 from the wall line.")
+    if seg:
+        bal = [_turgor_gap(c) for c in seg if c.strip.gap == default.strip.gap]
+        lines.append(
+            f"* The fresh cell's load: the elements carry the turgor P_T = {param('PT') / 1e3:g} kPa "
+            f"(sigma = -P_T) with the top fluid row at {', '.join(f'{g / x0:.4f}' for g in bal)} x0 "
+            "from the wall line (offsets " + ", ".join(f"{c.strip.offset:g}" for c in seg
+                                                      if c.strip.gap == default.strip.gap) +
+            "; hand calculation); the steady fresh cell holds its outermost fluid 0.504-0.509 x0 from "
+            "it ([segment.md](segment.md)).")
+    if pts:
+        weaker = [c for c in cases if c.contact.label == "both/yes"
+                  and (d := _find(cases, POINTS_LABEL, c.strip.gap, c.strip.offset)) is not None
+                  and c.lammps.capacity < d.lammps.capacity]
+        if any(c.contact.ref in ("attract", "both") for c in cases):
+            lines.append(
+                "* Under `ref attract|both` (point contacts) a pair recorded closer attracts harder and sooner "
+                "(peak 0.213 f0_a/d0 at 1.158 d0), so the capacity depends on the gap; the midpoints' "
+                "repulsion (r0_virtual = 1.15 x0, never under `ref`) lasts until each midpoint is 1.15 x0 "
+                "from its nearest fluid particle and overlaps the recorded pairs' pull at small gaps"
+                + ("" if not weaker else ", so that `both/yes` holds less than `none/yes` at "
+                   + ", ".join(f"g {c.strip.gap:g}, offset {c.strip.offset:g}" for c in weaker)) + ".")
+    gain = [c.lammps.capacity / d.lammps.capacity for c in cases if c.contact.virtual == "attract"
+            and (d := _find(cases, f"{c.contact.ref}/yes", c.strip.gap, c.strip.offset)) is not None]
+    if gain:
+        lines.append(f"* `virtual attract` (midpoints that also attract) multiplies the capacity of the same "
+                     f"`ref` by {min(gain):.2f}-{max(gain):.2f}.")
+    jumps = [c for c in cases if c.lammps.peak_at_jump]
+    if jumps:
+        lines.append(
+            f"* {len(jumps)} of the {len(cases)} maxima (marked \"jump\"; "
+            + ", ".join(sorted({f"`{c.contact.label}`" for c in jumps})) + ") are "
+            "the traction just before a pair crosses cut = 2.6 x0: those capacities are set by where "
+            "the attraction is truncated as much as by its strength.")
+    pre = [c.lammps.sigma0 for c in cases]
+    lines.append(
+        f"* sigma(0) < 0 in every case ({min(pre):.3g} to {max(pre):.3g} Pa): r0 (x0 for the segments, "
+        "1.15 x0 for the points) exceeds every gap here, so the contact starts the wall pushed away, by "
+        "far more than any capacity. `ref both` starts every direct pair force-free, `ref repel` leaves "
+        "only the global band's attraction of the pairs beyond r0; the midpoints' or elements' part "
+        "stays and dominates."
+        if all(v < 0 for v in pre) else
+        f"* sigma(0) from {min(pre):.3g} to {max(pre):.3g} Pa (< 0: the wall starts pushed away).")
+    return lines
+
+
+def _turgor_gap(case: Case) -> float:
+    """The gap (m) at which the hand traction of the case's contact is -P_T: where the fresh cell's
+    turgor load and the contact balance."""
+    from scipy.optimize import brentq
+    strip, contact = case.strip, case.contact
+    base = strip.gap * strip.x0
+    target = -param("PT")
+    return base + brentq(lambda v: hand_traction(strip, contact, v) - target, -0.5 * base, 1.5 * strip.x0,
+                         xtol=1e-12 * strip.x0)
+
+
+def _demand(cases: Sequence[Case], default: Case) -> list[str]:
+    """'Stage 2's demand' and 'Adhesion against bending': the capacities and works set against the
+    ramp, the ring's buckling and the wall's bending stiffness."""
+    x0 = default.strip.x0
+    cap = default.lammps.capacity
+    b = bending_stiffness(x0)
+    lines = [
+        "",
+        "## Stage 2's demand",
+        "",
+        f"The decks' contact (`{default.contact.label}`), g = {default.strip.gap:g} x0, offset "
+        f"{default.strip.offset:g} x0: capacity {cap:.4g} Pa at s = {default.lammps.s_peak / x0:.3f} x0, "
+        f"sigma(0) = {default.lammps.sigma0:.4g} Pa.",
+        "",
+        f"* A mass ramp over 0.4 ms demands a few hundred Pa: the capacity is {cap / RAMP_DEMAND:.3g} x 300 Pa.",
+        f"* A ring buckles into mode n at 0.56 (n^2 - 1) Pa: the capacity holds modes up to n = "
+        f"sqrt({cap:.4g}/0.56 + 1) = {wrinkles(cap):.3g}, i.e. about sqrt(capacity / 0.56 Pa) = "
+        f"{math.sqrt(max(cap, 0.0) / BUCKLING_UNIT):.3g} wrinkles.",
+        "",
+        "## Adhesion against bending",
+        "",
+        "Where the dried cell's wall has more length than the fluid's outline, it must fold to stay on the "
+        "fluid. A fold of radius rho stores the bending energy b/(2 rho^2) per unit wall area, with "
+        f"b = kb x0 / (2 Z0) = {b:.4g} N m the wall's bending stiffness per unit height (the angle style's "
+        "joint energy is kb dtheta^2/4 for small turns; the same b gives the ring's buckling 0.56 (n^2 - 1) Pa "
+        "above). The contact gives back its work of adhesion W per unit area, the integral of the peel "
+        "curve's positive part (from the unloaded rest, where the repulsion ends, to beyond reach; LAMMPS' "
+        "energy difference over the same separations equals it, `tests/test_peel.py`). A fold tighter "
+        "than rho_min = sqrt(b / (2 W)) costs more bending than the adhesion returns: the wall there "
+        "lets go, and the spare length gathers into loops of radius about rho_min or more. "
+        "l_ec = sqrt(b / W) is the wall's elastocapillary length.",
+        "",
+    ]
+    same = [c for c in cases if (c.strip.gap, c.strip.offset) == (default.strip.gap, default.strip.offset)]
+    lines += md_table(["ref/virtual", "capacity (Pa)", "capacity / 300 Pa", "wrinkles sqrt(capacity/0.56)",
+                       "W (mJ/m^2)", "l_ec (um)", "rho_min (um)"],
+                      [[f"`{c.contact.label}`", num(c.lammps.capacity), num(c.lammps.capacity / RAMP_DEMAND, ".3g"),
+                        num(math.sqrt(max(c.lammps.capacity, 0.0) / BUCKLING_UNIT), ".3g"),
+                        num(1e3 * c.lammps.work, ".4g"), num(1e6 * elastocapillary_length(c.lammps.work, x0), ".3g"),
+                        num(1e6 * fold_radius(c.lammps.work, x0), ".3g")] for c in same])
+    w = default.lammps.work
+    lines += [
+        "",
+        f"g = {default.strip.gap:g} x0, offset {default.strip.offset:g} x0 (W changes by a few per cent with the offset, "
+        f"[`peel.csv`](peel.csv)). For the decks' contact rho_min = {1e6 * fold_radius(w, x0):.3g} um against "
+        f"R0 = {1e6 * 0.5 * param('D0'):.4g} um: at Table 1's f0_a the wall can follow the fluid into folds no "
+        f"tighter than {fold_radius(w, x0) / (0.5 * param('D0')):.3g} R0. W grows about in proportion to f0_a (the "
+        "attraction's strength times a law of the distances; the repulsion moves only where the curve "
+        "crosses zero), so k times Table 1's f0_a gives rho_min / sqrt(k): "
+        f"{1e6 * fold_radius(5 * w, x0):.3g} um at 5 f0_a, {1e6 * fold_radius(10 * w, x0):.3g} um at 10 f0_a.",
+        "",
+    ]
+    return lines
+
+
 def markdown(cases: Sequence[Case], command: str, csv_name: str = "peel.csv") -> str:
     """docs/results/peel.md: what the test is, the capacity tables, stage 2's demand, the limits."""
     x0, c0, s0 = cases[0].strip.x0, cases[0].contact, cases[0].strip
     labels = list(dict.fromkeys(c.contact.label for c in cases))
     geoms = list(dict.fromkeys((c.strip.gap, c.strip.offset) for c in cases))
-    default = _find(cases, "none/yes", GAP_DEFAULT, 0.5) or cases[0]
+    default = _find(cases, DEFAULT_LABEL, GAP_DEFAULT, 0.5) or cases[0]
     worst = max(c.mismatch for c in cases)
     edge = sum(int(np.sum(c.edge)) for c in cases)
     npts = sum(len(c.lammps.s) for c in cases)
@@ -640,7 +864,7 @@ def markdown(cases: Sequence[Case], command: str, csv_name: str = "peel.csv") ->
         "",
         f"A straight wall strip of n = {s0.n} atoms spaced x0 = {x0:.6g} m (the n_w = 100 cell's "
         "spacing) lies on y = 0, periodic in x with box length n x0, each atom bonded to the next and "
-        "the last to the first, so every element has its virtual midpoint. Below it lies a frozen fluid "
+        "the last to the first, so every element has its virtual midpoint (or is a segment contact). Below it lies a frozen fluid "
         f"slab: a square lattice of spacing x0, {s0.rows} rows, the top row at y = -g, shifted in x by "
         "an offset against the wall atoms (0.5 x0: a fluid particle under each midpoint; 0: under each "
         "wall atom). Only the fluid-wall contact acts (bond and angle styles `zero`, no fluid-fluid "
@@ -653,11 +877,19 @@ def markdown(cases: Sequence[Case], command: str, csv_name: str = "peel.csv") ->
         "comes off.",
         "",
         f"The contact is the decks': `pair_coeff 1 2 cellwall/lj` f0_rf = {c0.f0_rep:g} N m, "
-        f"f0_a = {c0.f0_att:g} N m, r0 = r0_virtual = {c0.r0 / x0:.4g} x0, cut = 2 h0 = {c0.cut / x0:.4g} x0, "
-        "refcut = cut, with the variants `ref` none | attract | repel | both and `virtual` yes | attract "
-        "([the style's page](../styles/pair_cellwall_lj.md)); today's default is none/yes. "
-        f"g = {GAP_DEFAULT} x0 is the builder's smallest initial fluid-wall distance at n_w = 100; "
-        "0.2 and 0.6 x0 bracket it.",
+        f"f0_a = {c0.f0_att:g} N m, cut = 2 h0 = {c0.cut / x0:.4g} x0 "
+        "([the style's page](../styles/pair_cellwall_lj.md)). Two families:",
+        "",
+        f"* the segment contacts, `virtual segment` (the decks' default since 2026-12-21: the elements repel "
+        "the fluid along their normals below r0_virtual, the fluid-wall pairs attract beyond r0) and "
+        "`virtual segment/attract` (the elements also attract, no fluid-wall pairs), r0 = r0_virtual = "
+        f"{param('r0fwratio'):g} x0 (`r0fwratio`), without `ref` (the style refuses it with segments);",
+        f"* the point contacts of the decks until 2026-12-21, r0 = r0_virtual = {POINTS_R0:g} x0: `virtual "
+        "yes` (midpoints that repel) or `attract` (that also attract), with the per-pair references `ref` "
+        "none | attract | repel | both (refcut = cut).",
+        "",
+        f"g = {GAP_DEFAULT} x0 is the builder's smallest initial fluid-wall distance at n_w = 100 (the "
+        "rings' outermost particle to its nearest wall atom); 0.2 and 0.6 x0 bracket it.",
         "",
         "## Capacity (Pa)",
         "",
@@ -676,79 +908,19 @@ def markdown(cases: Sequence[Case], command: str, csv_name: str = "peel.csv") ->
         "g and offset in x0. Every case: where the maximum lies (s_peak; \"jump\": the maximum is the "
         "value just before a pair leaves the cut-off, where the truncated law drops to zero, not a smooth "
         "peak), and the traction at the start, sigma(0), split into the direct fluid-wall pairs and the "
-        "virtual midpoints (hand calculation; the parts add up to the measured sigma(0)):",
+        "virtual midpoints or the elements (hand calculation; the parts add up to the measured sigma(0)):",
         "",
     ]
     header = ["ref/virtual", "g (x0)", "offset (x0)", "capacity (Pa)", "s_peak (x0)", "sigma(0) (Pa)",
-              "direct (Pa)", "midpoints (Pa)"]
+              "direct (Pa)", "midpoints or elements (Pa)"]
     lines += md_table(header, [[f"`{c.contact.label}`", f"{c.strip.gap:g}", f"{c.strip.offset:g}",
                                 num(c.lammps.capacity), num(c.lammps.s_peak / c.strip.x0, ".3f")
                                 + (" jump" if c.lammps.peak_at_jump else ""),
                                 num(c.lammps.sigma0), num(c.sigma0_parts[0]), num(c.sigma0_parts[1])]
                                for c in cases])
     lines += ["", "Reading the tables:", ""]
-    nones = [c.lammps.capacity for c in cases if c.contact.label == "none/yes"]
-    if len(set(round(v, 9) for v in nones)) <= len({o for _, o in geoms}):
-        lines.append(
-            "* `ref none`: the law sees only the current distances, so the curve is one curve shifted by g "
-            "and the capacity does not depend on the gap (only s_peak moves); it depends a little on the "
-            "offset. `ref repel` changes only the repulsion, which is over before the peak: the same "
-            "capacity.")
-    weaker = [c for c in cases if c.contact.label == "both/yes"
-              and (d := _find(cases, "none/yes", c.strip.gap, c.strip.offset)) is not None
-              and c.lammps.capacity < d.lammps.capacity]
-    lines.append(
-        "* Under `ref attract|both` a pair recorded closer attracts harder and sooner (peak "
-        "0.213 f0_a/d0 at 1.158 d0), so the capacity depends on the gap; the midpoints' repulsion "
-        "(r0_virtual = 1.15 x0, never under `ref`) lasts until each midpoint is 1.15 x0 from its "
-        "nearest fluid particle and overlaps the recorded pairs' pull at small gaps"
-        + ("" if not weaker else ", so that `both/yes` holds less than today's default at "
-           + ", ".join(f"g {c.strip.gap:g}, offset {c.strip.offset:g}" for c in weaker)) + ".")
-    gain = [c.lammps.capacity / d.lammps.capacity for c in cases if c.contact.virtual == "attract"
-            and (d := _find(cases, f"{c.contact.ref}/yes", c.strip.gap, c.strip.offset)) is not None]
-    if gain:
-        lines.append(f"* `virtual attract` (midpoints that also attract) multiplies the capacity of the same "
-                     f"`ref` by {min(gain):.2f}-{max(gain):.2f}.")
-    jumps = [c for c in cases if c.lammps.peak_at_jump]
-    if jumps:
-        lines.append(
-            f"* {len(jumps)} of the {len(cases)} maxima (marked \"jump\"; under `ref` "
-            f"{'|'.join(r for r in REFS if any(c.contact.ref == r for c in jumps))}) are "
-            "the traction just before a pair crosses cut = 2.6 x0: those capacities are set by where "
-            "the attraction is truncated as much as by its strength.")
-    pre = [c.lammps.sigma0 for c in cases]
-    dflt = [c for c in cases if c.strip.gap == default.strip.gap and c.contact.label == "both/yes"]
-    mid = ", ".join(f"{c.sigma0_parts[1]:.3g} Pa at offset {c.strip.offset:g}" for c in dflt)
-    lines.append(
-        f"* sigma(0) < 0 in every case ({min(pre):.3g} to {max(pre):.3g} Pa): with r0 = r0_virtual = "
-        "1.15 x0 > g the contact starts the wall pushed away, by far more than any capacity here. "
-        "`ref both` starts every direct pair force-free, `ref repel` leaves only the global band's "
-        "attraction of the pairs beyond r0 (a small pull); the midpoints' part stays under every `ref` "
-        f"(g = {default.strip.gap:g} x0: {mid}) and dominates whenever a fluid particle sits under a "
-        "midpoint."
-        if all(v < 0 for v in pre) else
-        f"* sigma(0) from {min(pre):.3g} to {max(pre):.3g} Pa (< 0: the wall starts pushed away).")
-    cap = default.lammps.capacity
-    lines += [
-        "",
-        "## Stage 2's demand",
-        "",
-        f"Default contact (none/yes), g = {default.strip.gap:g} x0, offset {default.strip.offset:g} x0: "
-        f"capacity {cap:.4g} Pa at s = {default.lammps.s_peak / x0:.3f} x0, sigma(0) = "
-        f"{default.lammps.sigma0:.4g} Pa.",
-        "",
-        f"* A mass ramp over 0.4 ms demands a few hundred Pa: the capacity is {cap / RAMP_DEMAND:.3g} x 300 Pa.",
-        f"* A ring buckles into mode n at 0.56 (n^2 - 1) Pa: the capacity holds modes up to n = "
-        f"sqrt({cap:.4g}/0.56 + 1) = {wrinkles(cap):.3g}, i.e. about sqrt(capacity / 0.56 Pa) = "
-        f"{math.sqrt(max(cap, 0.0) / BUCKLING_UNIT):.3g} wrinkles.",
-        "",
-        "The same two lines for every variant at that geometry:",
-        "",
-    ]
-    same = [c for c in cases if (c.strip.gap, c.strip.offset) == (default.strip.gap, default.strip.offset)]
-    lines += md_table(["ref/virtual", "capacity (Pa)", "capacity / 300 Pa", "wrinkles sqrt(capacity/0.56)"],
-                      [[f"`{c.contact.label}`", num(c.lammps.capacity), num(c.lammps.capacity / RAMP_DEMAND, ".3g"),
-                        num(math.sqrt(max(c.lammps.capacity, 0.0) / BUCKLING_UNIT), ".3g")] for c in same])
+    lines += _reading(cases, geoms, default)
+    lines += _demand(cases, default)
     lines += [
         "",
         "## Limits",
@@ -759,11 +931,12 @@ def markdown(cases: Sequence[Case], command: str, csv_name: str = "peel.csv") ->
         "all separate together as here.",
         "* The wall is straight and rigid. The cell's wall is a ring (x0/R = 0.063 at n_w = 100) that "
         "bends and stretches under the load, and its particles and the fluid's sit on no common "
-        f"lattice: the gaps vary along the ring from {GAP_DEFAULT} x0 up (and the smallest fluid-midpoint "
-        "distance is 0.215 x0), hence the three gaps and two offsets here, which bracket that range "
-        "without reproducing it.",
-        "* The capacity is a static force balance per unit area: the rate of the ramp, damping and "
-        "inertia enter only through the demand lines above.",
+        f"lattice: the gaps vary along the ring from {GAP_DEFAULT} x0 up, and the fluid's columns drift "
+        "along the wall against its atoms, hence the three gaps and two offsets here, which bracket that "
+        "range without reproducing it.",
+        "* The capacity and the work are a static balance per unit area: the rate of the ramp, damping and "
+        "inertia enter only through the demand lines above; the fold radius compares energies of a "
+        "wall that is already bent, not the path by which a fold forms or a lobe peels.",
         "* Under `ref` the partners are those within refcut at s = 0 of this layout; the cell records "
         "its own at its start, and any later rearrangement before the pull changes them.",
         "",
