@@ -716,7 +716,8 @@ void FixCellfluidDrying::final_integrate()
       const double mnew = rmass[i] + dm;
       if (!(mnew > 0.0))
         error->one(FLERR, "Fix cellfluid/drying: mass transfer empties fluid atom {} (mass {} kg, "
-                   "change {} kg in one step); L_p = {} is too large for this time step",
+                   "change {} kg in one step); L_p = {} is too large for this time step and this "
+                   "particle's volume (keyword implicit cannot empty one)",
                    atom->tag[i], rmass[i], dm, lp);
       rho[i] *= mnew / rmass[i];
       rmass[i] = mnew;

@@ -509,3 +509,44 @@ def test_ramp_start_mass_is_reported(lmp_factory, cell40) -> None:
     m_now = lmp.extract_fix("fl", 0, 1, 0)
     assert m_now == pytest.approx(m_start * (1 - 0.5 * 10 / 100), rel=1e-12)
     assert m_start > m_now
+
+
+def test_explicit_transfer_stops_before_emptying_a_small_particle(tmp_path, lmp_factory, cell40) -> None:
+    """The explicit Eq. 17 step is stable while q = 7 K dt A_c L_p / (n_f V_i) < 2, V_i = m_i / rho_i the
+    particle's own volume: a particle much smaller than the mean breaks it first.  L_p set so that
+    q = 0.1 for the mean particle: atom 41 at 1/500 of the mean mass has q = 50, and its mass error is
+    multiplied by 1 - q = -49 each step until the step would empty it.  Explicit: an ERROR that names
+    the atom, its mass, the change and L_p, and the way out; implicit: its pressure relaxes to -Pi
+    from one side with a positive mass."""
+    fl = Fluid()
+    pi, dt = -150e3, 1e-9                    # P + Pi ~ 50 kPa: mass flows out
+    small = ["set atom 41 mass $(mass[41]/500.0)"]
+    lmp = lmp_factory()
+    for c in frozen_cell(cell40, 40, fl) + small + ["fix fl fluid cellfluid/drying geometry geo", "run 0"]:
+        lmp.command(c)
+    m0, rho0 = _by_id(lmp, "rmass"), _by_id(lmp, "d_rho")
+    types = np.array(lmp.numpy.extract_atom("type")[:lmp.extract_global("nlocal")])
+    nf = int(np.count_nonzero(types == 1))
+    area, perim = lmp.extract_compute("geo", 0, 1)[0], lmp.extract_compute("geo", 0, 1)[1]
+    ac = perim * fl.Z + 2 * area
+    vmean = float(np.median(m0[41:] / rho0[41:]))
+    lp = 0.1 * nf * vmean / (7 * fl.K * dt * ac)
+    assert m0[40] / rho0[40] == pytest.approx(vmean / 500.0, rel=2e-2)
+
+    step = [f"fix fl fluid cellfluid/drying geometry geo transfer {lp!r} {pi!r}", "run 5"]
+    proc = run_lmp(write_deck(tmp_path / "small.lmp", frozen_cell(cell40, 40, fl) + small + step), check=False)
+    err = lmp_error(proc)
+    assert proc.returncode != 0, proc.stdout[-2000:]
+    hit = re.search(r"empties fluid atom 41 \(mass (\S+) kg, change (\S+) kg in one step\); L_p = (\S+) ", err)
+    assert hit and "implicit" in err, err
+    mass, change, named = (float(v) for v in hit.groups())
+    assert 0.0 < mass and change < -mass and named == pytest.approx(lp, rel=1e-12)
+
+    imp = lmp_factory()
+    for c in frozen_cell(cell40, 40, fl) + small + [step[0] + " implicit", "run 5"]:
+        imp.command(c)
+    m1, rho1 = _by_id(imp, "rmass"), _by_id(imp, "d_rho")
+    p0 = fl.PT + fl.K * ((rho0[40] / fl.rho0) ** 7 - 1)
+    p1 = fl.PT + fl.K * ((rho1[40] / fl.rho0) ** 7 - 1)
+    assert 0.0 < m1[40] < m0[40]
+    assert p0 + pi > 0.0 and 0.0 <= p1 + pi < 1e-2 * (p0 + pi)      # relaxed, from one side

@@ -41,24 +41,32 @@ def assert_matches(case: P.Case) -> None:
     assert case.lammps.sigma0 == pytest.approx(case.hand.sigma0, rel=TOL)
 
 
+def check_capacity(lmp_factory, strip: P.Strip, contact: P.Contact, bounds: tuple[float, float],
+                   pinned: float) -> P.Case:
+    """The LAMMPS curve against the hand one; its maximum against the hand traction's own maximum
+    (found without the grid, in ``bounds`` / x0), a smooth peak, and the pinned capacity."""
+    case = lammps_case(lmp_factory, strip, contact)
+    assert_matches(case)
+    best = minimize_scalar(lambda s: -P.hand_traction(strip, contact, s * X0), bounds=bounds,
+                           method="bounded", options={"xatol": 1e-10})
+    cap = case.lammps.capacity
+    print(f"\n{contact.label}, g {strip.gap:g} x0, offset {strip.offset:g} x0: capacity {cap:.12g} Pa at "
+          f"s = {case.lammps.s_peak / X0:.5f} x0 (hand maximum {-best.fun:.12g} Pa at {best.x:.5f} x0); "
+          f"sigma(0) = {case.lammps.sigma0:.6g} Pa, W = {case.lammps.work:.6g} J/m^2")
+    assert cap == pytest.approx(-best.fun, rel=1e-9)
+    assert case.lammps.s_peak / X0 == pytest.approx(best.x, abs=1e-4)
+    assert not case.lammps.peak_at_jump      # a smooth peak, not a pair leaving the cut-off
+    assert cap == pytest.approx(pinned, rel=1e-9)
+    return case
+
+
 def test_default_capacity_against_hand(lmp_factory) -> None:
     """The decks' contact (virtual segment, r0 = r0_virtual = x0): the curve, its capacity and where
     it lies, against the hand calculation."""
     strip, contact = P.Strip(X0), P.deck_contact(X0, "none", "segment")
     assert (contact.ref, contact.virtual, strip.gap, strip.offset) == ("none", "segment", 0.49, 0.5)
     assert contact.r0 == contact.r0_virtual == pytest.approx(X0, rel=1e-15)
-    case = lammps_case(lmp_factory, strip, contact)
-    assert_matches(case)
-    best = minimize_scalar(lambda s: -P.hand_traction(strip, contact, s * X0), bounds=(0.3, 0.8),
-                           method="bounded", options={"xatol": 1e-10})
-    cap = case.lammps.capacity
-    print(f"\ndecks' contact (none/segment, g 0.49 x0, offset 0.5 x0): capacity {cap:.12g} Pa at "
-          f"s = {case.lammps.s_peak / X0:.5f} x0 (hand maximum {-best.fun:.12g} Pa at {best.x:.5f} x0); "
-          f"sigma(0) = {case.lammps.sigma0:.6g} Pa, W = {case.lammps.work:.6g} J/m^2")
-    assert cap == pytest.approx(-best.fun, rel=1e-9)
-    assert case.lammps.s_peak / X0 == pytest.approx(best.x, abs=1e-4)
-    assert not case.lammps.peak_at_jump
-    assert cap == pytest.approx(SEGMENT_CAPACITY, rel=1e-9)
+    case = check_capacity(lmp_factory, strip, contact, (0.3, 0.8), SEGMENT_CAPACITY)
     # the elements' repulsion (r0_virtual = x0 > g) pushes the wall away at the start; the direct
     # pairs beyond r0 = x0 pull it back a little
     direct, elements = P.hand_force_y(strip, contact, 0.0)
@@ -135,19 +143,7 @@ def test_points_capacity_against_hand(lmp_factory) -> None:
     capacity and where it lies."""
     strip, contact = P.Strip(X0, gap=0.404), P.deck_contact(X0)
     assert (contact.ref, contact.virtual, strip.gap, strip.offset) == ("none", "yes", 0.404, 0.5)
-    case = lammps_case(lmp_factory, strip, contact)
-    assert_matches(case)
-    # the maximum of the hand traction itself, found without the grid: the grid's refinement found it
-    best = minimize_scalar(lambda s: -P.hand_traction(strip, contact, s * X0), bounds=(0.6, 1.0),
-                           method="bounded", options={"xatol": 1e-10})
-    cap = case.lammps.capacity
-    print(f"\ndefault contact (none/yes, g 0.404 x0, offset 0.5 x0): capacity {cap:.12g} Pa at "
-          f"s = {case.lammps.s_peak / X0:.5f} x0 (hand maximum {-best.fun:.12g} Pa at {best.x:.5f} x0); "
-          f"sigma(0) = {case.lammps.sigma0:.6g} Pa")
-    assert cap == pytest.approx(-best.fun, rel=1e-9)
-    assert case.lammps.s_peak / X0 == pytest.approx(best.x, abs=1e-4)
-    assert not case.lammps.peak_at_jump      # a smooth peak, not a pair leaving the cut-off
-    assert cap == pytest.approx(DEFAULT_CAPACITY, rel=1e-9)
+    case = check_capacity(lmp_factory, strip, contact, (0.6, 1.0), DEFAULT_CAPACITY)
     # the start: r0 = r0_virtual = 1.15 x0 > g pushes the wall away
     assert case.lammps.sigma0 < -1e6
 

@@ -814,9 +814,10 @@ def _demand(cases: Sequence[Case], default: Case) -> list[str]:
         "above). The contact gives back its work of adhesion W per unit area, the integral of the peel "
         "curve's positive part (from the unloaded rest, where the repulsion ends, to beyond reach; LAMMPS' "
         "energy difference over the same separations equals it, `tests/test_peel.py`). A fold tighter "
-        "than rho_min = sqrt(b / (2 W)) costs more bending than the adhesion returns: the wall there "
-        "lets go, and the spare length gathers into loops of radius about rho_min or more. "
-        "l_ec = sqrt(b / W) is the wall's elastocapillary length.",
+        "than rho_min = sqrt(b / (2 W)) costs more bending than the adhesion returns; "
+        "l_ec = sqrt(b / W) is the wall's elastocapillary length. Whether this balance is what lets the "
+        "dried cell's wall go is measured in [stage2_adhesion.md](stage2_adhesion.md) (f0_a and kb "
+        "changed apart: it is not, on its own).",
         "",
     ]
     same = [c for c in cases if (c.strip.gap, c.strip.offset) == (default.strip.gap, default.strip.offset)]
