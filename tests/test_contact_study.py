@@ -35,3 +35,14 @@ def test_unknown_variant(tmp_path, capsys) -> None:
         main(["--variants", "nonsense", "-o", str(tmp_path / "x.md")])
     assert "unknown variant 'nonsense'" in capsys.readouterr().err
     assert "today" in VARIANTS and "ref-both" in VARIANTS
+
+
+def test_segment_variant_is_the_decks_defaults() -> None:
+    """The 'segment' variant names the decks' model in full: each of its deck variables is
+    inputs/params.lmp's default, and its cell is the builder's default layout."""
+    from cellsph.model.params import param
+    v = VARIANTS["segment"]
+    for key, value in v.var.items():
+        assert str(param(key)) == value or float(param(key)) == float(value), key
+    assert VARIANTS["segment-attract"].var["virtual"] == "segment/attract"
+    assert v.build == {"layout": "rings", "volumes": "cells", "eps": "0.5"}

@@ -69,6 +69,9 @@ LEGACY_VAR = {"sphmoment": "no", "contactscale": "no", "transfermomentum": "free
 LEGACY_BUILD = {"layout": "grid", "volumes": "uniform", "eps": "0.2"}
 #: the cell of the decks' defaults since 2026-12-14 (cellsph-build-cell's defaults, inputs/params.lmp)
 RINGS = {"layout": "rings", "volumes": "cells", "eps": "0.5"}
+#: the decks' model since 2026-12-21 but for its contact, named in full (inputs/params.lmp)
+DECKS_VAR = {"sphmoment": "yes", "contactscale": "yes", "transfermomentum": "keep", "start": "stretched",
+             "contactref": "none", "r0fwratio": "1.0"}
 
 
 def legacy(name: str, var: dict[str, str], what: str, build: dict[str, str] | None = None) -> Variant:
@@ -114,6 +117,12 @@ VARIANTS: dict[str, Variant] = {v.name: v for v in [
            "vattract with the stage-2 ramp twice as long (0.8 ms; guard 1.5e6 steps): half the suction rate"),
     legacy("ref-both-vattract-s2t", {"contactref": "both", "virtual": "attract", "s2transfer": "yes"},
            "ref-both-vattract, and stage 2 with Eq. 17 on at Pi = 0 beside the ramp"),
+    Variant("segment", {**DECKS_VAR, "virtual": "segment"},
+            "the wall elements push the fluid along their normals below r0 = x0, the fluid-wall pairs "
+            "attract beyond it (pair cellwall/lj virtual segment): the decks' defaults since 2026-12-21", RINGS),
+    Variant("segment-attract", {**DECKS_VAR, "virtual": "segment/attract"},
+            "segment with the attraction through the elements too and no fluid-wall pairs "
+            "(virtual segment/attract)", RINGS),
 ]}
 
 
