@@ -46,3 +46,32 @@ def test_segment_variant_is_the_decks_defaults() -> None:
         assert str(param(key)) == value or float(param(key)) == float(value), key
     assert VARIANTS["segment-attract"].var["virtual"] == "segment/attract"
     assert v.build == {"layout": "rings", "volumes": "cells", "eps": "0.5"}
+
+
+def test_keep_carries_an_earlier_table(tmp_path) -> None:
+    """--keep: the figures of variants whose runs are gone come from an earlier report's CSV (nothing
+    is run for them), a time step that broke stays 'breaks', and the new CSV carries them again."""
+    old = tmp_path / "old.csv"
+    fields = ["dt", "kind", "nw", "variant", "cerr_mean_pct", "cerr_std_pct", "steady", "steps", "Pvir_over_P",
+              "detached_pct", "sign_changes", "A/A0", "R/R0", "EL/EL0", "C/C0", "Pmean_kPa", "Pmin_kPa", "broke"]
+    rows = [{"dt": "1e-09", "kind": "fresh", "nw": "40", "variant": "today", "cerr_mean_pct": "17.1",
+             "cerr_std_pct": "0.01", "steady": "1", "steps": "576000", "Pvir_over_P": "0.98"},
+            {"dt": "2e-09", "kind": "fresh-dt", "nw": "100", "variant": "today", "broke": "1"},
+            {"dt": "1e-09", "kind": "moisture_020", "nw": "100", "variant": "today", "detached_pct": "33.0",
+             "sign_changes": "6", "A/A0": "0.4", "R/R0": "0.5", "EL/EL0": "3.64", "C/C0": "0.52",
+             "Pmean_kPa": "-203", "Pmin_kPa": "-250", "steady": "0", "steps": "1000000"}]
+    with open(old, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=fields)
+        w.writeheader()
+        w.writerows(rows)
+    out = tmp_path / "contact.md"
+    assert main(["--variants", "today", "--nw", "40", "--dt", "2e-9", "--stage2", "moisture_020",
+                 "--runs", str(tmp_path / "runs"), "--keep", str(old), "-o", str(out)]) == 0
+    assert not (tmp_path / "runs").exists()                 # nothing ran
+    text = out.read_text()
+    assert "| today | +17.100 +- 0.010 |" in text
+    assert "| today | breaks |" in text
+    assert "| today | moisture_020 | 33.0 | 6 | 0.400 | 0.500 | 3.640 | 0.520 | -203.0 | -250.0 | no |" in text
+    again = list(csv.DictReader(open(out.with_suffix(".csv"))))
+    assert {(r["kind"], r.get("broke") or "") for r in again} == {("fresh", ""), ("fresh-dt", "1"),
+                                                                   ("moisture_020", "")}

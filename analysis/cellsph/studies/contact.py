@@ -177,6 +177,30 @@ def fresh_figures(row: dict[str, str]) -> dict[str, float]:
             "Pvir_over_P": float(row["Pvirial_Pa"]) / float(row["Pmean_Pa"])}
 
 
+FRESH_KEYS = ("cerr_mean_pct", "cerr_std_pct", "steady", "steps", "Pvir_over_P")
+STAGE2_KEYS = ("detached_pct", "sign_changes", "A/A0", "R/R0", "EL/EL0", "C/C0", "Pmean_kPa", "Pmin_kPa",
+               "steady", "steps")
+
+
+def keep_rows(path: Path, names: set[str]) -> tuple[dict, dict, dict]:
+    """The fresh, time-step and stage-2 figures of ``names`` from an earlier report's CSV (the tables
+    write_report writes), keyed as main() keys the runs' own; a time step that broke is None."""
+    fresh: dict = {}
+    dts: dict = {}
+    stage2: dict = {}
+    for r in csv.DictReader(open(path)):
+        if r["variant"] not in names:
+            continue
+        num = lambda keys: {k: float(r[k]) for k in keys if r.get(k, "") != ""}  # noqa: E731
+        if r["kind"] == "fresh":
+            fresh[(r["variant"], int(r["nw"]))] = num(FRESH_KEYS)
+        elif r["kind"] == "fresh-dt":
+            dts[(r["variant"], float(r["dt"]))] = None if r.get("broke") else num(FRESH_KEYS)
+        else:
+            stage2[(r["variant"], r["kind"])] = num(STAGE2_KEYS)
+    return fresh, dts, stage2
+
+
 def write_report(path: Path, variants: list[Variant], fresh: dict, dts: dict, stage2: dict,
                  nws: list[int], dtlist: list[float], states: list[str], nw2: int, notes: str = "") -> None:
     """The Markdown table (and a CSV beside it) of everything measured; ``notes`` (Markdown, e.g. the
@@ -218,6 +242,7 @@ def write_report(path: Path, variants: list[Variant], fresh: dict, dts: dict, st
                     cells.append("-")
                 elif f is None:
                     cells.append("breaks")
+                    rows_csv.append({"variant": v.name, "kind": "fresh-dt", "nw": nw2, "dt": d, "broke": 1})
                 else:
                     cells.append(("steady" if f["steady"] else "guard") + f", {f['steps']:.0f} steps, "
                                  f"cerr {f['cerr_mean_pct']:+.3f} %")
@@ -262,6 +287,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="a miniature: n_w = 40, short guards")
     ap.add_argument("--no-run", action="store_true", help="write the table from the runs there are; run nothing")
     ap.add_argument("--notes", default="", help="a Markdown file whose text goes into the report after the variants")
+    ap.add_argument("--keep", default="", help="an earlier report's CSV: its figures stand in for the runs "
+                    "that are not in --runs (variants measured before, whose runs are gone)")
     ns = ap.parse_args(argv)
     try:
         variants = [VARIANTS[v] for v in ns.variants.split(",") if v]
@@ -277,14 +304,16 @@ def main(argv: list[str] | None = None) -> int:
         extra = {"maxsteps": "30000", "rampsteps": "10000", "minsteps": "2000"}
     root = REPO / ns.runs if not Path(ns.runs).is_absolute() else Path(ns.runs)
     fresh, dts, stage2 = {}, {}, {}
+    kept_names = {r["variant"] for r in csv.DictReader(open(ns.keep))} if ns.keep else set()
     for v in variants:
+        run = not ns.no_run and v.name not in kept_names     # kept variants: their runs only if present
         for n in nws:
-            rows = run_states(run_dir(root, v, n), v, n, ["fresh"], ns.nprocs, extra, run=not ns.no_run)
+            rows = run_states(run_dir(root, v, n), v, n, ["fresh"], ns.nprocs, extra, run=run)
             if "fresh" in rows:
                 fresh[(v.name, n)] = fresh_figures(rows["fresh"])
         for d in dtlist:
             rows = run_states(run_dir(root, v, nw2, d), v, nw2, ["fresh"], ns.nprocs, {**extra, "dt": f"{d:g}"},
-                              run=not ns.no_run)
+                              run=run)
             if "fresh" in rows:
                 dts[(v.name, d)] = fresh_figures(rows["fresh"])
             elif (run_dir(root, v, nw2, d) / "fresh" / "log.lammps").is_file():
@@ -292,10 +321,15 @@ def main(argv: list[str] | None = None) -> int:
         if states:
             out = run_dir(root, v, nw2)
             # the table's ratios need the fresh state of the same directory (done above when nw2 is in nws)
-            rows = run_states(out, v, nw2, ["fresh"] + states, ns.nprocs, extra, run=not ns.no_run)
+            rows = run_states(out, v, nw2, ["fresh"] + states, ns.nprocs, extra, run=run)
             for s in states:
                 if s in rows:
                     stage2[(v.name, s)] = stage2_figures(out, s, nw2, rows[s], v)
+    if ns.keep:
+        kept = keep_rows(Path(ns.keep), {v.name for v in variants})
+        for table, old in zip((fresh, dts, stage2), kept):
+            for key, val in old.items():
+                table.setdefault(key, val)
     write_report(REPO / ns.output if not Path(ns.output).is_absolute() else Path(ns.output),
                  variants, fresh, dts, stage2, nws, dtlist, states, nw2,
                  Path(ns.notes).read_text() if ns.notes else "")
