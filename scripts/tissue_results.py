@@ -17,12 +17,25 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import json
 import shutil
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "analysis"))
 from cellsph.studies import part4 as P  # noqa: E402
+
+
+def start_of(out: Path) -> str:
+    """How the runs in ``out`` started (their moisture_020's settings.json: -var start, else the decks'
+    default, which a tissue overrides with cold)."""
+    settings = out / "moisture_020" / "settings.json"
+    text = json.loads(settings.read_text()).get("variables", "") if settings.is_file() else ""
+    cells = "cells=yes" in text or (out / "tissue_states.csv").is_file()
+    if "start=cold" in text or cells:
+        return "from the cold start (every state from the cell as built)"
+    return ("from the decks' start (`start stretched`: stage 1 from the Young-Laplace stretch, stage 2 "
+            "from the flaccid cell)")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -41,8 +54,8 @@ def main(argv: list[str] | None = None) -> int:
     ncells //= max(len(t), 1)
     lines = ["# A tissue through the nine dryness states", "",
              f"Written {datetime.date.today().isoformat()} by `scripts/tissue_results.py` from `cellsph-run-states "
-             f"--tissue` ({ncells} cells) and `cellsph-run-states` (the single cell) at the same n_w, Table 1 values, "
-             "both from the cold start. Each ratio of a cell is to the same cell in the fresh state; the tissue's "
+             f"--tissue` ({ncells} cells) and `cellsph-run-states` (the single cell) at the same n_w, Table 1 values; "
+             f"the tissue {start_of(ns.tissue)}, the single cell {start_of(ns.cell)}. Each ratio of a cell is to the same cell in the fresh state; the tissue's "
              "columns are medians over its cells with the quartiles in brackets (docs/tissue.md).", "",
              "## The cells' medians beside the single cell", ""]
     lines += P.tissue_table(t, c, order)
