@@ -240,7 +240,53 @@ def test_startup_push_against_a_hand_calculation(tmp_path) -> None:
     assert d < c.r0 and r_mid < c.r0 and c.r0 < r_side < c.cut     # the cases the sum below assumes
     want = (law(d, k * c.f0_rep, c.r0) + 2 * law(r_mid, k * c.f0_rep, c.r0) * d / r_mid
             + 2 * law(r_side, k * c.f0_att, c.r0) * d / r_side)
-    p = P.startup_push(data, nw)
+    p = P.startup_push(data, nw, c)
     assert p.force == pytest.approx(abs(want), rel=1e-12)
     assert p.nearest == pytest.approx(0.6, rel=1e-12)         # the middle atom (the midpoints: 0.78 x0)
     assert p.load_ratio == pytest.approx(abs(want) / (200e3 * x0 * 100e-6), rel=1e-12)
+
+    # the decks' segment contact: the two elements' weights at the middle atom are 1/2 each, so they
+    # push with F(d) along the normal (their weights' derivatives, +-1.5 u / x0 along the wall,
+    # cancel); the middle atom (0.6 x0 < r0 = x0) does not attract, the outer ones (1.17 x0) do
+    seg = P.deck_contact(x0, "none", "segment")
+    assert str(P.param("virtual")) == "segment"
+    assert d < seg.r0_virtual and seg.r0 < r_side < seg.cut
+    want = law(d, k * seg.f0_rep, seg.r0_virtual) + 2 * law(r_side, k * seg.f0_att, seg.r0) * d / r_side
+    p = P.startup_push(data, nw)                               # the decks' contact: segment
+    assert p.force == pytest.approx(abs(want), rel=1e-12)
+    assert p.nearest == pytest.approx(0.6, rel=1e-12)         # the element lines and the middle atom
+    # off the middle the weights' derivative pushes along the wall: force = -grad U by finite differences
+    shifted = tmp_path / "three_shifted.data"
+    shifted.write_text(data.read_text().replace(f"4 1 1 0.0 {-d!r} 0.0", f"4 1 1 {0.3 * x0!r} {-d!r} 0.0"))
+    assert shifted.read_text() != data.read_text()
+    p = P.startup_push(shifted, nw)
+    assert p.force == pytest.approx(segment_force_by_hand(x0, 0.3 * x0, -d, seg, k), rel=1e-6)
+
+
+def segment_force_by_hand(x0: float, px: float, py: float, c: P.Contact, k: float) -> float:
+    """|F| on a fluid particle at (px, py) below the three-atom wall (-x0, 0), (0, 0), (x0, 0) under the
+    segment contact, as minus the central finite difference of its energy: the two elements'
+    s(t) u(d) (u the repulsion's energy f0 [1/8 - phi(d)] below r0_virtual) and the wall atoms'
+    attraction's energy (f0_a [phi(cut) - phi(r)] beyond r0, the well below it)."""
+    def phi(a: float, r: float) -> float:
+        q4 = (a / r) ** 4
+        return 0.25 * q4 - 0.125 * q4 * q4
+
+    def energy(x: float, y: float) -> float:
+        e = 0.0
+        for wx in (-x0, 0.0):                 # the elements (wx, 0) -> (wx + x0, 0)
+            t = (x - wx) / x0
+            dd = abs(y)
+            if -0.5 < t < 1.5 and dd < c.r0_virtual:
+                xx = t + 0.5 if t < 0.5 else 1.5 - t
+                e += xx * xx * (3 - 2 * xx) * k * c.f0_rep * (0.125 - phi(c.r0_virtual, dd))
+        for wx in (-x0, 0.0, x0):             # the atoms' attraction
+            r = math.hypot(x - wx, y)
+            if r < c.cut:
+                e += k * c.f0_att * (phi(c.r0, c.cut) - phi(c.r0, max(r, c.r0)))
+        return e
+
+    h = 1e-6 * x0
+    fx = -(energy(px + h, py) - energy(px - h, py)) / (2 * h)
+    fy = -(energy(px, py + h) - energy(px, py - h)) / (2 * h)
+    return math.hypot(fx, fy)

@@ -272,6 +272,18 @@ def write(r: Part1, figdir: Path, stem: str) -> list[str]:
     return lines
 
 
+def _contact_words() -> str:
+    """The decks' fluid-wall contact in words (inputs/params.lmp's ``virtual`` and ``r0fwratio``)."""
+    virtual, r0 = str(param("virtual")), f"{param('r0fwratio'):g} x0"
+    if virtual == "segment":
+        return f"the decks' contact: the wall elements repel along their normals within r0 = {r0}, wall atoms " \
+               "attract from r0 out to 2 h0"
+    if virtual == "segment/attract":
+        return f"the decks' contact: the wall elements repel within r0 = {r0} and attract out to 2 h0"
+    return f"the decks' contact: wall atoms and element midpoints repel within r0 = {r0}, wall atoms attract " \
+           "out to 2 h0"
+
+
 def _push_lines(pushes: list[tuple[float, StartupPush, bool]]) -> list[str]:
     if not pushes:
         return []
@@ -279,8 +291,7 @@ def _push_lines(pushes: list[tuple[float, StartupPush, bool]]) -> list[str]:
     parts = [f"eps0/x0 = {e:g}: {p.force:.2g} N ({p.load_ratio:.2g} x, nearest {p.nearest:.2f} x0; "
              f"{'runs' if ok else 'breaks'})" for e, p, ok in pushes]
     return ["", f"**The contact's push on the built cell (eps0/x0 axis):** the largest net fluid-wall force on one "
-            f"fluid particle before the first step (the decks' contact: wall atoms and element midpoints repel within "
-            f"r0 = {param('r0fwratio'):g} x0, wall atoms attract out to 2 h0), against the turgor load of one wall "
+            f"fluid particle before the first step ({_contact_words()}), against the turgor load of one wall "
             f"particle, P_T x0 Z0 = {load:.2g} N: " + "; ".join(parts) + ". The repulsion grows as (r0/r)^8 inside "
             "the contact's one distance r0, so a fluid built closer to the wall than the contact holds it starts "
             "with a push many orders above the load. In the paper the contact distance is each pair's own start "

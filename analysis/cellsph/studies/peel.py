@@ -149,33 +149,73 @@ class StartupPush:
     """The decks' contact on the built cell, before the first step."""
 
     force: float          #: the largest net contact force on one fluid particle (N)
-    nearest: float        #: that particle's distance to its nearest wall atom or element midpoint (x0)
+    nearest: float        #: that particle's distance to its nearest wall atom, midpoint or element line (x0)
     load_ratio: float     #: force / (P_T x0 Z0), the turgor load one wall particle carries
 
 
-def startup_push(data: Path, nw: int) -> StartupPush:
-    """The net fluid-wall force on each fluid particle of the built cell in ``data`` (the decks'
-    contact: repulsion of wall atoms and of the element midpoints within r0, attraction of wall atoms
-    from r0 to 2 h0), the largest of them, and its size against a wall particle's turgor load."""
+def startup_push(data: Path, nw: int, contact: Contact | None = None) -> StartupPush:
+    """The net fluid-wall force on each fluid particle of the built cell in ``data``, the largest of
+    them, and its size against a wall particle's turgor load.  The contact is the decks' (``virtual``
+    of inputs/params.lmp, strengths times :func:`contact_scale`) unless given: the segment contacts
+    (each bond element pushes along its normal below r0_virtual with the weight s(t), its derivative
+    along the element included; wall atoms attract from r0 to cut; ``segment/attract``: the elements do
+    both) or the point contacts (wall atoms and element midpoints repel within r0, wall atoms attract
+    from r0 to cut).  ``nearest``: to the nearest wall atom, element midpoint or element line."""
     from ..measure.io import read_data
     from ..model.builder import FLUID_TYPE, WALL_TYPE
     top = read_data(str(data))
     x0 = wall_spacing(nw)
-    c = deck_contact(x0)
+    c = deck_contact(x0, "none", str(param("virtual"))) if contact is None else contact
     k = contact_scale(nw)
+    f0r, f0a = k * c.f0_rep, k * c.f0_att
     fl, wl = top.types == FLUID_TYPE, top.types == WALL_TYPE
     f_xy = top.xy[fl]
     pos = {int(i): top.xy[n] for n, i in enumerate(top.ids)}
     walls = top.xy[wl]
-    mids = np.array([0.5 * (pos[int(a)] + pos[int(b)]) for a, b in top.bonds])
     net = np.zeros_like(f_xy)
     nearest = np.full(len(f_xy), np.inf)
-    for src, attract in ((walls, True), (mids, False)):
-        d = f_xy[:, None, :] - src[None, :, :]
+    # the wall atoms: attraction beyond r0 (and, for the point contacts, repulsion within it)
+    if c.virtual != "segment/attract":
+        d = f_xy[:, None, :] - walls[None, :, :]
         r = np.hypot(d[..., 0], d[..., 1])
         nearest = np.minimum(nearest, r.min(axis=1))
         a = np.full_like(r, c.r0)
-        mag = _law(r, k * c.f0_rep, k * c.f0_att, a, a, c.cut, np.full(r.shape, attract))
+        mag = _law(r, 0.0 if c.segment else f0r, f0a, a, a, c.cut, np.ones(r.shape, bool))
+        net += np.sum((mag / r)[..., None] * d, axis=1)
+    if c.segment:
+        w = np.array([pos[int(i)] for i, _ in top.bonds])
+        e = np.array([pos[int(j)] for _, j in top.bonds]) - w
+        esq = np.sum(e * e, axis=1)
+        q = f_xy[:, None, :] - w[None, :, :]
+        t = np.sum(q * e[None, :, :], axis=2) / esq[None, :]
+        dv = q - t[..., None] * e[None, :, :]                # from the element's line to the atom
+        dl = np.hypot(dv[..., 0], dv[..., 1])
+        inside = (t > -0.5) & (t < 1.5)
+        nearest = np.minimum(nearest, np.where(inside, dl, np.inf).min(axis=1))
+        att = c.virtual == "segment/attract" and f0a > 0
+        reach = c.cut if att else c.r0_virtual
+        hit = inside & (dl < reach)
+        a = c.r0_virtual
+        q4 = (a / np.where(hit, dl, a)) ** 4
+        ph = 0.25 * q4 - 0.125 * q4 * q4                     # phi(a, d)
+        wellcut = (0.25 * (a / c.cut) ** 4 - 0.125 * (a / c.cut) ** 8) if att else 0.125
+        rep = dl <= a
+        fmag = np.where(rep, f0r, f0a) * (q4 * q4 - q4) / np.where(hit, dl, 1.0)
+        u = np.where(rep, f0r * (0.125 - ph) + (f0a * (wellcut - 0.125) if att else 0.0), f0a * (wellcut - ph))
+        xx = np.where(t < 0.5, t + 0.5, 1.5 - t)
+        sw = xx * xx * (3.0 - 2.0 * xx)
+        dsw = np.where(t < 0.5, 6.0, -6.0) * xx * (1.0 - xx)
+        fn = np.where(hit, sw * fmag / np.where(hit, dl, 1.0), 0.0)
+        g = np.where(hit, u * dsw / esq[None, :], 0.0)
+        net += np.sum(fn[..., None] * dv - g[..., None] * e[None, :, :], axis=1)
+    elif c.virtual != "no":
+        mids = np.array([0.5 * (pos[int(i)] + pos[int(j)]) for i, j in top.bonds])
+        d = f_xy[:, None, :] - mids[None, :, :]
+        r = np.hypot(d[..., 0], d[..., 1])
+        nearest = np.minimum(nearest, r.min(axis=1))
+        a = np.full_like(r, c.r0_virtual)
+        mag = _law(r, f0r, f0a if c.virtual == "attract" else 0.0, a, a, c.cut,
+                   np.full(r.shape, c.virtual == "attract"))
         net += np.sum((mag / r)[..., None] * d, axis=1)
     f = np.hypot(net[:, 0], net[:, 1])
     i = int(np.argmax(f))
