@@ -18,6 +18,9 @@ import csv
 import sys
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "analysis"))
+from cellsph.studies.common import write_page  # noqa: E402
+
 REL1 = ("X/X0", "A/A0", "D/D0", "P/P0", "R/R0")          #: stage 1, relative tolerance TOL1
 REL2 = ("A/A0", "D/D0", "P/P0")                           #: stage 2, relative tolerance TOL2
 ABS2 = ("R/R0", "EL/EL0", "C/C0")                         #: stage 2, absolute tolerance TOLABS2
@@ -83,12 +86,7 @@ def main(argv: list[str] | None = None) -> int:
     lines += ["", f"| state | steps {na} | steps {nb} | wall (s) {na} | wall (s) {nb} | steady {na} | steady {nb} |",
               "|---|---|---|---|---|---|---|"] + summary + \
              ["", f"Wall time of the runs, all states: {na} {ta:.0f} s, {nb} {tb:.0f} s."]
-    text = "\n".join(lines) + "\n"
-    if ns.output:
-        ns.output.write_text(text)
-        print(f"compare_states: wrote {ns.output}")
-    else:
-        print(text)
+    write_page("\n".join(lines) + "\n", ns.output, "compare_states")
     return 0
 
 

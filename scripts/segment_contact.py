@@ -41,6 +41,7 @@ REPO = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
 sys.path.insert(0, str(REPO / "analysis"))
 from cellsph.runs.states import read_final  # noqa: E402
+from cellsph.studies.common import write_page  # noqa: E402
 
 CONTACTS = {"points": {"virtual": "yes", "r0fwratio": "1.15"},
             "segment": {"virtual": "segment", "r0fwratio": "1.0"},
@@ -147,10 +148,7 @@ def main(argv: list[str] | None = None) -> int:
                     continue
                 lines.append(f"| {dt} | {c} | {r['cerrmean']:+.3f} +- {r['cerrstd']:.3f} | {r['steps']} | "
                              f"{'yes' if r['steady'] else 'no'} |")
-    text = "\n".join(lines) + "\n"
-    print(text)
-    if ns.output:
-        ns.output.write_text(text)
+    write_page("\n".join(lines) + "\n", ns.output, "segment_contact")
     return 0
 
 

@@ -45,6 +45,7 @@ from cellsph.measure.io import Dump  # noqa: E402
 from cellsph.measure.table import wall_history  # noqa: E402
 from cellsph.model.params import param  # noqa: E402
 from cellsph.studies import peel  # noqa: E402
+from cellsph.studies.common import write_page  # noqa: E402
 
 STATES = ("moisture_040", "moisture_020")
 #: label -> (factor on f0_a, factor on kb, other deck variables)
@@ -141,7 +142,8 @@ def markdown(out: Path, labels: list[str], errors: dict[str, str]) -> str:
              f"sqrt(b / (2 W)) with b = kb x0 / (2 Z0) = {b:.4g} N m at Table 1's kb: the tightest fold the "
              "adhesion holds. Detached: the share of wall particles with no fluid particle within 2 h0; bends: "
              "the wall's curvature sign changes; both at the last frame and as mean +- spread over the last "
-             "quarter of the dumped frames. Targets (issue 13): detached < 2 %, >= 30 bends at X/X0 = 0.2, "
+             "quarter of the dumped frames. The targets for a dried cell that wrinkles around its fluid: "
+             "detached < 2 %, >= 30 bends at X/X0 = 0.2, "
              "EL/EL0 <= 1.6 and C/C0 >= 0.85 at 0.4, steady, no fluid pressure below -10 kPa.", "",
              "| variant | f0_a | kb | capacity (Pa) | W (mJ/m^2) | rho_min (um) | X/X0 | detached (%) end / tail | bends end / tail | "
              "A/A0 | EL/EL0 | C/C0 | R/R0 | P mean / min (kPa) | steps | steady |",
@@ -215,12 +217,7 @@ def main(argv: list[str] | None = None) -> int:
         elif (ns.out / label / "runner.log").is_file():
             tail = (ns.out / label / "runner.log").read_text().strip().splitlines()
             errors[label] = failure(tail[-1]) if tail and "error" in tail[-1] else ""
-    text = markdown(ns.out, chosen, errors)
-    if ns.output:
-        ns.output.write_text(text)
-        print(f"stage2_adhesion: wrote {ns.output}")
-    else:
-        print(text)
+    write_page(markdown(ns.out, chosen, errors), ns.output, "stage2_adhesion")
     return 0
 
 

@@ -26,6 +26,7 @@ sys.path.insert(0, str(REPO / "analysis"))
 from cellsph.model.builder import CellSpec  # noqa: E402
 from cellsph.model.tissue import TissueSpec, build_tissue, write_data  # noqa: E402
 from cellsph.runs.states import read_final  # noqa: E402
+from cellsph.studies.common import write_page  # noqa: E402
 
 
 def run(state: str, data: Path, cells: str, nw: int, out: Path) -> dict:
@@ -72,10 +73,7 @@ def main(argv: list[str] | None = None) -> int:
     for state, rel, sa, sb in diffs:
         k = max(rel, key=rel.get)
         lines.append(f"* {state}: {rel[k]:.2e} ({k}); steps {sa} (cell) and {sb} (tissue)")
-    text = "\n".join(lines) + "\n"
-    print(text)
-    if ns.output:
-        ns.output.write_text(text)
+    write_page("\n".join(lines) + "\n", ns.output, "validate_tissue")
     return 0
 
 

@@ -4,10 +4,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Sequence
 
 from ..measure.format import fmt
 from ..runs.cache import Cache, Result
+
+
+def write_page(text: str, output: Path | None, prog: str) -> None:
+    """A study script's page: written to ``output`` (and said so on stdout), or printed without one."""
+    if output:
+        output.write_text(text)
+        print(f"{prog}: wrote {output}")
+    else:
+        print(text)
 
 
 def md_table(header: Sequence[str], rows: Sequence[Sequence[object]]) -> list[str]:

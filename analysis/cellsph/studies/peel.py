@@ -196,16 +196,17 @@ def startup_push(data: Path, nw: int, contact: Contact | None = None) -> Startup
         reach = c.cut if att else c.r0_virtual
         hit = inside & (dl < reach)
         a = c.r0_virtual
-        q4 = (a / np.where(hit, dl, a)) ** 4
+        dsafe = np.where(hit, dl, a)                         # the pairs out of reach get no force below
+        q4 = (a / dsafe) ** 4
         ph = 0.25 * q4 - 0.125 * q4 * q4                     # phi(a, d)
         wellcut = (0.25 * (a / c.cut) ** 4 - 0.125 * (a / c.cut) ** 8) if att else 0.125
         rep = dl <= a
-        fmag = np.where(rep, f0r, f0a) * (q4 * q4 - q4) / np.where(hit, dl, 1.0)
+        fmag = np.where(rep, f0r, f0a) * (q4 * q4 - q4) / dsafe
         u = np.where(rep, f0r * (0.125 - ph) + (f0a * (wellcut - 0.125) if att else 0.0), f0a * (wellcut - ph))
         xx = np.where(t < 0.5, t + 0.5, 1.5 - t)
         sw = xx * xx * (3.0 - 2.0 * xx)
         dsw = np.where(t < 0.5, 6.0, -6.0) * xx * (1.0 - xx)
-        fn = np.where(hit, sw * fmag / np.where(hit, dl, 1.0), 0.0)
+        fn = np.where(hit, sw * fmag / dsafe, 0.0)
         g = np.where(hit, u * dsw / esq[None, :], 0.0)
         net += np.sum(fn[..., None] * dv - g[..., None] * e[None, :, :], axis=1)
     elif c.virtual != "no":
