@@ -162,7 +162,7 @@ inline bool segment_force(double *const *x, int w, int p, int o, double f0, doub
 
 /* ---------------------------------------------------------------------- */
 
-PairCellwallLJ::PairCellwallLJ(LAMMPS *_lmp) : Pair(_lmp), cut_global(0.0), virtual_flag(0), vmaxp(1)
+PairCellwallLJ::PairCellwallLJ(LAMMPS *_lmp) : Pair(_lmp), cut_global(0.0), virtual_flag(0), wall_seg(0), vmaxp(1)
 {
   writedata = 1;
   restartinfo = 1;
@@ -322,8 +322,9 @@ void PairCellwallLJ::compute(int eflag, int vflag)
 
       // direct contact of the pair ('virtual segment': unlike types keep only its attraction, and with
       // segment/attract nothing: the elements carry the rest)
-      const bool segpair = seg_flag && itype != jtype;
-      if (factor_lj > 0.0 && r > 0.0 && !(segpair && virtual_att)) {
+      const bool like = (itype == jtype);
+      const bool segpair = seg_flag && (!like || wall_seg);
+      if (factor_lj > 0.0 && r > 0.0 && !(segpair && virtual_att && !like)) {
         double fmag;
         double evdwl = segpair ? pair_force(itype, jtype, r, fmag, eflag, false)
             : (ref_mode && itype != jtype)
@@ -351,7 +352,8 @@ void PairCellwallLJ::compute(int eflag, int vflag)
       }
 
       // virtual particles at the element midpoints (Section 2.4) repel atoms of other types
-      if (virtual_flag && itype != jtype && (f0rep[itype][jtype] > 0.0 || virtual_att))
+      if (virtual_flag && (!like || (wall_seg && f0rep[itype][jtype] > 0.0)) &&
+          (f0rep[itype][jtype] > 0.0 || virtual_att))
         virtual_contacts(i, j, itype, jtype, r, eflag, false);
     }
   }
@@ -397,7 +399,7 @@ template <int VIRT, int PERMOL, int SEG> void PairCellwallLJ::eval_forces()
       c.asq = c.a * c.a;
       c.ca = cut_att[it][jt] * cut_scale;
       c.att = (c.f0a > 0.0 && c.ca > c.a) ? 1 : 0;
-      c.virt = (VIRT && it != jt && (c.f0r > 0.0 || virtual_att)) ? 1 : 0;
+      c.virt = (VIRT && (it != jt || (SEG && wall_seg && c.f0r > 0.0)) && (c.f0r > 0.0 || virtual_att)) ? 1 : 0;
       c.va = r0v[it][jt];
       c.vatt = (virtual_att && c.f0a > 0.0 && c.ca > c.va) ? 1 : 0;
       const double reach = c.vatt ? c.ca : c.va;
@@ -430,8 +432,9 @@ template <int VIRT, int PERMOL, int SEG> void PairCellwallLJ::eval_forces()
 
       // direct contact (contact_law with b = a, no energy); 'virtual segment': unlike types repel through
       // the elements only (and with segment/attract attract through them too)
-      const bool segpair = SEG && itype != jtype;
-      if (factor_lj > 0.0 && r > 0.0 && !(segpair && segatt)) {
+      const bool like = (itype == jtype);
+      const bool segpair = SEG && (!like || wall_seg);
+      if (factor_lj > 0.0 && r > 0.0 && !(segpair && segatt && !like)) {
         double fmag = 0.0;
         if (r <= c.a) {
           if (!segpair) {
@@ -467,6 +470,7 @@ template <int VIRT, int PERMOL, int SEG> void PairCellwallLJ::eval_forces()
           if (p < 0) continue;
           if (type[p] != type[w]) continue;
           if (PERMOL && molecule[p] != molecule[w]) continue;
+          if (SEG && like && (tag[o] == tag[p] || bonded(tag[o], tw) || bonded(tag[o], tag[p]))) continue;
           if (SEG) {
             double fo[3], fpp[3], e, v[6], esq;
             const bool hit =
@@ -590,6 +594,9 @@ void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double
   const tagint *tag = atom->tag;
   const bigint ntagv = (bigint) vstart.size() - 1;
   const double f0 = f0rep[itype][jtype];
+  // 'wallseg': a wall atom against another wall's element (kind 2 of the load split, the wall-wall's)
+  const bool like = (itype == jtype);
+  const int kind = like ? 2 : 1;
 
   for (int side = 0; side < 2; side++) {
     const int w = side ? j : i;
@@ -602,6 +609,8 @@ void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double
       if (type[p] != type[w]) continue;
       // 'permolecule yes': a bond between two cells (the middle lamella) is no wall element
       if (permol && atom->molecule[p] != atom->molecule[w]) continue;
+      // 'wallseg': no contact with an element that ends at o or at one of o's bond partners
+      if (like && (tag[o] == tag[p] || bonded(tag[o], tw) || bonded(tag[o], tag[p]))) continue;
       if (seg_flag) {
         double fo[3], fpp[3], e, v[6], esq;
         const bool hit = segment_force(x, w, p, o, f0, f0a, a, ca, vatt, reach, fo, fpp, e, v, esq);
@@ -615,8 +624,9 @@ void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double
           f[p][k] += fpp[k];
         }
         if (load_now) {
-          add_load(1, w, -(fo[0] + fpp[0]), -(fo[1] + fpp[1]));
-          add_load(1, p, fpp[0], fpp[1]);
+          add_load(kind, w, -(fo[0] + fpp[0]), -(fo[1] + fpp[1]));
+          add_load(kind, p, fpp[0], fpp[1]);
+          if (like) add_load(kind, o, fo[0], fo[1]);
         }
         if (evflag) tally_element(o, w, p, e, v);
         continue;
@@ -720,6 +730,7 @@ void PairCellwallLJ::allocate()
 void PairCellwallLJ::reset_settings()
 {
   virtual_flag = virtual_att = seg_flag = 0;
+  wall_seg = 0;
   load_type = 0;
   load_now = 0;
   hcut_h0 = 0.0;
@@ -740,7 +751,7 @@ void PairCellwallLJ::settings(int narg, char **arg)
   if (narg < 1)
     error->all(FLERR, "Illegal pair_style cellwall/lj command: expected 'pair_style cellwall/lj "
                "cutoff [virtual yes|no|attract] [load T geoID] [ref none|attract|repel|both] "
-               "[refcut D] [refmax N] [permolecule yes|no]'");
+               "[refcut D] [refmax N] [permolecule yes|no] [wallseg yes|no]'");
   cut_global = utils::numeric(FLERR, arg[0], false, lmp);
   if (!(cut_global > 0.0))
     error->all(FLERR, "Pair cellwall/lj: cutoff = {} must be > 0", cut_global);
@@ -760,6 +771,10 @@ void PairCellwallLJ::settings(int narg, char **arg)
         const int v = utils::logical(FLERR, arg[iarg + 1], false, lmp);
         virtual_flag = v;
       }
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "wallseg") == 0) {
+      if (iarg + 2 > narg) error->all(FLERR, "Pair cellwall/lj: missing value after 'wallseg'");
+      wall_seg = utils::logical(FLERR, arg[iarg + 1], false, lmp);
       iarg += 2;
     } else if (strcmp(arg[iarg], "ref") == 0) {
       if (iarg + 2 > narg) error->all(FLERR, "Pair cellwall/lj: missing value after 'ref'");
@@ -810,6 +825,9 @@ void PairCellwallLJ::settings(int narg, char **arg)
     } else
       error->all(FLERR, "Pair cellwall/lj: unknown keyword {}", arg[iarg]);
   }
+  if (wall_seg && !seg_flag)
+    error->all(FLERR, "Pair cellwall/lj: wallseg yes needs virtual segment or segment/attract (the wall "
+               "elements' lines), not virtual {}", virtual_flag ? (virtual_att ? "attract" : "yes") : "no");
   // the segments replace the direct unlike-type contacts, which the references belong to
   if (seg_flag && ref_mode != REF_NONE)
     error->all(FLERR, "Pair cellwall/lj: ref {} needs the direct fluid-wall contacts, which virtual segment "
@@ -970,6 +988,11 @@ void PairCellwallLJ::gather_elements()
     return -1;
   };
 
+  bonded_pairs.clear();
+  for (size_t k = 0; k < all.size(); k += 3) bonded_pairs.emplace_back(all[k], all[k + 1]);
+  std::sort(bonded_pairs.begin(), bonded_pairs.end());
+  bonded_pairs.erase(std::unique(bonded_pairs.begin(), bonded_pairs.end()), bonded_pairs.end());
+
   element_type.assign(atom->nbondtypes + 1, 0);
   std::vector<std::pair<tagint, tagint>> el;
   for (size_t k = 0; k < all.size(); k += 3) {
@@ -1075,6 +1098,8 @@ double PairCellwallLJ::init_one(int i, int j)
   // length up to lmax is within r0v of o, i.e. |o - w| < r0v + lmax/2 ('virtual segment': while o is
   // within r0v of the element's line and its projection within half an element of it, seg_reach)
   if (virtual_flag && i != j && f0rep[i][j] > 0.0) c = std::max(c, seg_reach(r0v[i][j]));
+  // 'wallseg': like types (the walls) meet the elements' lines within r0v
+  if (wall_seg && i == j && f0rep[i][j] > 0.0) c = std::max(c, seg_reach(r0v[i][j]));
   // 'virtual attract': the midpoint attracts up to the attraction cut-off
   if (virtual_att && i != j && f0att[i][j] > 0.0 && cut_att[i][j] > r0v[i][j])
     c = std::max(c, seg_reach(cut_att[i][j] * grow));
@@ -1149,6 +1174,7 @@ void PairCellwallLJ::write_restart_settings(FILE *fp)
   fwrite(&refmin, sizeof(double), 1, fp);
   fwrite(&ref_virtual, sizeof(int), 1, fp);
   fwrite(&permol, sizeof(int), 1, fp);
+  fwrite(&wall_seg, sizeof(int), 1, fp);
 }
 
 void PairCellwallLJ::read_restart_settings(FILE *fp)
@@ -1164,6 +1190,7 @@ void PairCellwallLJ::read_restart_settings(FILE *fp)
     utils::sfread(FLERR, &refmin, sizeof(double), 1, fp, nullptr, error);
     utils::sfread(FLERR, &ref_virtual, sizeof(int), 1, fp, nullptr, error);
     utils::sfread(FLERR, &permol, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &wall_seg, sizeof(int), 1, fp, nullptr, error);
   }
   MPI_Bcast(&cut_global, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&virtual_flag, 1, MPI_INT, 0, world);
@@ -1175,6 +1202,7 @@ void PairCellwallLJ::read_restart_settings(FILE *fp)
   MPI_Bcast(&refmin, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&ref_virtual, 1, MPI_INT, 0, world);
   MPI_Bcast(&permol, 1, MPI_INT, 0, world);
+  MPI_Bcast(&wall_seg, 1, MPI_INT, 0, world);
   seg_flag = (virtual_flag == 2) ? 1 : 0;
 }
 

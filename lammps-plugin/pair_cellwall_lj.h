@@ -17,6 +17,8 @@ PairStyle(cellwall/lj,PairCellwallLJ);
 
 #include <string>
 
+#include <algorithm>
+#include <utility>
 #include <vector>
 
 namespace LAMMPS_NS {
@@ -58,6 +60,18 @@ class PairCellwallLJ : public Pair {
     return seg_flag ? std::sqrt(reach * reach + 2.25 * lmax * lmax) : reach + 0.5 * lmax;
   }
   int virtual_att;    // 1: the virtual midpoints also attract (virtual attract)
+  // 'wallseg yes' (with virtual segment): the non-bonded wall-wall repulsion acts between a wall atom and
+  // the lines of the other wall elements, like the fluid's contact, instead of between wall atoms: two
+  // atoms repel only a finite amount when a third passes between them, a line does not let it through
+  int wall_seg;
+  // every bond as (lower ID, higher ID), sorted, replicated on all ranks with the elements: an atom
+  // bonded to an element's end gets no contact from that element
+  std::vector<std::pair<tagint, tagint>> bonded_pairs;
+  bool bonded(tagint a, tagint b) const
+  {
+    const std::pair<tagint, tagint> k(std::min(a, b), std::max(a, b));
+    return std::binary_search(bonded_pairs.begin(), bonded_pairs.end(), k);
+  }
 
   // per-pair reference distances (keyword 'ref'): each pair of unlike types acts relative to its
   // own distance when first seen (within refcut), kept per atom by fix cellwall/ref
