@@ -166,6 +166,13 @@ _DT_STAGE2 = ('From the built cell at P_T = 0 (start cold) the first steps stir 
     "stage-2 decks keep Table 1's 1e-9 s. Their default, the flaccid start with Eq. 17 beside the ramp, runs at "
     'min(2e-9 s, 0.24 h0 sqrt(X/X0)/c) (docs/decks.md, \'Stage 2\').')
 _LONGER = 'Does a longer run reach the steady state? (the verdict says)'
+_FOLD = ('Does a longer run reach the steady state? At 10 f0_a the attraction folds the wall onto itself (the '
+    "paper's self-folding) and a fold can pass through another part of the wall: the point wall-wall contacts "
+    'leave a finite barrier between two bonded wall atoms (the crossing atom of part 3\'s 10 f0_a cell at '
+    'X/X0 = 0.2 sits 0.51 element lengths from both ends of the element it crossed). Remedy built: '
+    '`-var wallseg yes`, the wall-wall repulsion through the elements\' lines (next row).')
+_WALLSEG = ('The remedy of fa_10_long: pair cellwall/lj wallseg yes, against whose lines a wall atom cannot pass '
+    '(docs/styles/pair_cellwall_lj.md).')
 
 HARD_CASES = (
     Case("jump_x020", "moisture_020", "X/X0 = 0.2 set at once (rho = 0.2 rho0) on the full cell",
@@ -206,7 +213,9 @@ HARD_CASES = (
     Case("kb_100_long", "moisture_040", "kb_100 with a 1.5 ms guard", {"kb": times("kb", 100)}, 0.4,
          remedy=_LONGER, guard=1.5e-3),
     Case("fa_10_long", "moisture_040", "fa_10 with a 1.5 ms guard", {"f0a": times("f0a", 10)}, 0.4,
-         remedy=_LONGER, guard=1.5e-3),
+         remedy=_FOLD, guard=1.5e-3),
+    Case("fa_10_long_wallseg", "moisture_040", "fa_10_long, the wall-wall repulsion through the elements",
+         {"f0a": times("f0a", 10), "wallseg": "yes"}, 0.4, remedy=_WALLSEG, guard=1.5e-3),
     Case("nw40", "fresh", "fresh cell, n_w = 40", {}, None, 40,
          remedy=_RESOLUTION),
     Case("nw160", "fresh", "fresh cell, n_w = 160", {}, None, 160,
