@@ -12,7 +12,9 @@ import numpy as np
 import pytest
 
 from helpers import lmp_error, run_lmp
-from wall_helpers import F0A, F0RF, F0RW, X0, custom_cell, energy_forces, fd_check, open_system
+from test_wall_ring import N, stadium
+from wall_helpers import (F0A, F0RF, F0RW, KB, X0, by_id, custom_cell, energy_forces, fd_check, open_system,
+                          ring_only, segments_cross, wall_styles)
 
 CUT = 2.6 * X0     # 2 h0, as in the decks
 
@@ -153,3 +155,35 @@ def test_needs_segments(tmp_path, virtual: str) -> None:
     err = lmp_error(run_lmp(deck, check=False))
     assert f"wallseg yes needs virtual segment or segment/attract (the wall elements' lines), not virtual {virtual}" \
         in err, err
+
+
+def _collide(lmp_factory, tmp_path, speed: float, wallseg: bool) -> bool:
+    """The two flat sides of a wall stadium (Table 1's wall, 100 atoms) driven into each other at `speed`
+    (m/s): True if the wall ever crosses itself."""
+    cell = ring_only(N)
+    cell.xy = stadium()
+    kw = " wallseg yes" if wallseg else ""
+    cmds = [c.replace(f"pair_style cellwall/lj {2.6 * X0!r}", f"pair_style cellwall/lj {2.6 * X0!r} virtual segment{kw}")
+            for c in wall_styles(kb=KB, gamma=5e-6)]
+    lmp = open_system(lmp_factory, cell, tmp_path, cmds + ["timestep 1e-9", "fix nve all nve", "fix e2d all enforce2d"],
+                      name=f"stadium_{speed:g}_{int(wallseg)}.data")
+    xy = cell.xy
+    flat = np.abs(xy[:, 0]) < 0.5 * (N * X0 - 3 * np.pi * X0) / 2 - X0
+    v = lmp.numpy.extract_atom("v")
+    v[:N, 1] = np.where(flat, -speed * np.sign(xy[:, 1]), 0.0)
+    lmp.command("run 0")
+    crossed = False
+    for _ in range(40):
+        lmp.command("run 50 pre no post no")
+        crossed |= segments_cross(by_id(lmp, "x")[:, :2])
+    return crossed
+
+
+def test_collision_does_not_pass_through(lmp_factory, tmp_path) -> None:
+    """Driven together at 20 m/s (a wall atom's kinetic energy above the point contacts' barrier between
+    two bonded wall atoms), the flat sides pass through each other with the point wall-wall contacts and
+    not with wallseg, nor at 50 m/s; at 5 m/s (below the barrier) neither crosses."""
+    assert _collide(lmp_factory, tmp_path, 20.0, False)
+    assert not _collide(lmp_factory, tmp_path, 20.0, True)
+    assert not _collide(lmp_factory, tmp_path, 50.0, True)
+    assert not _collide(lmp_factory, tmp_path, 5.0, False)
