@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from helpers import INPUTS, lmp_error, run_lmp
-from wall_helpers import X0, custom_cell, energy_forces, fd_check, open_system
+from helpers import INPUTS
+from wall_helpers import BOX_TYPES, X0, custom_cell, deck_error, energy_forces, fd_check, open_system
 
 KB = 1e-11
 CAP = 0.9 * math.pi
@@ -75,13 +75,7 @@ def test_finite_difference(lmp_factory, tmp_path, theta: float) -> None:
 
 @pytest.mark.parametrize("args,name", [("-1e-11 3.6", "kb"), ("1e-11 180", "theta_ref"), ("1e-11 -200", "theta_ref")])
 def test_bad_coefficients(tmp_path, args: str, name: str) -> None:
-    deck = tmp_path / "bad.lmp"
-    deck.write_text("units si\ndimension 2\nboundary f f p\natom_style angle\n"
-                    "region b block -1e-4 1e-4 -1e-4 1e-4 -1e-6 1e-6 units box\n"
-                    "create_box 2 b bond/types 1 angle/types 1\n"
-                    f"angle_style cellwall/bending\nangle_coeff 1 {args}\n")
-    proc = run_lmp(deck, check=False)
-    err = lmp_error(proc)
+    proc, err = deck_error(tmp_path, f"angle_style cellwall/bending\nangle_coeff 1 {args}\n")
     assert proc.returncode != 0 and f"{name} = " in err, err
 
 
@@ -161,18 +155,13 @@ def test_irregular_ring_rests_as_built_and_round_trips(lmp_factory, tmp_path) ->
 
 
 def test_per_atom_reference_errors(tmp_path) -> None:
-    base = ("units si\ndimension 2\nboundary f f p\natom_style angle\n"
-            "region b block -1e-4 1e-4 -1e-4 1e-4 -1e-6 1e-6 units box\n"
-            "create_box 2 b bond/types 1 angle/types 1 extra/angle/per/atom 1 extra/bond/per/atom 2\n"
-            "mass * 1e-12\ncreate_atoms 2 single 0 0 0\ncreate_atoms 2 single 1e-5 0 0\ncreate_atoms 2 single 2e-5 1e-6 0\n"
+    box = BOX_TYPES + " extra/angle/per/atom 1 extra/bond/per/atom 2"
+    base = ("mass * 1e-12\n"
+            "create_atoms 2 single 0 0 0\ncreate_atoms 2 single 1e-5 0 0\ncreate_atoms 2 single 2e-5 1e-6 0\n"
             "create_bonds single/angle 1 1 2 3\nneighbor 1e-6 bin\nbond_style zero\nbond_coeff *\npair_style zero 1e-5\npair_coeff * *\n"
             "angle_style cellwall/bending\nangle_coeff 1 1e-11 atom\n")
-    deck = tmp_path / "missing.lmp"
-    deck.write_text(base + "run 0\n")
-    err = lmp_error(run_lmp(deck, check=False))
+    _, err = deck_error(tmp_path, base + "run 0\n", box)
     assert "per-atom vector thetaref" in err, err
-    deck = tmp_path / "range.lmp"
-    deck.write_text(base.replace("angle_style", "fix tref all property/atom d_thetaref ghost yes\n"
-                                 "set atom 2 d_thetaref 190\nangle_style") + "run 0\n")
-    err = lmp_error(run_lmp(deck, check=False))
+    _, err = deck_error(tmp_path, base.replace("angle_style", "fix tref all property/atom d_thetaref ghost yes\n"
+                                               "set atom 2 d_thetaref 190\nangle_style") + "run 0\n", box)
     assert "atom 2 has thetaref = 190 degrees" in err, err

@@ -10,8 +10,8 @@ import pytest
 from scipy import integrate
 
 from helpers import INPUTS, lmp_error, run_lmp
-from wall_helpers import (BETA, GAMMA, G, T0, X0, Z0, alpha, by_id, custom_cell, energy_forces, fd_check, open_system,
-                          ring_only, tension, wall_styles)
+from wall_helpers import (BETA, GAMMA, G, T0, X0, Z0, alpha, by_id, custom_cell, deck_error, energy_forces, fd_check,
+                          open_system, ring_only, tension, wall_styles)
 
 
 def dimer(lmp_factory, tmp_path, lam: float, beta: float = BETA, gamma: float = 0.0, angle_deg: float = 30.0,
@@ -98,13 +98,7 @@ BAD = [("G", "-1 1e-4 6e-6 4.7e-6"), ("G", "0 1e-4 6e-6 4.7e-6"), ("Z0", "18e6 0
 
 @pytest.mark.parametrize("name,args", BAD)
 def test_bad_coefficients(tmp_path, name: str, args: str) -> None:
-    deck = tmp_path / "bad.lmp"
-    deck.write_text("units si\ndimension 2\nboundary f f p\natom_style angle\n"
-                    "region b block -1e-4 1e-4 -1e-4 1e-4 -1e-6 1e-6 units box\n"
-                    "create_box 2 b bond/types 1 angle/types 1\n"
-                    f"bond_style cellwall/neohookean\nbond_coeff 1 {args}\n")
-    proc = run_lmp(deck, check=False)
-    err = lmp_error(proc)
+    proc, err = deck_error(tmp_path, f"bond_style cellwall/neohookean\nbond_coeff 1 {args}\n")
     assert proc.returncode != 0 and f"{name} = " in err, err
 
 
@@ -295,11 +289,5 @@ def test_damp_setting_survives_a_restart(lmp_factory, tmp_path) -> None:
                                          ("damp", "damp needs a value"),
                                          ("dampen full", "unknown keyword dampen")])
 def test_bad_damp_setting(tmp_path, args: str, expect: str) -> None:
-    deck = tmp_path / "bad.lmp"
-    deck.write_text("units si\ndimension 2\nboundary f f p\natom_style angle\n"
-                    "region b block -1e-4 1e-4 -1e-4 1e-4 -1e-6 1e-6 units box\n"
-                    "create_box 2 b bond/types 1 angle/types 1\n"
-                    f"bond_style cellwall/neohookean {args}\n")
-    proc = run_lmp(deck, check=False)
-    err = lmp_error(proc)
+    proc, err = deck_error(tmp_path, f"bond_style cellwall/neohookean {args}\n")
     assert proc.returncode != 0 and expect in err, err

@@ -8,8 +8,8 @@ import re
 import numpy as np
 import pytest
 
-from helpers import lmp_error, run_lmp
-from wall_helpers import F0A, F0RF, F0RW, X0, custom_cell, data_file, energy_forces, fd_check, open_system
+from wall_helpers import (F0A, F0RF, F0RW, X0, custom_cell, data_file, deck_error, energy_forces, fd_check,
+                          open_system)
 
 CUT = 2.6 * X0     # 2 h0: the SPH support
 
@@ -164,22 +164,12 @@ BAD = [("f0_rep", "-1e-12 0 4.7e-6"), ("f0_att", "1e-12 -2e-12 4.7e-6"), ("r0", 
 
 @pytest.mark.parametrize("name,args", BAD)
 def test_bad_coefficients(tmp_path, name: str, args: str) -> None:
-    deck = tmp_path / "bad.lmp"
-    deck.write_text("units si\ndimension 2\nboundary f f p\natom_style angle\n"
-                    "region b block -1e-4 1e-4 -1e-4 1e-4 -1e-6 1e-6 units box\n"
-                    "create_box 2 b bond/types 1 angle/types 1\n"
-                    f"pair_style cellwall/lj 1.2e-5\npair_coeff 1 2 {args}\n")
-    proc = run_lmp(deck, check=False)
-    err = lmp_error(proc)
+    proc, err = deck_error(tmp_path, f"pair_style cellwall/lj 1.2e-5\npair_coeff 1 2 {args}\n")
     assert proc.returncode != 0 and f"{name} = " in err, err
 
 
 def test_bad_cutoff_setting(tmp_path) -> None:
-    deck = tmp_path / "bad.lmp"
-    deck.write_text("units si\ndimension 2\nboundary f f p\natom_style angle\n"
-                    "region b block -1e-4 1e-4 -1e-4 1e-4 -1e-6 1e-6 units box\n"
-                    "create_box 2 b bond/types 1 angle/types 1\npair_style cellwall/lj 0\n")
-    assert "cutoff = 0" in lmp_error(run_lmp(deck, check=False))
+    assert "cutoff = 0" in deck_error(tmp_path, "pair_style cellwall/lj 0\n")[1]
 
 
 @pytest.mark.parametrize("setting,extra,message", [
@@ -189,12 +179,8 @@ def test_bad_cutoff_setting(tmp_path) -> None:
     ("load 2 geo", "compute geo all ke\n", "compute geo is a ke, not a cell/geometry"),
 ])
 def test_bad_load_setting(tmp_path, setting: str, extra: str, message: str) -> None:
-    deck = tmp_path / "bad.lmp"
-    deck.write_text("units si\ndimension 2\nboundary f f p\natom_style angle\n"
-                    "region b block -1e-4 1e-4 -1e-4 1e-4 -1e-6 1e-6 units box\n"
-                    "create_box 2 b bond/types 1 angle/types 1\nmass * 1e-12\n" + extra +
-                    f"pair_style cellwall/lj 1.2e-5 {setting}\npair_coeff * * 1e-12 0 4.7e-6\nrun 0\n")
-    err = lmp_error(run_lmp(deck, check=False))
+    _, err = deck_error(tmp_path, "mass * 1e-12\n" + extra +
+                        f"pair_style cellwall/lj 1.2e-5 {setting}\npair_coeff * * 1e-12 0 4.7e-6\nrun 0\n")
     assert message in err, err
 
 
@@ -309,10 +295,5 @@ def test_segment_tilted_element(lmp_factory, tmp_path, s: float, d: float, f0a: 
 
 @pytest.mark.parametrize("mode", ["segment", "segment/attract"])
 def test_segment_refuses_references(tmp_path, mode: str) -> None:
-    deck = tmp_path / "bad.lmp"
-    deck.write_text("units si\ndimension 2\nboundary f f p\natom_style angle\n"
-                    "region b block -1e-4 1e-4 -1e-4 1e-4 -1e-6 1e-6 units box\n"
-                    "create_box 2 b bond/types 1 angle/types 1\n"
-                    f"pair_style cellwall/lj 1.2e-5 virtual {mode} ref both\n")
-    err = lmp_error(run_lmp(deck, check=False))
+    _, err = deck_error(tmp_path, f"pair_style cellwall/lj 1.2e-5 virtual {mode} ref both\n")
     assert "ref both needs the direct fluid-wall contacts, which virtual segment replaces" in err, err

@@ -11,9 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from helpers import lmp_error, run_lmp
 from test_wall_ring import N, stadium
-from wall_helpers import (F0A, F0RF, F0RW, KB, X0, by_id, custom_cell, energy_forces, fd_check, open_system,
+from wall_helpers import (F0A, F0RF, F0RW, KB, X0, by_id, custom_cell, deck_error, energy_forces, fd_check, open_system,
                           ring_only, segments_cross, wall_styles)
 
 CUT = 2.6 * X0     # 2 h0, as in the decks
@@ -147,12 +146,7 @@ def test_restart_keeps_wallseg(lmp_factory, tmp_path) -> None:
 
 @pytest.mark.parametrize("virtual", ["yes", "attract", "no"])
 def test_needs_segments(tmp_path, virtual: str) -> None:
-    deck = tmp_path / "bad.lmp"
-    deck.write_text("units si\ndimension 2\nboundary f f p\natom_style angle\n"
-                    "region b block -1e-4 1e-4 -1e-4 1e-4 -1e-6 1e-6 units box\n"
-                    "create_box 2 b bond/types 1 angle/types 1\n"
-                    f"pair_style cellwall/lj 1.2e-5 virtual {virtual} wallseg yes\n")
-    err = lmp_error(run_lmp(deck, check=False))
+    _, err = deck_error(tmp_path, f"pair_style cellwall/lj 1.2e-5 virtual {virtual} wallseg yes\n")
     assert f"wallseg yes needs virtual segment or segment/attract (the wall elements' lines), not virtual {virtual}" \
         in err, err
 

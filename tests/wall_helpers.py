@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import math
 import re
+import subprocess
 from pathlib import Path
 from typing import Sequence
 
 import numpy as np
 
 from cellsph.model.builder import WALL_TYPE, Cell, CellSpec, build_cell, write_data
-from helpers import INPUTS, cell_setup_commands
+from helpers import INPUTS, cell_setup_commands, lmp_error, run_lmp
 
 # Table 1 (SI), as in inputs/params.lmp
 G, Z0, T0, BETA, GAMMA = 18e6, 100e-6, 6e-6, 0.5, 5e-6
@@ -19,6 +20,20 @@ F0RF, F0A, F0RW = 1e-12, 2e-12, 1e-12
 SPEC = CellSpec(n_w=100)
 X0 = SPEC.x0
 R0 = SPEC.r0
+
+#: an empty 2-d box of the wall styles' atom style, for decks that must stop at a command
+BOX = ("units si\ndimension 2\nboundary f f p\natom_style angle\n"
+       "region b block -1e-4 1e-4 -1e-4 1e-4 -1e-6 1e-6 units box\n")
+BOX_TYPES = "create_box 2 b bond/types 1 angle/types 1"
+
+
+def deck_error(tmp_path: Path, commands: str, box: str = BOX_TYPES) -> tuple[subprocess.CompletedProcess, str]:
+    """Run ``commands`` after an empty box made by ``box`` (a create_box line) with ``lmp``; the process
+    and its first LAMMPS ERROR line."""
+    deck = tmp_path / "bad.lmp"
+    deck.write_text(BOX + box + "\n" + commands)
+    proc = run_lmp(deck, check=False)
+    return proc, lmp_error(proc)
 
 
 def alpha(lam: float, beta: float = BETA) -> float:
