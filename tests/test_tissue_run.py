@@ -73,6 +73,20 @@ def test_seven_cells_one_and_two_ranks_agree(tmp_path: Path, tissue7: Path) -> N
     assert r2["A"] == pytest.approx(r1["A"], rel=1e-10)
 
 
+def test_seven_cells_wallseg_one_and_two_ranks_agree(tmp_path: Path, tissue7: Path) -> None:
+    """wallseg yes in a tissue: each wall atom meets the elements of its own and the other cells' walls,
+    without those of its lamella partners (exclusions gathered over the ranks): 1 and 2 ranks agree, and
+    the run is not the point contacts' run."""
+    kw = dict(cells="yes", datafile=tissue7, maxsteps=400, restartevery=400)
+    r1 = run_state(tmp_path, "fresh", 1, wallseg="yes", **kw)
+    r2 = run_state(tmp_path, "fresh", 2, wallseg="yes", **kw)
+    point = run_state(tmp_path / "point", "fresh", 1, **kw)
+    c1, c2, cp = _cells(r1["outdir"]), _cells(r2["outdir"]), _cells(point["outdir"])
+    assert np.allclose(c2, c1, rtol=1e-9, atol=1e-9 * np.abs(c1).max(axis=0))
+    # the walls hardly touch in 400 steps, yet the contacts differ by more than the ranks' round-off
+    assert (np.abs(c1 - cp).max(axis=0) / np.abs(cp).max(axis=0)).max() > 1e-8
+
+
 def test_tissue_restart_repeats_the_whole_run(tmp_path: Path, tissue7: Path) -> None:
     from helpers import whole_and_resumed
     whole, part, resumed = whole_and_resumed(tmp_path, cells="yes", datafile=tissue7)
