@@ -41,7 +41,9 @@ def test_segment_variant_is_the_decks_defaults() -> None:
     """The 'segment' variant names the decks' model in full: each of its deck variables is
     inputs/params.lmp's default, and its cell is the builder's default layout."""
     from cellsph.model.params import param
-    v = VARIANTS["segment"]
+    from cellsph.studies.part5 import DECKS
+    assert DECKS == "segment"                       # the report's part 5 marks this row as the decks'
+    v = VARIANTS[DECKS]
     for key, value in v.var.items():
         assert str(param(key)) == value or float(param(key)) == float(value), key
     assert VARIANTS["segment-attract"].var["virtual"] == "segment/attract"

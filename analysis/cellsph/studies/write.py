@@ -3,8 +3,8 @@
 Every number in the report is read from a run's ``final.txt``, ``final.lammpstrj``,
 ``log.lammps`` or ``meta.json``; every sentence that compares with the paper is made from
 checks on those numbers (:data:`cellsph.studies.part3.CLAIMS`), so a rerun with other results
-rewrites it.  Each part computes first (:mod:`.part1`, :mod:`.part2`, :mod:`.part3`, :mod:`.part4`:
-``compute``) and is then written (``write``); this module adds the head with the headlines.
+rewrites it.  Each part computes first (:mod:`.part1`, :mod:`.part2`, :mod:`.part3`, :mod:`.part4`,
+:mod:`.part5`: ``compute``) and is then written (``write``); this module adds the head with the headlines.
 
 A call of some parts into an existing report keeps the other parts' sections from it, with the
 provenance paragraphs of the call that wrote them, so that one part can be brought up to date
@@ -18,12 +18,12 @@ from pathlib import Path
 from typing import Sequence
 
 from ..runs.cache import Cache, Run, machine
-from . import part1, part2, part3, part4
+from . import part1, part2, part3, part4, part5
 from .cases import Plan
 from .common import spans
 
 NAMES = {1: "1 (speed against error)", 2: "2 (hard cases)", 3: "3 (the paper's sensitivity studies)",
-         4: "4 (a tissue of cells)"}
+         4: "4 (a tissue of cells)", 5: "5 (the wall-fluid contact's variants and defaults)"}
 
 
 MARK = "<!-- cellsph-report account of parts "   #: opens each call's account in the report's head
@@ -114,6 +114,11 @@ def write_report(cache: Cache, plan: Plan, parts: Sequence[int], output: Path, t
         body += part4.write(r4, output.parent, stem)
         missing += r4.missing
         heads.append(part4.headline(r4))
+    if 5 in parts:
+        r5 = part5.compute()
+        body += part5.write(r5)
+        missing += r5.missing
+        heads.append(part5.headline(r5))
     # the parts not in this call, kept from the report this call overwrites, with the accounts of the calls
     # that wrote them
     kept, kept_accounts = {}, []
@@ -121,13 +126,20 @@ def write_report(cache: Cache, plan: Plan, parts: Sequence[int], output: Path, t
         accounts, sections = split_report(output.read_text())
         kept = {p: sec for p, sec in sections.items() if p not in parts and p in NAMES}
         kept_accounts = [(ps & set(kept), lines) for ps, lines in accounts if ps & set(kept)]
-    engine_parts = [q for q in parts if q != 4]
+    engine_parts = [q for q in parts if q not in (4, 5)]
     head = [f"# Results{' (tiny CI miniature: the numbers mean nothing)' if plan.tiny else ''}", "",
             f"{MARK}{','.join(map(str, parts))} -->"]
     if not engine_parts:
-        head += [f"Written by `cellsph-report --parts {','.join(map(str, parts))}` on {machine()}: part 4 from the "
-                 "tissue sweeps of the cache (`runs/report/tissue/`), its account at its head."
-                 + (f" **{missing} sweeps are missing**: run `cellsph-report --parts 4` to make them." if missing else ""),
+        what = []
+        if 4 in parts:
+            what.append("part 4 from the tissue sweeps of the cache (`runs/report/tissue/`), its account at its head")
+        if 5 in parts:
+            what.append("part 5 from the tables of `cellsph-contact` and `cellsph-peel` (docs/results/contact.csv, "
+                        "peel.csv), nothing run")
+        head += [f"Written by `cellsph-report --parts {','.join(map(str, parts))}` on {machine()}: "
+                 + "; ".join(what) + "."
+                 + (f" **{missing} sweeps or tables are missing** (`cellsph-report --parts 4` makes part 4's sweeps, "
+                    "`cellsph-contact` part 5's table)." if missing else ""),
                  "",
                  "Headlines: " + "; ".join(heads) + ".", ""]
     else:
@@ -135,11 +147,12 @@ def write_report(cache: Cache, plan: Plan, parts: Sequence[int], output: Path, t
             f"Written by `cellsph-report --parts {','.join(map(str, parts))}` from {n} cached runs "
             f"(`runs/report/`), made with commit(s) {', '.join(commits)} of this repository on {machine()}. "
             f"The model files (decks, data files, plugin sources, builder) hash to `{cache.model}`; "
-            + (f"every run used here carries that hash, so a rerun only computes what changed." if not older else
+            + ("every run used here carries that hash, so a rerun only computes what changed." if not older else
                f"{len(older)} of the runs used here carry another hash ({', '.join(f'`{h}`' for h in older_hashes)}: "
                f"made before a change of those files) and are reported as they ran; `cellsph-report` without "
                f"`--no-run` computes them again.")
-            + (" Part 4 runs its own sweeps (its account at its head)." if 4 in parts else ""), "",
+            + (" Part 4 runs its own sweeps (its account at its head)." if 4 in parts else "")
+            + (" Part 5 reads the tables of `cellsph-contact` and `cellsph-peel`." if 5 in parts else ""), "",
             f"Wall time of the whole study: {total:.0f} s ({total / 3600:.2f} h) summed over the runs; {elapsed:.0f} s "
             f"({elapsed / 3600:.2f} h) elapsed from the first start to the last end of the runs (two 1-rank "
             f"runs side by side, 2-rank runs and timings alone). This call computed for {t_run:.0f} s."
