@@ -69,7 +69,7 @@ def main(argv: list[str] | None = None) -> int:
     sweeps = (P.Sweep("cell40", "the single cell", None), P.Sweep("r1", "the tissue", 1),
               P.Sweep("r1_shrink", "with wall contraction", 1))
     lines += ["", "## X/X0 = 0.2 against the measurements", ""]
-    lines += P.comparison(P.Part4({"cell40": c, "r1": t, "r1_shrink": s}, order, sweeps, {}, {}))
+    lines += P.comparison(P.Part4({"cell40": c, "r1": t, "r1_shrink": s}, order, sweeps, {}, {}), f"{ncells} cells")
     if ns.figure:
         lines += ["", f"![the tissue at each state]({ns.figure.name})"]
     ns.output.write_text("\n".join(lines) + "\n")

@@ -260,26 +260,31 @@ def violations(t: dict[str, dict[str, str]]) -> int:
     return sum(int(r[k]) for r in t.values() for k in ("fluid_outside", "fluid_in_other", "wall_in_other"))
 
 
-def comparison(r: Part4) -> list[str]:
+def comparison(r: Part4, tissue: str = "7 cells") -> list[str]:
     """X/X0 = 0.2: the single cell, the tissues with and without wall contraction, against the measured
-    directions."""
+    directions (``tissue``: the name of the ``r1`` sweep's column; a column whose sweep is absent is left out)."""
     c, t1, ts = (r.rows.get(n, {}).get("moisture_020") for n in ("cell40", "r1", "r1_shrink"))
     t3 = r.rows.get("r3", {}).get("moisture_020")
     tv = next((r.rows.get(sw.name, {}).get("moisture_020") for sw in r.sweeps if sw.voronoi), None)
     if not (c and t1):
-        return ["(X/X0 = 0.2 is missing from the single cell or the 7-cell tissue.)"]
+        return [f"(X/X0 = 0.2 is missing from the single cell or the {tissue} tissue.)"]
+    # (header, row of moisture_020 or None) of the optional columns
+    extra = [(h, row) for h, row in ((f"{tissue}, contraction", ts), ("37 cells", t3), ("disordered", tv))
+             if row is not None]
+    head = ["quantity at X/X0 = 0.2", "measured", "single cell", tissue] + [h for h, _ in extra] + ["tissue vs cell"]
+    if ts:
+        head.append("contraction vs none")
     lines = [f"Measured directions: {SOURCE} (convective drying at 70 C, cells imaged through the drying). The "
              "values are this source's and the paper's figures only, so the comparison is of directions: does "
              "a model change move the median towards what the measurements show?", "",
-             "| quantity at X/X0 = 0.2 | measured | single cell | 7 cells | 7 cells, contraction | 37 cells | "
-             "disordered | tissue vs cell | contraction vs none |", "|---|---|---|---|---|---|---|---|---|"]
+             "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for q, (what, want) in MEASURED.items():
         vc, v1 = float(c[q]), float(t1[q + "_median"])
-        vs = float(ts[q + "_median"]) if ts else None
-        v3 = float(t3[q + "_median"]) if t3 else None
-        vv = float(tv[q + "_median"]) if tv else None
-        lines.append(f"| {q} | {what} | {vc:.3f} | {v1:.3f} | {_f(vs)} | {_f(v3)} | {_f(vv)} | {toward(want, v1, vc)} | "
-                     f"{toward(want, vs, v1) if vs is not None else '-'} |")
+        cols = [q, what, f"{vc:.3f}", f"{v1:.3f}"] + [_f(float(row[q + "_median"])) for _, row in extra]
+        cols.append(toward(want, v1, vc))
+        if ts:
+            cols.append(toward(want, float(ts[q + "_median"]), v1))
+        lines.append("| " + " | ".join(cols) + " |")
     return lines
 
 
