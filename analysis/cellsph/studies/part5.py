@@ -42,28 +42,24 @@ class Figures:
     capacity: tuple[float, float] | None = None                            #: peel capacity, min and max (Pa)
 
 
-def _float(s: str | None) -> float:
-    return float(s) if s not in (None, "") else math.nan
-
-
 def read(contact_csv: Path = CONTACT_CSV, peel_csv: Path = PEEL_CSV) -> list[Figures]:
     """Every variant of ``contact_csv`` in the order of its first row, with its peel capacity (the range
     over the peel test's gaps and offsets of the same ``ref`` and ``virtual``) where ``peel_csv`` has it."""
-    from .contact import VARIANTS
+    from .contact import VARIANTS, keep_rows
 
-    figs: dict[str, Figures] = {}
     with open(contact_csv) as fh:
-        for r in csv.DictReader(fh):
-            f = figs.setdefault(r["variant"], Figures(r["variant"]))
-            if r["kind"] == "fresh":
-                n = int(float(r["nw"]))
-                f.cerr[n] = (_float(r["cerr_mean_pct"]), _float(r["cerr_std_pct"]))
-                f.steady_at[n] = _float(r.get("steady")) == 1.0
-            elif r["kind"] == "fresh-dt":
-                f.dt[float(r["dt"])] = ("breaks" if r.get("broke") else
-                                        "steady" if _float(r.get("steady")) == 1.0 else "guard")
-            else:
-                f.stage2[r["kind"]] = {k: _float(v) for k, v in r.items() if k not in ("variant", "kind", "nw", "dt")}
+        names = list(dict.fromkeys(r["variant"] for r in csv.DictReader(fh)))
+    # the CSV as cellsph-contact reads it back (--keep): fresh by (variant, n_w), time steps by (variant, dt),
+    # stage 2 by (variant, state)
+    fresh, dts, stage2 = keep_rows(Path(contact_csv), set(names))
+    figs = {n: Figures(n) for n in names}
+    for (name, nw), f in fresh.items():
+        figs[name].cerr[nw] = (f["cerr_mean_pct"], f["cerr_std_pct"])
+        figs[name].steady_at[nw] = f.get("steady") == 1.0
+    for (name, dt), f in dts.items():
+        figs[name].dt[dt] = "breaks" if f is None else "steady" if f.get("steady") == 1.0 else "guard"
+    for (name, state), f in stage2.items():
+        figs[name].stage2[state] = f
     caps: dict[tuple[str, str], list[float]] = defaultdict(list)
     if Path(peel_csv).is_file():
         with open(peel_csv) as fh:
