@@ -465,12 +465,14 @@ template <int VIRT, int PERMOL, int SEG> void PairCellwallLJ::eval_forces()
         const int o = side ? i : j;
         const tagint tw = tag[w];
         if (tw > ntagv - 1 || tw < 0) continue;
+        // wallseg: every element of w ends at w, so none acts on a bond partner of w (one search, not one per element)
+        if (SEG && like && bonded(tag[o], tw)) continue;
         for (bigint m = vstart[tw]; m < vstart[tw + 1]; m++) {
           const int p = vpidx[(size_t) w * vmaxp + (size_t) (m - vstart[tw])];
           if (p < 0) continue;
           if (type[p] != type[w]) continue;
           if (PERMOL && molecule[p] != molecule[w]) continue;
-          if (SEG && like && (tag[o] == tag[p] || bonded(tag[o], tw) || bonded(tag[o], tag[p]))) continue;
+          if (SEG && like && (tag[o] == tag[p] || bonded(tag[o], tag[p]))) continue;
           if (SEG) {
             double fo[3], fpp[3], e, v[6], esq;
             const bool hit =
@@ -603,14 +605,16 @@ void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double
     const int o = side ? i : j;
     const tagint tw = tag[w];
     if (tw > ntagv - 1 || tw < 0) continue;
+    // 'wallseg': no contact with an element that ends at o or at one of o's bond partners (w ends every
+    // element of this loop: tested once)
+    if (like && bonded(tag[o], tw)) continue;
     for (bigint m = vstart[tw]; m < vstart[tw + 1]; m++) {
       const int p = vpidx[(size_t) w * vmaxp + (size_t) (m - vstart[tw])];
       if (p < 0) continue;    // not within the ghost cut-off: its midpoint is out of range
       if (type[p] != type[w]) continue;
       // 'permolecule yes': a bond between two cells (the middle lamella) is no wall element
       if (permol && atom->molecule[p] != atom->molecule[w]) continue;
-      // 'wallseg': no contact with an element that ends at o or at one of o's bond partners
-      if (like && (tag[o] == tag[p] || bonded(tag[o], tw) || bonded(tag[o], tag[p]))) continue;
+      if (like && (tag[o] == tag[p] || bonded(tag[o], tag[p]))) continue;
       if (seg_flag) {
         double fo[3], fpp[3], e, v[6], esq;
         const bool hit = segment_force(x, w, p, o, f0, f0a, a, ca, vatt, reach, fo, fpp, e, v, esq);
