@@ -73,6 +73,8 @@ PairSPHCellfluid::PairSPHCellfluid(LAMMPS *lmp) : Pair(lmp)
   dt_warned = 0.0;
   permol = 0;
   nmol = 0;
+  mol_scanned = -1;
+  mol_clean = 0;
   hmol = zmol = nullptr;
   cellc = nullptr;
 }
@@ -144,7 +146,10 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
   if (moment_flag && !mom) nmax = 0;    // 'moment yes' set after the arrays were sized
   grow_peratom();
   // the pair loop specialised on what varies by run or step, not by pair
-  if (permol) {
+  if (permol && list_within_molecules()) {    // CELLS = 2: every listed pair within one molecule
+    if (evflag) moment_flag ? eval<2, 1, 1>() : eval<2, 1, 0>();
+    else moment_flag ? eval<2, 0, 1>() : eval<2, 0, 0>();
+  } else if (permol) {
     if (evflag) moment_flag ? eval<1, 1, 1>() : eval<1, 1, 0>();
     else moment_flag ? eval<1, 0, 1>() : eval<1, 0, 0>();
   } else {
@@ -162,10 +167,37 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
 }
 
 /* ----------------------------------------------------------------------
+   'permolecule yes': whether this neighbour build's list holds only pairs
+   of one molecule, scanned once per build (the decks exclude the fluid's
+   pairs of two cells from the list, so the pair loop can skip its
+   per-pair molecule test: about 6 % of a 37-cell tissue's step)
+------------------------------------------------------------------------- */
+
+int PairSPHCellfluid::list_within_molecules()
+{
+  if (neighbor->ncalls == mol_scanned) return mol_clean;
+  const tagint *molecule = atom->molecule;
+  int clean = 1;
+  for (int ii = 0; ii < list->inum && clean; ii++) {
+    const int i = list->ilist[ii];
+    const int *jlist = list->firstneigh[i];
+    for (int jj = 0; jj < list->numneigh[i]; jj++)
+      if (molecule[jlist[jj] & NEIGHMASK] != molecule[i]) {
+        clean = 0;
+        break;
+      }
+  }
+  mol_scanned = neighbor->ncalls;
+  mol_clean = clean;
+  return clean;
+}
+
+/* ----------------------------------------------------------------------
    the pair sums.  CELLS = 0: one cell, h and Z of the pair.  CELLS = 1
    ('permolecule yes'): each molecule its own h and Z (hmol, zmol), and
    only pairs within one molecule interact (the fluids of two cells are
-   parted by their walls, yet closer than the kernel's support)
+   parted by their walls, yet closer than the kernel's support); CELLS = 2:
+   the same, with a list that holds no pair of two molecules
 ------------------------------------------------------------------------- */
 
 template <int CELLS, int EVFLAG, int MOMENT> void PairSPHCellfluid::eval()
@@ -253,7 +285,7 @@ template <int CELLS, int EVFLAG, int MOMENT> void PairSPHCellfluid::eval()
     const int jnum = numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
-      if (CELLS && molecule[j] != moli) continue;
+      if (CELLS == 1 && molecule[j] != moli) continue;
       const double *pj = pk + (bigint) PW * j;
       const double delx = xi - pj[0];
       const double dely = yi - pj[1];
@@ -494,6 +526,7 @@ void PairSPHCellfluid::init_style()
   if (!force->newton_pair && comm->me == 0)
     error->warning(FLERR, "Pair sph/cellfluid is faster with newton_pair on");
   neighbor->add_request(this);
+  mol_scanned = -1;    // a new run may bring new molecule IDs with the same build count
   if (permol) size_cells();
   check_timestep();
   set_hcut();

@@ -59,6 +59,32 @@ def test_one_cell_tissue_equals_the_single_cell(tmp_path: Path, lmp_factory) -> 
     assert res["yes"][2] == pytest.approx(res["no"][2], rel=1e-12)     # h
 
 
+def test_fluid_pairs_of_two_cells_never_interact(tissue7: Path, lmp_factory) -> None:
+    """The decks leave the fluid pairs of two cells out of the neighbour list (and sph/cellfluid then
+    skips its per-pair molecule test); without that exclusion the list holds such pairs within the
+    kernel's support, and the pair style must skip them itself: the same forces, bit for bit."""
+    res = {}
+    for exclude in ("yes", "no"):
+        lmp = lmp_factory()
+        for c in _state_commands(tissue7, "yes"):
+            lmp.command(c)
+        if exclude == "no":
+            lmp.command("neigh_modify exclude none")
+            # the test can fail: fluid atoms of two cells lie within 2 h of each other
+            x = np.asarray(lmp.numpy.extract_atom("x"))[:, :2]
+            mol = np.asarray(lmp.numpy.extract_atom("molecule")).ravel()
+            fl = np.asarray(lmp.numpy.extract_atom("type")).ravel() == 1
+            xf, mf = x[fl], mol[fl]
+            d = np.linalg.norm(xf[:, None, :] - xf[None, :, :], axis=2)
+            assert (d[mf[:, None] != mf[None, :]] < 2.0 * lmp.extract_variable("h0")).any()
+        lmp.command("run 0")
+        f0 = _forces(lmp)
+        lmp.command("run 100")
+        res[exclude] = (f0, _forces(lmp))
+    assert np.array_equal(res["yes"][0], res["no"][0])
+    assert np.array_equal(res["yes"][1], res["no"][1])
+
+
 def _cells(out: Path) -> np.ndarray:
     return np.loadtxt(out / "final_cells.txt", comments="#")
 
