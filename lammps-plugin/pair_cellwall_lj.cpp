@@ -44,28 +44,33 @@ inline double phi(double r0, double r)
 
 // The contact law with repulsion reference a and attraction reference b >= a: repulsion
 // F = f0r [(a/r)^8 - (a/r)^4] / r for r <= a, no force for a < r <= b, attraction
-// F = f0a [(b/r)^8 - (b/r)^4] / r for b < r < cut if att; fmag > 0 repulsive.
+// F = f0a [(b/r)^8 - (b/r)^4] / r for b < r < cut if att; fr = F/r (> 0 repulsive), from rsq = r^2
+// alone: one division and no square root, as F/r is what a pair force needs.
 // Returns U(r) = integral_r^cut F ds (continuous; zero beyond cut).
-// With energy = false only fmag is computed (the energy's divisions are skipped) and 0 returned.
-inline double contact_law(double f0r, double f0a, double a, double b, double cut, bool att, double r,
-                          double &fmag, bool energy = true)
+// With energy = false only fr is computed (the energy's divisions are skipped) and 0 returned.
+inline double contact_law(double f0r, double f0a, double a, double b, double cut, bool att, double rsq,
+                          double &fr, bool energy = true)
 {
-  if (r <= a) {
-    const double q2 = (a * a) / (r * r);
+  const double asq = a * a;
+  if (rsq <= asq) {
+    const double rinv2 = 1.0 / rsq;
+    const double q2 = asq * rinv2;
     const double q4 = q2 * q2;
-    fmag = f0r * (q4 * q4 - q4) / r;
+    fr = f0r * (q4 * q4 - q4) * rinv2;
     if (!energy) return 0.0;
     const double well = att ? f0a * (phi(b, cut) - 0.125) : 0.0;    // U at r = b (< 0)
-    return f0r * (0.125 - phi(a, r)) + well;
+    return f0r * (0.125 - (0.25 * q4 - 0.125 * q4 * q4)) + well;     // phi(a, r)
   }
-  if (att && r > b && r < cut) {
-    const double q2 = (b * b) / (r * r);
+  const double bsq = b * b;
+  if (att && rsq > bsq && rsq < cut * cut) {
+    const double rinv2 = 1.0 / rsq;
+    const double q2 = bsq * rinv2;
     const double q4 = q2 * q2;
-    fmag = f0a * (q4 * q4 - q4) / r;
-    return energy ? f0a * (phi(b, cut) - phi(b, r)) : 0.0;
+    fr = f0a * (q4 * q4 - q4) * rinv2;
+    return energy ? f0a * (phi(b, cut) - (0.25 * q4 - 0.125 * q4 * q4)) : 0.0;
   }
-  fmag = 0.0;
-  return (energy && att && r <= b) ? f0a * (phi(b, cut) - 0.125) : 0.0;
+  fr = 0.0;
+  return (energy && att && rsq <= bsq) ? f0a * (phi(b, cut) - 0.125) : 0.0;
 }
 
 // the vector (dx, dy, dz) from the midpoint of element (w, p) to atom o; returns its square, and in esq the
@@ -88,9 +93,7 @@ inline bool midpoint_law(bool vatt, double f0, double f0a, double av, double a, 
                          double &fv, double *e)
 {
   if (vatt) {
-    double fmag;
-    const double en = contact_law(f0, f0a, av, a, ca, true, d, fmag, e != nullptr);
-    fv = fmag / d;
+    const double en = contact_law(f0, f0a, av, a, ca, true, dsq, fv, e != nullptr);
     if (e) *e = en;
     return true;
   }
@@ -106,43 +109,45 @@ inline bool midpoint_law(bool vatt, double f0, double f0a, double av, double a, 
 // projection t along the element: s(t) = S(t + 1/2) for t < 1/2, S(3/2 - t) beyond, S(x) = 3x^2 - 2x^3,
 // zero outside -1/2 < t < 3/2.  The bumps of a straight wall's elements sum to 1, so a flat wall pushes
 // normal to itself wherever o is.  U = s(t) u(d), d the distance from o to the element's line, u the
-// contact law (repulsion below a, attraction beyond a up to ca if att).  fo, fp: the forces on o and
-// p (the force on w is -(fo + fp)); e the energy, v the virial tensor.  false: nothing within reach.
+// contact law (repulsion below a, attraction beyond a up to ca if att).  wellcut = phi(a, ca) with att
+// (the caller's, once per type pair), else 1/8.  fo, fp: the forces on o and p (the force on w is
+// -(fo + fp)); e the energy, v the virial tensor.  false: nothing within reach.  Two divisions and no
+// square root: the law needs d only as d^2 (F/d = f0 [(a/d)^8 - (a/d)^4] / d^2)
 inline bool segment_force(double *const *x, int w, int p, int o, double f0, double f0a, double a, double ca,
-                          bool att, double reach, double fo[3], double fp[3], double &e, double v[6], double &esq)
+                          bool att, double wellcut, double reach, double fo[3], double fp[3], double &e, double v[6],
+                          double &esq)
 {
   const double ex = x[p][0] - x[w][0], ey = x[p][1] - x[w][1], ez = x[p][2] - x[w][2];
   const double qx = x[o][0] - x[w][0], qy = x[o][1] - x[w][1], qz = x[o][2] - x[w][2];
   esq = ex * ex + ey * ey + ez * ez;
   const double qe = qx * ex + qy * ey + qz * ez;
   if (qe <= -0.5 * esq || qe >= 1.5 * esq) return false;    // -1/2 < t < 3/2, without a division
-  const double t = qe / esq;
+  const double einv = 1.0 / esq;
+  const double t = qe * einv;
   const double dx = qx - t * ex, dy = qy - t * ey, dz = qz - t * ez;
   const double dsq = dx * dx + dy * dy + dz * dz;
   if (dsq >= reach * reach || dsq == 0.0) return false;
-  const double d = std::sqrt(dsq);
-  // the contact law and its energy U(d) = integral_d^ca F (contact_law's, with one division)
-  double fmag = 0.0, u = 0.0;
-  if (d <= a || (att && d < ca)) {
-    const double q2 = (a * a) / dsq;
-    const double q4 = q2 * q2;
-    const double ph = 0.25 * q4 - 0.125 * q4 * q4;    // phi(a, d)
-    const double wellcut = att ? phi(a, ca) : 0.125;
-    if (d <= a) {
-      fmag = f0 * (q4 * q4 - q4) / d;
-      u = f0 * (0.125 - ph) + (att ? f0a * (wellcut - 0.125) : 0.0);
-    } else {
-      fmag = f0a * (q4 * q4 - q4) / d;
-      u = f0a * (wellcut - ph);
-    }
+  const double asq = a * a;
+  const bool repel = dsq <= asq;
+  if (!repel && !(att && dsq < ca * ca)) return false;
+  // the contact law over d, and its energy U(d) = integral_d^ca F
+  const double dinv2 = 1.0 / dsq;
+  const double q2 = asq * dinv2;
+  const double q4 = q2 * q2;
+  const double ph = 0.25 * q4 - 0.125 * q4 * q4;    // phi(a, d)
+  double fd, u;                                      // F/d and U
+  if (repel) {
+    fd = f0 * (q4 * q4 - q4) * dinv2;
+    u = f0 * (0.125 - ph) + (att ? f0a * (wellcut - 0.125) : 0.0);
   } else {
-    return false;
+    fd = f0a * (q4 * q4 - q4) * dinv2;
+    u = f0a * (wellcut - ph);
   }
   const double xx = (t < 0.5) ? t + 0.5 : 1.5 - t;
   const double sw = xx * xx * (3.0 - 2.0 * xx);
   const double dsw = (t < 0.5 ? 6.0 : -6.0) * xx * (1.0 - xx);
-  const double fn = sw * fmag / d;
-  const double g = u * dsw / esq;
+  const double fn = sw * fd;
+  const double g = u * dsw * einv;
   fo[0] = fn * dx - g * ex;
   fo[1] = fn * dy - g * ey;
   fo[2] = fn * dz - g * ez;
@@ -195,15 +200,15 @@ PairCellwallLJ::~PairCellwallLJ()
 }
 
 /* ----------------------------------------------------------------------
-   force magnitude F (> 0 repulsive) of the direct law at distance r for the
+   F/r (fr, > 0 repulsive) of the direct law at squared distance rsq for the
    type pair (i,j), without its repulsion if !repel; returns the energy U(r) = integral_r^cut F ds
 ------------------------------------------------------------------------- */
 
-double PairCellwallLJ::pair_force(int i, int j, double r, double &fmag, bool energy, bool repel) const
+double PairCellwallLJ::pair_force(int i, int j, double rsq, double &fr, bool energy, bool repel) const
 {
   const double a = r0[i][j];
   const double ca = cut_att[i][j] * cut_scale;
-  return contact_law(repel ? f0rep[i][j] : 0.0, f0att[i][j], a, a, ca, f0att[i][j] > 0.0 && ca > a, r, fmag,
+  return contact_law(repel ? f0rep[i][j] : 0.0, f0att[i][j], a, a, ca, f0att[i][j] > 0.0 && ca > a, rsq, fr,
                      energy);
 }
 
@@ -215,7 +220,7 @@ double PairCellwallLJ::pair_force(int i, int j, double r, double &fmag, bool ene
    attract'; the global band beyond r0 otherwise)
 ------------------------------------------------------------------------- */
 
-double PairCellwallLJ::pair_force_ref(int i, int j, double r, double rr, double &fmag, bool energy) const
+double PairCellwallLJ::pair_force_ref(int i, int j, double rsq, double rr, double &fr, bool energy) const
 {
   const bool known = rr > 0.0;
   double a = r0[i][j], b = r0[i][j];
@@ -228,7 +233,7 @@ double PairCellwallLJ::pair_force_ref(int i, int j, double r, double rr, double 
     b = std::max(b, a);
   const double ca = cut_att[i][j] * cut_scale;
   att = att && ca > b;
-  return contact_law(f0rep[i][j], f0att[i][j], a, b, ca, att, r, fmag, energy);
+  return contact_law(f0rep[i][j], f0att[i][j], a, b, ca, att, rsq, fr, energy);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -324,14 +329,14 @@ void PairCellwallLJ::compute(int eflag, int vflag)
       // segment/attract nothing: the elements carry the rest)
       const bool like = (itype == jtype);
       const bool segpair = seg_flag && (!like || wall_seg);
-      if (factor_lj > 0.0 && r > 0.0 && !(segpair && virtual_att && !like)) {
-        double fmag;
-        double evdwl = segpair ? pair_force(itype, jtype, r, fmag, eflag, false)
+      if (factor_lj > 0.0 && rsq > 0.0 && !(segpair && virtual_att && !like)) {
+        double fr;
+        double evdwl = segpair ? pair_force(itype, jtype, rsq, fr, eflag, false)
             : (ref_mode && itype != jtype)
-            ? pair_force_ref(itype, jtype, r, fix_ref->find(i, tag[j]), fmag, eflag)
-            : pair_force(itype, jtype, r, fmag, eflag);
-        if (fmag != 0.0 || evdwl != 0.0) {
-          const double fpair = factor_lj * fmag / r;
+            ? pair_force_ref(itype, jtype, rsq, fix_ref->find(i, tag[j]), fr, eflag)
+            : pair_force(itype, jtype, rsq, fr, eflag);
+        if (fr != 0.0 || evdwl != 0.0) {
+          const double fpair = factor_lj * fr;
           f[i][0] += delx * fpair;
           f[i][1] += dely * fpair;
           f[i][2] += delz * fpair;
@@ -404,7 +409,10 @@ template <int VIRT, int PERMOL, int SEG> void PairCellwallLJ::eval_forces()
       c.vatt = (virtual_att && c.f0a > 0.0 && c.ca > c.va) ? 1 : 0;
       const double reach = c.vatt ? c.ca : c.va;
       c.vlim = seg_reach(reach);
+      c.vlimsq = c.vlim * c.vlim;
+      c.casq = c.ca * c.ca;
       c.vreachsq = reach * reach;
+      c.wellcut = c.vatt ? phi(c.va, c.ca) : 0.125;
     }
 
   for (int ii = 0; ii < inum; ii++) {
@@ -428,27 +436,28 @@ template <int VIRT, int PERMOL, int SEG> void PairCellwallLJ::eval_forces()
       const double rsq = delx * delx + dely * dely + delz * delz;
       const TypeCoef &c = crow[jtype];
       if (rsq >= c.cutsq) continue;
-      const double r = std::sqrt(rsq);
 
-      // direct contact (contact_law with b = a, no energy); 'virtual segment': unlike types repel through
-      // the elements only (and with segment/attract attract through them too)
+      // direct contact (contact_law with b = a, no energy, the same operations); 'virtual segment':
+      // unlike types repel through the elements only (and with segment/attract attract through them too)
       const bool like = (itype == jtype);
       const bool segpair = SEG && (!like || wall_seg);
-      if (factor_lj > 0.0 && r > 0.0 && !(segpair && segatt && !like)) {
-        double fmag = 0.0;
-        if (r <= c.a) {
+      if (factor_lj > 0.0 && rsq > 0.0 && !(segpair && segatt && !like)) {
+        double fr = 0.0;
+        if (rsq <= c.asq) {
           if (!segpair) {
-            const double q2 = c.asq / (r * r);
+            const double rinv2 = 1.0 / rsq;
+            const double q2 = c.asq * rinv2;
             const double q4 = q2 * q2;
-            fmag = c.f0r * (q4 * q4 - q4) / r;
+            fr = c.f0r * (q4 * q4 - q4) * rinv2;
           }
-        } else if (c.att && r > c.a && r < c.ca) {
-          const double q2 = c.asq / (r * r);
+        } else if (c.att && rsq < c.casq) {
+          const double rinv2 = 1.0 / rsq;
+          const double q2 = c.asq * rinv2;
           const double q4 = q2 * q2;
-          fmag = c.f0a * (q4 * q4 - q4) / r;
+          fr = c.f0a * (q4 * q4 - q4) * rinv2;
         }
-        if (fmag != 0.0) {
-          const double fpair = factor_lj * fmag / r;
+        if (fr != 0.0) {
+          const double fpair = factor_lj * fr;
           fxi += delx * fpair;
           fyi += dely * fpair;
           fzi += delz * fpair;
@@ -459,7 +468,7 @@ template <int VIRT, int PERMOL, int SEG> void PairCellwallLJ::eval_forces()
       }
 
       // virtual midpoints (virtual_contacts without energy or references)
-      if (!VIRT || !c.virt || r >= c.vlim) continue;
+      if (!VIRT || !c.virt || rsq >= c.vlimsq) continue;
       for (int side = 0; side < 2; side++) {
         const int w = side ? j : i;
         const int o = side ? i : j;
@@ -476,7 +485,8 @@ template <int VIRT, int PERMOL, int SEG> void PairCellwallLJ::eval_forces()
           if (SEG) {
             double fo[3], fpp[3], e, v[6], esq;
             const bool hit =
-                segment_force(x, w, p, o, c.f0r, c.f0a, c.va, c.ca, c.vatt, c.vatt ? c.ca : c.va, fo, fpp, e, v, esq);
+                segment_force(x, w, p, o, c.f0r, c.f0a, c.va, c.ca, c.vatt, c.wellcut, c.vatt ? c.ca : c.va, fo, fpp, e,
+                              v, esq);
             if (esq > lmaxsq)
               error->one(FLERR, "Pair cellwall/lj virtual: element {}-{} is longer than {} = "
                          "1.5 x the bond equilibrium length", tw, vpartner[m], lmax);
@@ -589,6 +599,7 @@ void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double
   const double reach = vatt ? ca : a;
   // a midpoint within reach of o needs |o - w| < reach + lmax/2 (an element: seg_reach)
   if (r >= seg_reach(reach)) return;
+  const double wellcut = vatt ? phi(a, ca) : 0.125;    // the segment law's U at d = a
 
   double **x = atom->x;
   double **f = atom->f;
@@ -617,7 +628,7 @@ void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double
       if (like && (tag[o] == tag[p] || bonded(tag[o], tag[p]))) continue;
       if (seg_flag) {
         double fo[3], fpp[3], e, v[6], esq;
-        const bool hit = segment_force(x, w, p, o, f0, f0a, a, ca, vatt, reach, fo, fpp, e, v, esq);
+        const bool hit = segment_force(x, w, p, o, f0, f0a, a, ca, vatt, wellcut, reach, fo, fpp, e, v, esq);
         if (esq > lmax * lmax)
           error->one(FLERR, "Pair cellwall/lj virtual: element {}-{} is longer than {} = "
                      "1.5 x the bond equilibrium length", tw, vpartner[m], lmax);
@@ -1234,13 +1245,12 @@ double PairCellwallLJ::single(int i, int j, int itype, int jtype, double rsq,
 {
   fforce = 0.0;
   if (rsq <= 0.0) return 0.0;
-  const double r = std::sqrt(rsq);
-  double fmag;
+  double fr;
   // under 'ref' the pair's own reference, from the store of local atom i
   const bool useref = ref_mode && itype != jtype && fix_ref && ref_ready && i < atom->nlocal;
-  const double e = useref ? pair_force_ref(itype, jtype, r, fix_ref->find(i, atom->tag[j]), fmag)
-                          : pair_force(itype, jtype, r, fmag);
-  fforce = factor_lj * fmag / r;
+  const double e = useref ? pair_force_ref(itype, jtype, rsq, fix_ref->find(i, atom->tag[j]), fr)
+                          : pair_force(itype, jtype, rsq, fr);
+  fforce = factor_lj * fr;
   return factor_lj * e;
 }
 

@@ -114,6 +114,7 @@ class PairCellwallLJ : public Pair {
   void allocate();
   void reset_settings();
   void gather_elements();
+  // F/r and U of the direct law from r^2: (itype, jtype, rsq, fr, ...)
   double pair_force(int, int, double, double &, bool energy = true, bool repel = true) const;
   double pair_force_ref(int, int, double, double, double &, bool energy = true) const;
   void record_partners();
@@ -132,6 +133,8 @@ class PairCellwallLJ : public Pair {
     int virt;                              // 1: the pair meets the other's virtual midpoints
     int vatt;                              // 1: the midpoints attract as well
     double va, vlim, vreachsq;             // midpoints: r0v, reach + lmax/2, reach^2
+    double vlimsq, casq;                   // vlim^2, ca^2
+    double wellcut;                        // segments: phi(r0v, ca) with vatt, else 1/8
   };
   std::vector<TypeCoef> tcoef;
   template <int VIRT, int PERMOL, int SEG> void eval_forces();

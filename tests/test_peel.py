@@ -162,7 +162,8 @@ def test_ref_both_starts_direct_pairs_force_free(lmp_factory) -> None:
     sigma(0) = 0 with and without midpoints."""
     strip = P.Strip(X0, offset=0.0)
     bare = P.LammpsPeel(strip, P.deck_contact(X0, "both", "no"), lmp=lmp_factory())
-    assert bare.sigma0 == 0.0
+    # Pa: each pair at its reference distance rr gets F/r from r^2 against rr^2 (equal to round-off)
+    assert abs(bare.sigma0) < 1e-9
     contact = P.deck_contact(X0, "both", "yes")
     rig = P.LammpsPeel(strip, contact, lmp=lmp_factory())
     direct, virtual = P.hand_force_y(strip, contact, 0.0)
