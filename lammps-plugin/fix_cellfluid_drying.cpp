@@ -668,13 +668,25 @@ void FixCellfluidDrying::final_integrate()
         }
       cbuf[0] = px;
       cbuf[1] = py;
-    } else
+    } else {
+      // a tissue keeps each cell's atoms side by side: the sums stay in registers along a run of one
+      // cell's atoms, taken from and put back to cbuf where the cell changes (the same operations)
+      int cur = -1;
+      double px = 0.0, py = 0.0;
       for (int i = 0; i < nlocal; i++)
         if (mask[i] & groupbit) {
           const int c = cell_of(i);
-          cbuf[3 * c] -= rmass[i] * v[i][0];
-          cbuf[3 * c + 1] -= rmass[i] * v[i][1];
+          if (c != cur) {
+            if (cur >= 0) cbuf[3 * cur] = px, cbuf[3 * cur + 1] = py;
+            cur = c;
+            px = cbuf[3 * c];
+            py = cbuf[3 * c + 1];
+          }
+          px -= rmass[i] * v[i][0];
+          py -= rmass[i] * v[i][1];
         }
+      if (cur >= 0) cbuf[3 * cur] = px, cbuf[3 * cur + 1] = py;
+    }
   }
 
   dm_local = 0.0;
@@ -744,14 +756,25 @@ void FixCellfluidDrying::final_integrate()
       cbuf[0] = px;
       cbuf[1] = py;
       cbuf[2] = m;
-    } else
+    } else {
+      int cur = -1;    // in registers along each run of one cell's atoms, as above
+      double px = 0.0, py = 0.0, m = 0.0;
       for (int i = 0; i < nlocal; i++)
         if (mask[i] & groupbit) {
           const int c = cell_of(i);
-          cbuf[3 * c] += rmass[i] * v[i][0];
-          cbuf[3 * c + 1] += rmass[i] * v[i][1];
-          cbuf[3 * c + 2] += rmass[i];
+          if (c != cur) {
+            if (cur >= 0) cbuf[3 * cur] = px, cbuf[3 * cur + 1] = py, cbuf[3 * cur + 2] = m;
+            cur = c;
+            px = cbuf[3 * c];
+            py = cbuf[3 * c + 1];
+            m = cbuf[3 * c + 2];
+          }
+          px += rmass[i] * v[i][0];
+          py += rmass[i] * v[i][1];
+          m += rmass[i];
         }
+      if (cur >= 0) cbuf[3 * cur] = px, cbuf[3 * cur + 1] = py, cbuf[3 * cur + 2] = m;
+    }
     // the wall's sums ride along: the same sums, one collective fewer
     const int nw = (wallsums && wallsums->sums_pending()) ? wallsums->sums_count() : 0;
     const int nc = 3 * ncell;

@@ -421,6 +421,7 @@ template <int VIRT, int PERMOL, int SEG> void PairCellwallLJ::eval_forces()
     double fxi = f[i][0], fyi = f[i][1], fzi = f[i][2];
     const int itype = type[i];
     const TypeCoef *crow = &tcoef[(size_t) itype * nt1];
+    const tagint moli = PERMOL ? molecule[i] : 0;    // once per atom: the force stores may alias it
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
 
@@ -429,7 +430,7 @@ template <int VIRT, int PERMOL, int SEG> void PairCellwallLJ::eval_forces()
       const double factor_lj = special_lj[sbmask(j)];
       j &= NEIGHMASK;
       const int jtype = type[j];
-      if (PERMOL && itype != jtype && molecule[i] != molecule[j]) continue;
+      if (PERMOL && itype != jtype && moli != molecule[j]) continue;
       const double delx = xtmp - x[j][0];
       const double dely = ytmp - x[j][1];
       const double delz = ztmp - x[j][2];

@@ -60,7 +60,6 @@ PairSPHCellfluid::PairSPHCellfluid(LAMMPS *lmp) : Pair(lmp)
   press = drho = nullptr;
   pk = acc = nullptr;
   mom = nullptr;
-  fbuf = nullptr;
   nmax = 0;
   moment_flag = 0;
   moment_mean = 0.0;
@@ -86,7 +85,6 @@ PairSPHCellfluid::~PairSPHCellfluid()
   memory->destroy(pk);
   memory->destroy(acc);
   memory->destroy(mom);
-  memory->destroy(fbuf);
   memory->destroy(hmol);
   memory->destroy(zmol);
   memory->destroy(cellc);
@@ -117,9 +115,7 @@ void PairSPHCellfluid::grow_peratom()
     memory->create(acc, (bigint) 4 * nmax, "sph/cellfluid:acc");
     if (moment_flag) {
       memory->destroy(mom);
-      memory->destroy(fbuf);
       memory->create(mom, nmax, "sph/cellfluid:mom");
-      memory->create(fbuf, nmax, 3, "sph/cellfluid:fbuf");
     }
   }
 }
@@ -328,15 +324,12 @@ template <int CELLS, int EVFLAG, int MOMENT> void PairSPHCellfluid::eval()
     if (MOMENT) ai[3] += momi;
   }
 
-  // the sums to their arrays: with 'moment yes' the forces wait in fbuf for the factor
+  // the sums to their arrays: with 'moment yes' the forces wait in acc for the factor
   double **f = atom->f;
   for (int i = 0; i < nall; i++) {
     const double *a = acc + (bigint) AW * i;
     drho[i] = a[2];
     if (MOMENT) {
-      fbuf[i][0] = a[0];
-      fbuf[i][1] = a[1];
-      fbuf[i][2] = 0.0;
       mom[i] = a[3];
     } else {
       f[i][0] += a[0];
@@ -389,10 +382,10 @@ void PairSPHCellfluid::apply_moment(int nall)
 
   const double c = moment_factor;
   double **f = atom->f;
+  constexpr int AW = 4;    // eval()'s pair sums per atom: fx, fy wait there for this factor
   for (int i = 0; i < nall; i++) {
-    f[i][0] += c * fbuf[i][0];
-    f[i][1] += c * fbuf[i][1];
-    f[i][2] += c * fbuf[i][2];
+    f[i][0] += c * acc[(bigint) AW * i];
+    f[i][1] += c * acc[(bigint) AW * i + 1];
   }
   if (vflag_global)
     for (int k = 0; k < 6; k++) virial[k] *= c;

@@ -46,7 +46,6 @@ class PairSPHCellfluid : public Pair {
   double *drho;     // density rate (1/Z) d rho*/dt (kg m^-3 s^-1), Eq. 14 first term, local atoms
   int nmax;
   double *mom;      // moment M_i of the last compute (moment yes), local atoms
-  double **fbuf;    // pair forces before the moment factor (moment yes)
   // per atom and step (local and ghost), one record of all a pair reads of its atoms, so the inner
   // loop has no division and touches one cache line per neighbour: x, y (m), vx, vy (m/s), m (kg),
   // P/rho^2 (m^5 kg^-1 s^-2), 1/rho (m^3/kg), 2-D volume m/(rho Z) (m^2); stride 8
