@@ -330,3 +330,18 @@ def test_neighbour_bound_follows_the_state(tmp_path, deck: str, var: dict, expec
     want = {"lam": 1.05 * young_laplace_stretch(200e3) * h0, "h0": 1.05 * h0, "ratio": 1.2 * h0}[expect]
     assert hmax == pytest.approx(want, rel=1e-12)
     assert hmax >= h
+
+
+@pytest.mark.parametrize("var,expected", [({}, "yes"), ({"start": "cold"}, "no"), ({"cells": "yes"}, "yes"),
+                                          ({"cells": "yes", "s2transfer": "no"}, "no"),
+                                          ({"start": "stretched", "s2transfer": "no"}, "no")])
+def test_s2transfer_auto_as_the_decks_resolve_it(lmp_factory, var: dict, expected: str) -> None:
+    """s2transfer auto: Eq. 17 beside the stage-2 ramp with the flaccid start and in every tissue (which
+    starts cold), not from the single cell as built; params.lmp and the Python mirror agree."""
+    from cellsph.model.params import s2transfer
+
+    lmp = lmp_factory()
+    for k, v in var.items():
+        lmp.command(f"variable {k} index {v}")
+    lmp.command(f"include {INPUTS / 'params.lmp'}")
+    assert lmp.extract_variable("s2transfer") == expected == s2transfer(var)

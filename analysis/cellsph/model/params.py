@@ -125,11 +125,12 @@ def deck_start(variables: Mapping[str, str]) -> str:
 
 def s2transfer(variables: Mapping[str, str]) -> str:
     """``s2transfer`` as the decks resolve it: ``auto`` is ``yes`` with ``start stretched`` (the flaccid
-    stage-2 start) and ``no`` otherwise (:func:`deck_start`)."""
+    stage-2 start) and in a tissue (``cells yes``), ``no`` otherwise (:func:`deck_start`)."""
     value = str(variables.get("s2transfer", param("s2transfer")))
     if value != "auto":
         return value
-    return "yes" if deck_start(variables) == "stretched" else "no"
+    tissue = str(variables.get("cells", param("cells"))) == "yes"
+    return "yes" if deck_start(variables) == "stretched" or tissue else "no"
 
 
 def stage2_dt(variables: Mapping[str, str], xfrac: float) -> float:
