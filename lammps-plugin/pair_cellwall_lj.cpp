@@ -178,6 +178,8 @@ PairCellwallLJ::PairCellwallLJ(LAMMPS *_lmp) : Pair(_lmp), cut_global(0.0), virt
   cut_scale = 1.0;
   hcut_h = hcut_hmax = nullptr;
   lmax = 0.0;
+  unlisted12 = 0;
+  rvmaxp = 1;
   load_geom = nullptr;
   nextra = 3;    // pvector: the wall load of the direct, virtual and wall-wall contacts
   pvector = new double[nextra];
@@ -474,11 +476,13 @@ template <int VIRT, int PERMOL, int SEG> void PairCellwallLJ::eval_forces()
         const int w = side ? j : i;
         const int o = side ? i : j;
         const tagint tw = tag[w];
-        if (tw > ntagv - 1 || tw < 0) continue;
+        if (tw < 0) continue;
+        // the elements with w as their lower end (none for an ID beyond the table)
+        const bigint m0 = (tw <= ntagv - 1) ? vstart[tw] : 0, m1 = (tw <= ntagv - 1) ? vstart[tw + 1] : 0;
         // wallseg: every element of w ends at w, so none acts on a bond partner of w (one search, not one per element)
         if (SEG && like && bonded(tag[o], tw)) continue;
-        for (bigint m = vstart[tw]; m < vstart[tw + 1]; m++) {
-          const int p = vpidx[(size_t) w * vmaxp + (size_t) (m - vstart[tw])];
+        for (bigint m = m0; m < m1; m++) {
+          const int p = vpidx[(size_t) w * vmaxp + (size_t) (m - m0)];
           if (p < 0) continue;
           if (type[p] != type[w]) continue;
           if (PERMOL && molecule[p] != molecule[w]) continue;
@@ -541,6 +545,43 @@ template <int VIRT, int PERMOL, int SEG> void PairCellwallLJ::eval_forces()
           f[p][1] -= 0.5 * fy;
           f[p][2] -= 0.5 * fz;
         }
+        // wallseg: the elements (q, w) whose lower end q is bonded to o by a non-element bond (a
+        // lamella), so that the pair (o, q) is not listed: met here, through (o, w)
+        if (!(SEG && like && unlisted12)) continue;
+        const bigint ntagr = (bigint) rvstart.size() - 1;
+        if (tw > ntagr - 1) continue;
+        for (bigint m = rvstart[tw]; m < rvstart[tw + 1]; m++) {
+          const int q = rvpidx[(size_t) w * rvmaxp + (size_t) (m - rvstart[tw])];
+          if (q < 0 || type[q] != type[w]) continue;
+          if (PERMOL && molecule[q] != molecule[w]) continue;
+          if (tag[o] == tag[q] || bonded(tag[o], tag[q]) || !unlisted(tag[o], tag[q])) continue;
+          double fo[3], fpp[3], e, v[6], esq;
+          const bool hit =
+              segment_force(x, q, w, o, c.f0r, c.f0a, c.va, c.ca, c.vatt, c.wellcut, c.vatt ? c.ca : c.va, fo, fpp, e,
+                            v, esq);
+          if (esq > lmaxsq)
+            error->one(FLERR, "Pair cellwall/lj virtual: element {}-{} is longer than {} = "
+                       "1.5 x the bond equilibrium length", rvpartner[m], tw, lmax);
+          if (!hit) continue;
+          if (side) {    // o = i
+            fxi += fo[0];
+            fyi += fo[1];
+            fzi += fo[2];
+            f[w][0] += fpp[0];
+            f[w][1] += fpp[1];
+            f[w][2] += fpp[2];
+          } else {    // w = i
+            f[o][0] += fo[0];
+            f[o][1] += fo[1];
+            f[o][2] += fo[2];
+            fxi += fpp[0];
+            fyi += fpp[1];
+            fzi += fpp[2];
+          }
+          f[q][0] -= fo[0] + fpp[0];
+          f[q][1] -= fo[1] + fpp[1];
+          f[q][2] -= fo[2] + fpp[2];
+        }
       }
     }
     f[i][0] = fxi;
@@ -566,6 +607,17 @@ void PairCellwallLJ::find_partners()
     for (bigint m = vstart[t]; m < vstart[t + 1]; m++) {
       const int p = atom->map(vpartner[m]);
       if (p >= 0) vpidx[(size_t) a * vmaxp + (size_t) (m - vstart[t])] = domain->closest_image(a, p);
+    }
+  }
+  if (!wall_seg || !unlisted12) return;
+  const bigint ntagr = (bigint) rvstart.size() - 1;
+  rvpidx.assign((size_t) nall * rvmaxp, -1);
+  for (int a = 0; a < nall; a++) {
+    const tagint t = tag[a];
+    if (t < 0 || t > ntagr - 1) continue;
+    for (bigint m = rvstart[t]; m < rvstart[t + 1]; m++) {
+      const int q = atom->map(rvpartner[m]);
+      if (q >= 0) rvpidx[(size_t) a * rvmaxp + (size_t) (m - rvstart[t])] = domain->closest_image(a, q);
     }
   }
 }
@@ -616,12 +668,14 @@ void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double
     const int w = side ? j : i;
     const int o = side ? i : j;
     const tagint tw = tag[w];
-    if (tw > ntagv - 1 || tw < 0) continue;
+    if (tw < 0) continue;
+    // the elements with w as their lower end (none for an ID beyond the table)
+    const bigint m0 = (tw <= ntagv - 1) ? vstart[tw] : 0, m1 = (tw <= ntagv - 1) ? vstart[tw + 1] : 0;
     // 'wallseg': no contact with an element that ends at o or at one of o's bond partners (w ends every
     // element of this loop: tested once)
     if (like && bonded(tag[o], tw)) continue;
-    for (bigint m = vstart[tw]; m < vstart[tw + 1]; m++) {
-      const int p = vpidx[(size_t) w * vmaxp + (size_t) (m - vstart[tw])];
+    for (bigint m = m0; m < m1; m++) {
+      const int p = vpidx[(size_t) w * vmaxp + (size_t) (m - m0)];
       if (p < 0) continue;    // not within the ghost cut-off: its midpoint is out of range
       if (type[p] != type[w]) continue;
       // 'permolecule yes': a bond between two cells (the middle lamella) is no wall element
@@ -693,6 +747,34 @@ void PairCellwallLJ::virtual_contacts(int i, int j, int itype, int jtype, double
         const double v[6] = {dx * fx, dy * fy, dz * fz, dx * fy, dx * fz, dy * fz};
         tally_element(o, w, p, e, v);
       }
+    }
+    // 'wallseg': the elements (q, w) whose lower end q is bonded to o by a non-element bond (a lamella),
+    // whose pair (o, q) is not listed: met here, through (o, w) (the lean loop's same operations)
+    if (!(seg_flag && like && unlisted12)) continue;
+    const bigint ntagr = (bigint) rvstart.size() - 1;
+    if (tw > ntagr - 1) continue;
+    for (bigint m = rvstart[tw]; m < rvstart[tw + 1]; m++) {
+      const int q = rvpidx[(size_t) w * rvmaxp + (size_t) (m - rvstart[tw])];
+      if (q < 0 || type[q] != type[w]) continue;
+      if (permol && atom->molecule[q] != atom->molecule[w]) continue;
+      if (tag[o] == tag[q] || bonded(tag[o], tag[q]) || !unlisted(tag[o], tag[q])) continue;
+      double fo[3], fpp[3], e, v[6], esq;
+      const bool hit = segment_force(x, q, w, o, f0, f0a, a, ca, vatt, wellcut, reach, fo, fpp, e, v, esq);
+      if (esq > lmax * lmax)
+        error->one(FLERR, "Pair cellwall/lj virtual: element {}-{} is longer than {} = "
+                   "1.5 x the bond equilibrium length", rvpartner[m], tw, lmax);
+      if (!hit) continue;
+      for (int k = 0; k < 3; k++) {
+        f[o][k] += fo[k];
+        f[w][k] += fpp[k];
+        f[q][k] -= fo[k] + fpp[k];
+      }
+      if (load_now) {
+        add_load(kind, q, -(fo[0] + fpp[0]), -(fo[1] + fpp[1]));
+        add_load(kind, w, fpp[0], fpp[1]);
+        add_load(kind, o, fo[0], fo[1]);
+      }
+      if (evflag) tally_element(o, q, w, e, v);
     }
   }
 }
@@ -1004,11 +1086,6 @@ void PairCellwallLJ::gather_elements()
     return -1;
   };
 
-  bonded_pairs.clear();
-  for (size_t k = 0; k < all.size(); k += 3) bonded_pairs.emplace_back(all[k], all[k + 1]);
-  std::sort(bonded_pairs.begin(), bonded_pairs.end());
-  bonded_pairs.erase(std::unique(bonded_pairs.begin(), bonded_pairs.end()), bonded_pairs.end());
-
   element_type.assign(atom->nbondtypes + 1, 0);
   std::vector<std::pair<tagint, tagint>> el;
   for (size_t k = 0; k < all.size(); k += 3) {
@@ -1021,6 +1098,14 @@ void PairCellwallLJ::gather_elements()
   }
   std::sort(el.begin(), el.end());
   el.erase(std::unique(el.begin(), el.end()), el.end());    // newton_bond off lists bonds twice
+  // wallseg's exclusions: the elements' own bonds, so a lamella partner's elements (another cell's
+  // wall, facing this atom) still repel it; skipping them left a gap in that wall two elements wide
+  bonded_pairs = el;
+  bond_pairs.clear();
+  for (size_t k = 0; k < all.size(); k += 3) bond_pairs.emplace_back(all[k], all[k + 1]);
+  std::sort(bond_pairs.begin(), bond_pairs.end());
+  bond_pairs.erase(std::unique(bond_pairs.begin(), bond_pairs.end()), bond_pairs.end());
+  unlisted12 = (force->special_lj[1] == 0.0) ? 1 : 0;
 
   tagint tmax = 0;
   for (auto &e : el) tmax = std::max(tmax, e.first);
@@ -1031,6 +1116,23 @@ void PairCellwallLJ::gather_elements()
   for (size_t k = 0; k < el.size(); k++) vpartner[k] = el[k].second;    // sorted: CSR order
   vmaxp = 1;
   for (tagint t = 0; t <= tmax; t++) vmaxp = std::max(vmaxp, (int) (vstart[t + 1] - vstart[t]));
+
+  // 'wallseg': the elements by their higher ID too
+  rvstart.clear();
+  rvpartner.clear();
+  rvmaxp = 1;
+  if (!wall_seg) return;
+  tagint hmax = 0;
+  for (auto &e : el) hmax = std::max(hmax, e.second);
+  std::vector<std::pair<tagint, tagint>> rel;
+  for (auto &e : el) rel.emplace_back(e.second, e.first);
+  std::sort(rel.begin(), rel.end());
+  rvstart.assign(hmax + 2, 0);
+  for (auto &e : rel) rvstart[e.first + 1]++;
+  for (tagint t = 0; t <= hmax; t++) rvstart[t + 1] += rvstart[t];
+  rvpartner.resize(rel.size());
+  for (size_t k = 0; k < rel.size(); k++) rvpartner[k] = rel[k].second;
+  for (tagint t = 0; t <= hmax; t++) rvmaxp = std::max(rvmaxp, (int) (rvstart[t + 1] - rvstart[t]));
 }
 
 /* ----------------------------------------------------------------------

@@ -64,13 +64,25 @@ class PairCellwallLJ : public Pair {
   // the lines of the other wall elements, like the fluid's contact, instead of between wall atoms: two
   // atoms repel only a finite amount when a third passes between them, a line does not let it through
   int wall_seg;
-  // every bond as (lower ID, higher ID), sorted, replicated on all ranks with the elements: an atom
-  // bonded to an element's end gets no contact from that element
+  // every element's bond as (lower ID, higher ID), sorted, replicated on all ranks with the elements: an
+  // atom bonded by an element to an element's end gets no contact from that element (a tissue's middle
+  // lamella is no element: a lamella partner's elements do act)
   std::vector<std::pair<tagint, tagint>> bonded_pairs;
   bool bonded(tagint a, tagint b) const
   {
     const std::pair<tagint, tagint> k(std::min(a, b), std::max(a, b));
     return std::binary_search(bonded_pairs.begin(), bonded_pairs.end(), k);
+  }
+  // 'wallseg': every bond of any type (lamellae too), sorted: with special_bonds lj 0 for 1-2 such a
+  // pair is not in the neighbour list, so an element (q, w) whose lower end q is bonded to o but not by
+  // an element is met through the listed pair (o, w) instead (unlisted12: special_lj[1] == 0)
+  std::vector<std::pair<tagint, tagint>> bond_pairs;
+  int unlisted12;
+  bool unlisted(tagint a, tagint b) const
+  {
+    if (!unlisted12) return false;
+    const std::pair<tagint, tagint> k(std::min(a, b), std::max(a, b));
+    return std::binary_search(bond_pairs.begin(), bond_pairs.end(), k);
   }
 
   // per-pair reference distances (keyword 'ref'): each pair of unlike types acts relative to its
@@ -100,6 +112,11 @@ class PairCellwallLJ : public Pair {
   // per local+ghost atom of this step: the index of each partner's closest image (-1: none within
   // the ghost cut-off), found once per step instead of once per listed pair
   std::vector<int> vpidx;
+  // 'wallseg': the same for each atom ID's element partners with a smaller ID (reverse CSR)
+  std::vector<bigint> rvstart;
+  std::vector<tagint> rvpartner;
+  int rvmaxp;
+  std::vector<int> rvpidx;
   std::vector<int> element_type;    // by bond type: 1 if some bond of the type is a wall element
   void find_partners();
 

@@ -211,12 +211,13 @@ def test_a_missing_tissue_names_the_builder(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("extra", [{}, {"virtual": "attract"}, {"virtual": "segment", "r0fwratio": "1.0"},
-                                   {"virtual": "segment/attract", "r0fwratio": "1.0"}, {"cells": "yes"}])
+                                   {"virtual": "segment/attract", "r0fwratio": "1.0"}, {"cells": "yes"},
+                                   {"cells": "yes", "wallseg": "yes"}])
 def test_output_does_not_change_the_dynamics(tmp_path, tissue7, extra) -> None:
     """The pair styles take a lean path on steps that tally no energy or virial: with thermo every step
     (the fluid's virial pressure v_Pvir among its columns, so every step tallies) the fresh deck ends on the
     same bits as with thermo every 10 000 steps, for the single cell, with attracting midpoints, with the
-    segment contacts, and for the 7-cell tissue (permolecule)."""
+    segment contacts, and for the 7-cell tissue (permolecule), with and without wallseg."""
     data = {"datafile": tissue7} if extra.get("cells") == "yes" else {}     # else the shipped n_w = 40 cell
     ends = []
     for every in (1, 10000):

@@ -90,6 +90,33 @@ def test_no_contact_with_elements_of_bond_partners(lmp_factory, tmp_path) -> Non
     np.testing.assert_allclose(f2[2, :2], [0.0, law(0.5 * X0, F0RW)], rtol=1e-12, atol=1e-12 * f2[2, 1])
 
 
+@pytest.mark.parametrize("s", [0.0, -0.5, 0.3])
+def test_lamella_partner_wall_still_repels(lmp_factory, tmp_path, s: float) -> None:
+    """permolecule yes: a two-atom wall of cell 2 (atoms 5-6) 0.6 x0 above cell 1's straight wall (1-4),
+    atom 5 bonded across the middle lamella to atom 2.  The lamella is no element, so the walls meet
+    through their elements as if it were not there: the same forces and energy with and without it.
+    (Excluding the elements that end at a lamella partner left the facing wall without a barrier
+    two elements wide: the other elements' bumps vanish over them.)"""
+    d = 0.6
+    xy = np.vstack([straight_wall_and_atom(s, d), [[(s + 1.0) * X0, d * X0]]])
+    perm = [c.replace("virtual segment wallseg yes", "virtual segment wallseg yes permolecule yes")
+            for c in styles()]
+    assert perm != styles()
+    res = []
+    for lamella in ([], [[2, 5]]):
+        cell = custom_cell(xy, [2] * 6, bonds=[[1, 2], [2, 3], [3, 4], [5, 6]] + lamella)
+        lmp = open_system(lmp_factory, cell, tmp_path, ["set atom 5*6 mol 2", "set atom 1*4 mol 1"] + perm,
+                          name=f"lamella{len(lamella)}.data")
+        res.append(energy_forces(lmp))
+    (pe0, f0), (pe1, f1) = res
+    assert f0[4, 1] > 0.0 and pe0 > 0.0    # the walls touch: atom 5 is pushed away from cell 1's wall
+    np.testing.assert_allclose(f1[:, :2], f0[:, :2], rtol=0, atol=1e-12 * np.abs(f0).max())
+    assert pe1 == pytest.approx(pe0, rel=1e-12)
+    # with the lamella: no net force, and the force is the energy's derivative
+    assert np.abs(f1[:, :2].sum(axis=0)).max() <= 1e-12 * np.abs(f1).max()
+    assert fd_check(lmp, xy, [0, 1, 2, 3, 4, 5], h=1e-6 * X0) < 1e-6
+
+
 @pytest.mark.parametrize("s,d", [(0.3, 0.5), (0.0, 0.7), (-0.8, 0.6), (0.9, 0.4), (1.2, 0.3)])
 def test_finite_difference_and_balance(lmp_factory, tmp_path, s: float, d: float) -> None:
     """A bent chain of three elements and a free wall atom near it, inside and beyond the elements' spans:
