@@ -35,11 +35,14 @@ using namespace LAMMPS_NS;
 
 namespace {
 // phi(s) = (r0/s)^4/4 - (r0/s)^8/8: d phi/ds = [(r0/s)^8 - (r0/s)^4]/s, phi(r0) = 1/8
+inline double phi_q4(double q4)    // phi from q4 = (r0/s)^4
+{
+  return 0.25 * q4 - 0.125 * q4 * q4;
+}
 inline double phi(double r0, double r)
 {
   const double q2 = (r0 * r0) / (r * r);
-  const double q4 = q2 * q2;
-  return 0.25 * q4 - 0.125 * q4 * q4;
+  return phi_q4(q2 * q2);
 }
 
 // The contact law with repulsion reference a and attraction reference b >= a: repulsion
@@ -59,7 +62,7 @@ inline double contact_law(double f0r, double f0a, double a, double b, double cut
     fr = f0r * (q4 * q4 - q4) * rinv2;
     if (!energy) return 0.0;
     const double well = att ? f0a * (phi(b, cut) - 0.125) : 0.0;    // U at r = b (< 0)
-    return f0r * (0.125 - (0.25 * q4 - 0.125 * q4 * q4)) + well;     // phi(a, r)
+    return f0r * (0.125 - phi_q4(q4)) + well;
   }
   const double bsq = b * b;
   if (att && rsq > bsq && rsq < cut * cut) {
@@ -67,7 +70,7 @@ inline double contact_law(double f0r, double f0a, double a, double b, double cut
     const double q2 = bsq * rinv2;
     const double q4 = q2 * q2;
     fr = f0a * (q4 * q4 - q4) * rinv2;
-    return energy ? f0a * (phi(b, cut) - (0.25 * q4 - 0.125 * q4 * q4)) : 0.0;
+    return energy ? f0a * (phi(b, cut) - phi_q4(q4)) : 0.0;
   }
   fr = 0.0;
   return (energy && att && rsq <= bsq) ? f0a * (phi(b, cut) - 0.125) : 0.0;
@@ -134,7 +137,7 @@ inline bool segment_force(double *const *x, int w, int p, int o, double f0, doub
   const double dinv2 = 1.0 / dsq;
   const double q2 = asq * dinv2;
   const double q4 = q2 * q2;
-  const double ph = 0.25 * q4 - 0.125 * q4 * q4;    // phi(a, d)
+  const double ph = phi_q4(q4);    // phi(a, d)
   double fd, u;                                      // F/d and U
   if (repel) {
     fd = f0 * (q4 * q4 - q4) * dinv2;
@@ -394,6 +397,7 @@ template <int VIRT, int PERMOL, int SEG> void PairCellwallLJ::eval_forces()
   const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
   const bigint ntagv = (bigint) vstart.size() - 1;
+  const bigint ntagr = (bigint) rvstart.size() - 1;    // wallseg's elements by their higher ID
 
   tcoef.resize((size_t) nt1 * nt1);
   for (int it = 1; it <= ntypes; it++)
@@ -547,9 +551,7 @@ template <int VIRT, int PERMOL, int SEG> void PairCellwallLJ::eval_forces()
         }
         // wallseg: the elements (q, w) whose lower end q is bonded to o by a non-element bond (a
         // lamella), so that the pair (o, q) is not listed: met here, through (o, w)
-        if (!(SEG && like && unlisted12)) continue;
-        const bigint ntagr = (bigint) rvstart.size() - 1;
-        if (tw > ntagr - 1) continue;
+        if (!(SEG && like && unlisted12) || tw > ntagr - 1) continue;
         for (bigint m = rvstart[tw]; m < rvstart[tw + 1]; m++) {
           const int q = rvpidx[(size_t) w * rvmaxp + (size_t) (m - rvstart[tw])];
           if (q < 0 || type[q] != type[w]) continue;
