@@ -263,6 +263,7 @@ void PairCellwallLJ::compute(int eflag, int vflag)
   if (hcut_h0 > 0.0) cut_scale = *hcut_h / hcut_h0;
   if (virtual_flag) find_partners();
   if (ref_mode && !ref_ready) record_partners();
+  if (neighbor->ncalls != sorted_build) sort_neighbours();
   // most steps need the forces alone: the lean loop gives the same forces, bit for bit
   if (!evflag && !ref_mode && newton_pair) {
     if (virtual_flag) {
@@ -369,6 +370,49 @@ void PairCellwallLJ::compute(int eflag, int vflag)
   }
 
   if (vflag_fdotr) virial_fdotr_compute();
+}
+
+/* ----------------------------------------------------------------------
+   once per neighbour build: each atom's neighbours in order of distance
+   over the pair's cut-off (r^2 / cutsq; with 'permolecule yes' the fluid-wall
+   pairs of two cells last, as they never interact), so that the loops'
+   cut-off test is true for a run of neighbours and false after it.  In list
+   order its outcome is a random pattern that the branch predictor learns
+   only in a small system that repeats it every step.  A permutation of each
+   atom's list, harmless to any other reader of it.
+------------------------------------------------------------------------- */
+
+void PairCellwallLJ::sort_neighbours()
+{
+  double **x = atom->x;
+  const int *type = atom->type;
+  const tagint *molecule = permol ? atom->molecule : nullptr;
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    const int itype = type[i];
+    int *jlist = list->firstneigh[i];
+    const int jnum = list->numneigh[i];
+    if (jnum > (int) sortkey.size()) sortkey.resize(jnum);
+    double *key = sortkey.data();
+    // insertion sort (a list holds a few atoms), stable: equal keys keep the build's order
+    for (int jj = 0; jj < jnum; jj++) {
+      const int jfull = jlist[jj];
+      const int j = jfull & NEIGHMASK;
+      const int jtype = type[j];
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+      const double csq = cutsq[itype][jtype];
+      const double k = ((molecule && itype != jtype && molecule[j] != molecule[i]) || !(csq > 0.0))
+          ? HUGE_VAL : (dx * dx + dy * dy + dz * dz) / csq;
+      int m = jj;
+      for (; m > 0 && key[m - 1] > k; m--) {
+        key[m] = key[m - 1];
+        jlist[m] = jlist[m - 1];
+      }
+      key[m] = k;
+      jlist[m] = jfull;
+    }
+  }
+  sorted_build = neighbor->ncalls;
 }
 
 /* ----------------------------------------------------------------------
@@ -990,6 +1034,7 @@ void PairCellwallLJ::init_style()
   if (permol && !atom->molecule_flag)
     error->all(FLERR, "Pair cellwall/lj permolecule yes needs an atom style with molecule IDs");
   neighbor->add_request(this);
+  sorted_build = -1;
   fix_ref = nullptr;
   ref_ready = 0;
   cut_scale = 1.0;

@@ -119,6 +119,10 @@ class PairCellwallLJ : public Pair {
   std::vector<int> rvpidx;
   std::vector<int> element_type;    // by bond type: 1 if some bond of the type is a wall element
   void find_partners();
+  // the neighbour build whose list sort_neighbours() put in order of distance
+  bigint sorted_build = -1;
+  std::vector<double> sortkey;    // its scratch: one atom's keys (grown to the longest list, not per step)
+  void sort_neighbours();
 
   // wall-load diagnostic (keyword 'load T geoID'): the outward radial force on the atoms of
   // type T from each kind of contact, about the centroid of compute cell/geometry geoID

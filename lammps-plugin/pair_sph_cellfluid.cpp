@@ -73,6 +73,7 @@ PairSPHCellfluid::PairSPHCellfluid(LAMMPS *lmp) : Pair(lmp)
   permol = 0;
   nmol = 0;
   mol_scanned = -1;
+  sorted_build = -1;
   mol_clean = 0;
   hmol = zmol = nullptr;
   cellc = nullptr;
@@ -141,6 +142,7 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
 
   if (moment_flag && !mom) nmax = 0;    // 'moment yes' set after the arrays were sized
   grow_peratom();
+  if (neighbor->ncalls != sorted_build) sort_neighbours();
   // the pair loop specialised on what varies by run or step, not by pair
   if (permol && list_within_molecules()) {    // CELLS = 2: every listed pair within one molecule
     if (evflag) moment_flag ? eval<2, 1, 1>() : eval<2, 1, 0>();
@@ -160,6 +162,44 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
   }
 
   if (vflag_fdotr) virial_fdotr_compute();
+}
+
+/* ----------------------------------------------------------------------
+   once per neighbour build: each atom's neighbours in order of distance
+   (pairs of two molecules last, as they never interact), so that the pair
+   loop's support test is true for a run of neighbours and false after it.
+   In list order its outcome is a random pattern that the branch predictor
+   learns only in a small system that repeats it every step (one cell of a
+   few hundred atoms); in a tissue it missed about one pair in three.
+   A permutation of each atom's list, harmless to any other reader of it.
+------------------------------------------------------------------------- */
+
+void PairSPHCellfluid::sort_neighbours()
+{
+  double **x = atom->x;
+  const tagint *molecule = permol ? atom->molecule : nullptr;
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    int *jlist = list->firstneigh[i];
+    const int jnum = list->numneigh[i];
+    if (jnum > (int) sortkey.size()) sortkey.resize(jnum);
+    double *key = sortkey.data();
+    // insertion sort (a list holds tens of atoms), stable: equal keys keep the build's order
+    for (int jj = 0; jj < jnum; jj++) {
+      const int jfull = jlist[jj];
+      const int j = jfull & NEIGHMASK;
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1];
+      const double k = (molecule && molecule[j] != molecule[i]) ? HUGE_VAL : dx * dx + dy * dy;
+      int m = jj;
+      for (; m > 0 && key[m - 1] > k; m--) {
+        key[m] = key[m - 1];
+        jlist[m] = jlist[m - 1];
+      }
+      key[m] = k;
+      jlist[m] = jfull;
+    }
+  }
+  sorted_build = neighbor->ncalls;
 }
 
 /* ----------------------------------------------------------------------
@@ -520,6 +560,7 @@ void PairSPHCellfluid::init_style()
     error->warning(FLERR, "Pair sph/cellfluid is faster with newton_pair on");
   neighbor->add_request(this);
   mol_scanned = -1;    // a new run may bring new molecule IDs with the same build count
+  sorted_build = -1;
   if (permol) size_cells();
   check_timestep();
   set_hcut();

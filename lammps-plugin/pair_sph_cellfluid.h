@@ -13,6 +13,8 @@ PairStyle(sph/cellfluid,PairSPHCellfluid);
 
 #include "pair.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 // Cell fluid of Karunasena et al. (2014), Eq. 9-11, 13, 15: quartic-kernel
@@ -77,6 +79,10 @@ class PairSPHCellfluid : public Pair {
   bigint mol_scanned;
   int mol_clean;
   int list_within_molecules();
+  // the neighbour build whose lists sort_neighbours() put in order of distance
+  bigint sorted_build;
+  std::vector<double> sortkey;    // its scratch: one atom's keys (grown to the longest list, not per step)
+  void sort_neighbours();
   template <int CELLS, int EVFLAG, int MOMENT> void eval();
 
   void allocate();
