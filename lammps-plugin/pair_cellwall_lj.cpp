@@ -124,7 +124,12 @@ inline bool segment_force(double *const *x, int w, int p, int o, double f0, doub
   const double qx = x[o][0] - x[w][0], qy = x[o][1] - x[w][1], qz = x[o][2] - x[w][2];
   esq = ex * ex + ey * ey + ez * ez;
   const double qe = qx * ex + qy * ey + qz * ez;
-  if (qe <= -0.5 * esq || qe >= 1.5 * esq) return false;    // -1/2 < t < 3/2, without a division
+  // one test of "-1/2 < t < 3/2 and d < reach" without a division (d^2 |e|^2 = |q|^2 |e|^2 - (q.e)^2,
+  // 1e-9 loose so that it never drops a pair the exact tests below keep): most candidates miss, in a
+  // pattern the branch predictor does not learn in a large system, so one branch instead of three
+  const double qq = qx * qx + qy * qy + qz * qz;
+  if (!((qe > -0.5 * esq) & (qe < 1.5 * esq) & (qq * esq - qe * qe < (1.0 + 1e-9) * (reach * reach) * esq)))
+    return false;
   const double einv = 1.0 / esq;
   const double t = qe * einv;
   const double dx = qx - t * ex, dy = qy - t * ey, dz = qz - t * ez;
@@ -133,22 +138,19 @@ inline bool segment_force(double *const *x, int w, int p, int o, double f0, doub
   const double asq = a * a;
   const bool repel = dsq <= asq;
   if (!repel && !(att && dsq < ca * ca)) return false;
-  // the contact law over d, and its energy U(d) = integral_d^ca F
+  // the contact law over d, and its energy U(d) = integral_d^ca F (repulsion or attraction by selects,
+  // not branches: which one applies is again a data pattern)
   const double dinv2 = 1.0 / dsq;
   const double q2 = asq * dinv2;
   const double q4 = q2 * q2;
   const double ph = phi_q4(q4);    // phi(a, d)
-  double fd, u;                                      // F/d and U
-  if (repel) {
-    fd = f0 * (q4 * q4 - q4) * dinv2;
-    u = f0 * (0.125 - ph) + (att ? f0a * (wellcut - 0.125) : 0.0);
-  } else {
-    fd = f0a * (q4 * q4 - q4) * dinv2;
-    u = f0a * (wellcut - ph);
-  }
-  const double xx = (t < 0.5) ? t + 0.5 : 1.5 - t;
+  const double ur = f0 * (0.125 - ph) + (att ? f0a * (wellcut - 0.125) : 0.0), ua = f0a * (wellcut - ph);
+  const double fd = (repel ? f0 : f0a) * (q4 * q4 - q4) * dinv2;    // F/d
+  const double u = repel ? ur : ua;                                  // U
+  const bool low = t < 0.5;
+  const double xx = low ? t + 0.5 : 1.5 - t;
   const double sw = xx * xx * (3.0 - 2.0 * xx);
-  const double dsw = (t < 0.5 ? 6.0 : -6.0) * xx * (1.0 - xx);
+  const double dsw = (low ? 6.0 : -6.0) * xx * (1.0 - xx);
   const double fn = sw * fd;
   const double g = u * dsw * einv;
   fo[0] = fn * dx - g * ex;
@@ -256,7 +258,6 @@ void PairCellwallLJ::compute(int eflag, int vflag)
 
   const int inum = list->inum;
   const int *ilist = list->ilist;
-  const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
 
   for (int k = 0; k < nextra; k++) pvector[k] = 0.0;
@@ -281,8 +282,8 @@ void PairCellwallLJ::compute(int eflag, int vflag)
     return;
   }
   const tagint *tag = atom->tag;
-  // 'permolecule yes': atoms of unlike types (fluid and wall) meet only within one molecule (cell)
-  const tagint *molecule = permol ? atom->molecule : nullptr;
+  // 'permolecule yes': atoms of unlike types (fluid and wall) meet only within one molecule (cell);
+  // sort_neighbours put the pairs of two cells past nlive
   // the load split is read only through compute pair, which asks for the energy on its steps:
   // on the other steps it is not summed
   load_now = load_type && eflag_global;
@@ -316,14 +317,13 @@ void PairCellwallLJ::compute(int eflag, int vflag)
     const double xtmp = x[i][0], ytmp = x[i][1], ztmp = x[i][2];
     const int itype = type[i];
     const int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
+    const int jnum = nlive[i];    // the neighbours that can interact (sort_neighbours)
 
     for (int jj = 0; jj < jnum; jj++) {
       int j = jlist[jj];
       const double factor_lj = special_lj[sbmask(j)];
       j &= NEIGHMASK;
       const int jtype = type[j];
-      if (permol && itype != jtype && molecule[i] != molecule[j]) continue;
       const double delx = xtmp - x[j][0];
       const double dely = ytmp - x[j][1];
       const double delz = ztmp - x[j][2];
@@ -387,6 +387,7 @@ void PairCellwallLJ::sort_neighbours()
   double **x = atom->x;
   const int *type = atom->type;
   const tagint *molecule = permol ? atom->molecule : nullptr;
+  if ((int) nlive.size() < atom->nlocal) nlive.resize(atom->nlocal);
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     const int itype = type[i];
@@ -394,6 +395,7 @@ void PairCellwallLJ::sort_neighbours()
     const int jnum = list->numneigh[i];
     if (jnum > (int) sortkey.size()) sortkey.resize(jnum);
     double *key = sortkey.data();
+    int live = 0;
     // insertion sort (a list holds a few atoms), stable: equal keys keep the build's order
     for (int jj = 0; jj < jnum; jj++) {
       const int jfull = jlist[jj];
@@ -403,6 +405,7 @@ void PairCellwallLJ::sort_neighbours()
       const double csq = cutsq[itype][jtype];
       const double k = ((molecule && itype != jtype && molecule[j] != molecule[i]) || !(csq > 0.0))
           ? HUGE_VAL : (dx * dx + dy * dy + dz * dz) / csq;
+      live += (k != HUGE_VAL);
       int m = jj;
       for (; m > 0 && key[m - 1] > k; m--) {
         key[m] = key[m - 1];
@@ -411,6 +414,7 @@ void PairCellwallLJ::sort_neighbours()
       key[m] = k;
       jlist[m] = jfull;
     }
+    nlive[i] = live;
   }
   sorted_build = neighbor->ncalls;
 }
@@ -438,7 +442,6 @@ template <int VIRT, int PERMOL, int SEG> void PairCellwallLJ::eval_forces()
   const int nt1 = ntypes + 1;
   const int inum = list->inum;
   const int *ilist = list->ilist;
-  const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
   const bigint ntagv = (bigint) vstart.size() - 1;
   const bigint ntagr = (bigint) rvstart.size() - 1;    // wallseg's elements by their higher ID
@@ -471,16 +474,14 @@ template <int VIRT, int PERMOL, int SEG> void PairCellwallLJ::eval_forces()
     double fxi = f[i][0], fyi = f[i][1], fzi = f[i][2];
     const int itype = type[i];
     const TypeCoef *crow = &tcoef[(size_t) itype * nt1];
-    const tagint moli = PERMOL ? molecule[i] : 0;    // once per atom: the force stores may alias it
     const int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
+    const int jnum = nlive[i];    // the neighbours that can interact (sort_neighbours)
 
     for (int jj = 0; jj < jnum; jj++) {
       int j = jlist[jj];
       const double factor_lj = special_lj[sbmask(j)];
       j &= NEIGHMASK;
       const int jtype = type[j];
-      if (PERMOL && itype != jtype && moli != molecule[j]) continue;
       const double delx = xtmp - x[j][0];
       const double dely = ytmp - x[j][1];
       const double delz = ztmp - x[j][2];

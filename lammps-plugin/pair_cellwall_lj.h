@@ -122,6 +122,9 @@ class PairCellwallLJ : public Pair {
   // the neighbour build whose list sort_neighbours() put in order of distance
   bigint sorted_build = -1;
   std::vector<double> sortkey;    // its scratch: one atom's keys (grown to the longest list, not per step)
+  // per listed atom i (by local index, until the next build): how many of its neighbours lead its list
+  // with a cut-off (the rest, pairs that never interact, follow them): the loops stop there
+  std::vector<int> nlive;
   void sort_neighbours();
 
   // wall-load diagnostic (keyword 'load T geoID'): the outward radial force on the atoms of
