@@ -128,22 +128,24 @@ inline bool segment_force(double *const *x, int w, int p, int o, double f0, doub
   // 1e-9 loose so that it never drops a pair the exact tests below keep): most candidates miss, in a
   // pattern the branch predictor does not learn in a large system, so one branch instead of three
   const double qq = qx * qx + qy * qy + qz * qz;
-  if (!((qe > -0.5 * esq) & (qe < 1.5 * esq) & (qq * esq - qe * qe < (1.0 + 1e-9) * (reach * reach) * esq)))
-    return false;
+  // (a sum of the three, as the compiler splits a && or & chain into three branches again)
+  const int within = (int) (qe > -0.5 * esq) + (int) (qe < 1.5 * esq) +
+      (int) (qq * esq - qe * qe < (1.0 + 1e-9) * (reach * reach) * esq);
+  if (within != 3) return false;
   const double einv = 1.0 / esq;
   const double t = qe * einv;
   const double dx = qx - t * ex, dy = qy - t * ey, dz = qz - t * ez;
   const double dsq = dx * dx + dy * dy + dz * dz;
   if (dsq >= reach * reach || dsq == 0.0) return false;
   const double asq = a * a;
-  const bool repel = dsq <= asq;
-  if (!repel && !(att && dsq < ca * ca)) return false;
+  if (!(dsq <= asq) && !(att && dsq < ca * ca)) return false;
   // the contact law over d, and its energy U(d) = integral_d^ca F (repulsion or attraction by selects,
   // not branches: which one applies is again a data pattern)
   const double dinv2 = 1.0 / dsq;
   const double q2 = asq * dinv2;
   const double q4 = q2 * q2;
   const double ph = phi_q4(q4);    // phi(a, d)
+  const bool repel = dsq <= asq;
   const double ur = f0 * (0.125 - ph) + (att ? f0a * (wellcut - 0.125) : 0.0), ua = f0a * (wellcut - ph);
   const double fd = (repel ? f0 : f0a) * (q4 * q4 - q4) * dinv2;    // F/d
   const double u = repel ? ur : ua;                                  // U
