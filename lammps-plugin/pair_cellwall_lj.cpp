@@ -14,6 +14,7 @@
 #include "atom.h"
 #include "bond.h"
 #include "cellsph_gather.h"
+#include "cellsph_neigh.h"
 #include "comm.h"
 #include "compute.h"
 #include "domain.h"
@@ -398,7 +399,6 @@ void PairCellwallLJ::sort_neighbours()
     if (jnum > (int) sortkey.size()) sortkey.resize(jnum);
     double *key = sortkey.data();
     int live = 0;
-    // insertion sort (a list holds a few atoms), stable: equal keys keep the build's order
     for (int jj = 0; jj < jnum; jj++) {
       const int jfull = jlist[jj];
       const int j = jfull & NEIGHMASK;
@@ -408,13 +408,7 @@ void PairCellwallLJ::sort_neighbours()
       const double k = ((molecule && itype != jtype && molecule[j] != molecule[i]) || !(csq > 0.0))
           ? HUGE_VAL : (dx * dx + dy * dy + dz * dz) / csq;
       live += (k != HUGE_VAL);
-      int m = jj;
-      for (; m > 0 && key[m - 1] > k; m--) {
-        key[m] = key[m - 1];
-        jlist[m] = jlist[m - 1];
-      }
-      key[m] = k;
-      jlist[m] = jfull;
+      Cellsph::insert_by_key(jlist, key, jj, jfull, k);
     }
     nlive[i] = live;
   }

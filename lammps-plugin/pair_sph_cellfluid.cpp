@@ -18,6 +18,7 @@
 
 #include "atom.h"
 #include "cellsph_eos.h"
+#include "cellsph_neigh.h"
 #include "comm.h"
 #include "domain.h"
 #include "error.h"
@@ -184,19 +185,12 @@ void PairSPHCellfluid::sort_neighbours()
     const int jnum = list->numneigh[i];
     if (jnum > (int) sortkey.size()) sortkey.resize(jnum);
     double *key = sortkey.data();
-    // insertion sort (a list holds tens of atoms), stable: equal keys keep the build's order
     for (int jj = 0; jj < jnum; jj++) {
       const int jfull = jlist[jj];
       const int j = jfull & NEIGHMASK;
       const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1];
       const double k = (molecule && molecule[j] != molecule[i]) ? HUGE_VAL : dx * dx + dy * dy;
-      int m = jj;
-      for (; m > 0 && key[m - 1] > k; m--) {
-        key[m] = key[m - 1];
-        jlist[m] = jlist[m - 1];
-      }
-      key[m] = k;
-      jlist[m] = jfull;
+      Cellsph::insert_by_key(jlist, key, jj, jfull, k);
     }
   }
   sorted_build = neighbor->ncalls;
