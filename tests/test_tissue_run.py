@@ -85,6 +85,35 @@ def test_fluid_pairs_of_two_cells_never_interact(tissue7: Path, lmp_factory) -> 
     assert np.array_equal(res["yes"][1], res["no"][1])
 
 
+def test_fluid_wall_pairs_of_two_cells_never_interact(tissue7: Path, lmp_factory) -> None:
+    """pair cellwall/lj with permolecule: a fluid atom and the wall of another cell are listed (the
+    walls of two cells must repel each other, so those pairs stay in the list), sorted past the pairs
+    that interact and never visited.  Leaving every pair of two cells out of the list (the 7 cells
+    start apart, so no two walls touch yet) must give the same forces, bit for bit."""
+    res = {}
+    for exclude in ("fluid", "all"):
+        lmp = lmp_factory()
+        for c in _state_commands(tissue7, "yes"):
+            lmp.command(c)
+        if exclude == "all":
+            lmp.command("neigh_modify exclude none")
+            lmp.command("neigh_modify exclude molecule/inter all")
+        else:
+            # the test can fail: fluid atoms lie within the fluid-wall cut-off 2 h0 of another cell's wall
+            x = np.asarray(lmp.numpy.extract_atom("x"))[:, :2]
+            mol = np.asarray(lmp.numpy.extract_atom("molecule")).ravel()
+            typ = np.asarray(lmp.numpy.extract_atom("type")).ravel()
+            xf, mf, xw, mw = x[typ == 1], mol[typ == 1], x[typ == 2], mol[typ == 2]
+            d = np.linalg.norm(xf[:, None, :] - xw[None, :, :], axis=2)
+            assert (d[mf[:, None] != mw[None, :]] < 2.0 * lmp.extract_variable("h0")).any()
+        lmp.command("run 0")
+        f0 = _forces(lmp)
+        lmp.command("run 100")
+        res[exclude] = (f0, _forces(lmp))
+    assert np.array_equal(res["fluid"][0], res["all"][0])
+    assert np.array_equal(res["fluid"][1], res["all"][1])
+
+
 def _cells(out: Path) -> np.ndarray:
     return np.loadtxt(out / "final_cells.txt", comments="#")
 
