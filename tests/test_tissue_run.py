@@ -59,30 +59,40 @@ def test_one_cell_tissue_equals_the_single_cell(tmp_path: Path, lmp_factory) -> 
     assert res["yes"][2] == pytest.approx(res["no"][2], rel=1e-12)     # h
 
 
+def _within_of_another_cell(lmp, itype: int, jtype: int) -> bool:
+    """Whether an atom of type itype lies within 2 h0 of an atom of type jtype of another cell."""
+    x = np.asarray(lmp.numpy.extract_atom("x"))[:, :2]
+    mol = np.asarray(lmp.numpy.extract_atom("molecule")).ravel()
+    typ = np.asarray(lmp.numpy.extract_atom("type")).ravel()
+    a, b = typ == itype, typ == jtype
+    d = np.linalg.norm(x[a][:, None, :] - x[b][None, :, :], axis=2)
+    return bool((d[mol[a][:, None] != mol[b][None, :]] < 2.0 * lmp.extract_variable("h0")).any())
+
+
+def _forces_with(lmp_factory, data: Path, commands: list[str], check=None) -> tuple[np.ndarray, np.ndarray]:
+    """The fresh state's forces at the start and after 100 steps of a tissue, with extra commands
+    after its set-up (``check(lmp)`` asserted there, before the run)."""
+    lmp = lmp_factory()
+    for c in _state_commands(data, "yes") + commands:
+        lmp.command(c)
+    if check is not None:
+        assert check(lmp)
+    lmp.command("run 0")
+    f0 = _forces(lmp)
+    lmp.command("run 100")
+    return f0, _forces(lmp)
+
+
 def test_fluid_pairs_of_two_cells_never_interact(tissue7: Path, lmp_factory) -> None:
     """The decks leave the fluid pairs of two cells out of the neighbour list (and sph/cellfluid then
     skips its per-pair molecule test); without that exclusion the list holds such pairs within the
     kernel's support, and the pair style must skip them itself: the same forces, bit for bit."""
-    res = {}
-    for exclude in ("yes", "no"):
-        lmp = lmp_factory()
-        for c in _state_commands(tissue7, "yes"):
-            lmp.command(c)
-        if exclude == "no":
-            lmp.command("neigh_modify exclude none")
-            # the test can fail: fluid atoms of two cells lie within 2 h of each other
-            x = np.asarray(lmp.numpy.extract_atom("x"))[:, :2]
-            mol = np.asarray(lmp.numpy.extract_atom("molecule")).ravel()
-            fl = np.asarray(lmp.numpy.extract_atom("type")).ravel() == 1
-            xf, mf = x[fl], mol[fl]
-            d = np.linalg.norm(xf[:, None, :] - xf[None, :, :], axis=2)
-            assert (d[mf[:, None] != mf[None, :]] < 2.0 * lmp.extract_variable("h0")).any()
-        lmp.command("run 0")
-        f0 = _forces(lmp)
-        lmp.command("run 100")
-        res[exclude] = (f0, _forces(lmp))
-    assert np.array_equal(res["yes"][0], res["no"][0])
-    assert np.array_equal(res["yes"][1], res["no"][1])
+    excluded = _forces_with(lmp_factory, tissue7, [])
+    # the test can fail: fluid atoms of two cells lie within 2 h of each other
+    listed = _forces_with(lmp_factory, tissue7, ["neigh_modify exclude none"],
+                          lambda lmp: _within_of_another_cell(lmp, 1, 1))
+    assert np.array_equal(excluded[0], listed[0])
+    assert np.array_equal(excluded[1], listed[1])
 
 
 def test_fluid_wall_pairs_of_two_cells_never_interact(tissue7: Path, lmp_factory) -> None:
@@ -90,28 +100,12 @@ def test_fluid_wall_pairs_of_two_cells_never_interact(tissue7: Path, lmp_factory
     walls of two cells must repel each other, so those pairs stay in the list), sorted past the pairs
     that interact and never visited.  Leaving every pair of two cells out of the list (the 7 cells
     start apart, so no two walls touch yet) must give the same forces, bit for bit."""
-    res = {}
-    for exclude in ("fluid", "all"):
-        lmp = lmp_factory()
-        for c in _state_commands(tissue7, "yes"):
-            lmp.command(c)
-        if exclude == "all":
-            lmp.command("neigh_modify exclude none")
-            lmp.command("neigh_modify exclude molecule/inter all")
-        else:
-            # the test can fail: fluid atoms lie within the fluid-wall cut-off 2 h0 of another cell's wall
-            x = np.asarray(lmp.numpy.extract_atom("x"))[:, :2]
-            mol = np.asarray(lmp.numpy.extract_atom("molecule")).ravel()
-            typ = np.asarray(lmp.numpy.extract_atom("type")).ravel()
-            xf, mf, xw, mw = x[typ == 1], mol[typ == 1], x[typ == 2], mol[typ == 2]
-            d = np.linalg.norm(xf[:, None, :] - xw[None, :, :], axis=2)
-            assert (d[mf[:, None] != mw[None, :]] < 2.0 * lmp.extract_variable("h0")).any()
-        lmp.command("run 0")
-        f0 = _forces(lmp)
-        lmp.command("run 100")
-        res[exclude] = (f0, _forces(lmp))
-    assert np.array_equal(res["fluid"][0], res["all"][0])
-    assert np.array_equal(res["fluid"][1], res["all"][1])
+    # the test can fail: fluid atoms lie within the fluid-wall cut-off 2 h0 of another cell's wall
+    listed = _forces_with(lmp_factory, tissue7, [], lambda lmp: _within_of_another_cell(lmp, 1, 2))
+    excluded = _forces_with(lmp_factory, tissue7, ["neigh_modify exclude none",
+                                                   "neigh_modify exclude molecule/inter all"])
+    assert np.array_equal(listed[0], excluded[0])
+    assert np.array_equal(listed[1], excluded[1])
 
 
 def _cells(out: Path) -> np.ndarray:
