@@ -139,14 +139,14 @@ inline bool segment_force(double *const *x, int w, int p, int o, double f0, doub
   const double dsq = dx * dx + dy * dy + dz * dz;
   if (dsq >= reach * reach || dsq == 0.0) return false;
   const double asq = a * a;
-  if (!(dsq <= asq) && !(att && dsq < ca * ca)) return false;
-  // the contact law over d, and its energy U(d) = integral_d^ca F (repulsion or attraction by selects,
-  // not branches: which one applies is again a data pattern)
+  const bool repel = dsq <= asq;
+  if (!repel && !(att && dsq < ca * ca)) return false;
+  // the contact law over d, and its energy U(d) = integral_d^ca F (repulsion or attraction written as
+  // selects: which one applies is again a data pattern)
   const double dinv2 = 1.0 / dsq;
   const double q2 = asq * dinv2;
   const double q4 = q2 * q2;
   const double ph = phi_q4(q4);    // phi(a, d)
-  const bool repel = dsq <= asq;
   const double ur = f0 * (0.125 - ph) + (att ? f0a * (wellcut - 0.125) : 0.0), ua = f0a * (wellcut - ph);
   const double fd = (repel ? f0 : f0a) * (q4 * q4 - q4) * dinv2;    // F/d
   const double u = repel ? ur : ua;                                  // U

@@ -73,7 +73,6 @@ PairSPHCellfluid::PairSPHCellfluid(LAMMPS *lmp) : Pair(lmp)
   dt_warned = 0.0;
   permol = 0;
   nmol = 0;
-  mol_scanned = -1;
   sorted_build = -1;
   mol_clean = 0;
   hmol = zmol = nullptr;
@@ -145,7 +144,7 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
   grow_peratom();
   if (neighbor->ncalls != sorted_build) sort_neighbours();
   // the pair loop specialised on what varies by run or step, not by pair
-  if (permol && list_within_molecules()) {    // CELLS = 2: every listed pair within one molecule
+  if (permol && mol_clean) {    // CELLS = 2: every listed pair within one molecule
     if (evflag) moment_flag ? eval<2, 1, 1>() : eval<2, 1, 0>();
     else moment_flag ? eval<2, 0, 1>() : eval<2, 0, 0>();
   } else if (permol) {
@@ -173,12 +172,17 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
    learns only in a small system that repeats it every step (one cell of a
    few hundred atoms); in a tissue it missed about one pair in three.
    A permutation of each atom's list, harmless to any other reader of it.
+   'permolecule yes': the same pass notes whether the list holds any pair of
+   two molecules (mol_clean; the decks exclude the fluid's pairs of two cells
+   from the list, so the pair loop can skip its per-pair molecule test:
+   about 6 % of a 37-cell tissue's step)
 ------------------------------------------------------------------------- */
 
 void PairSPHCellfluid::sort_neighbours()
 {
   double **x = atom->x;
   const tagint *molecule = permol ? atom->molecule : nullptr;
+  int clean = 1;
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     int *jlist = list->firstneigh[i];
@@ -189,37 +193,13 @@ void PairSPHCellfluid::sort_neighbours()
       const int jfull = jlist[jj];
       const int j = jfull & NEIGHMASK;
       const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1];
-      const double k = (molecule && molecule[j] != molecule[i]) ? HUGE_VAL : dx * dx + dy * dy;
-      Cellsph::insert_by_key(jlist, key, jj, jfull, k);
+      const bool other = molecule && molecule[j] != molecule[i];
+      clean = clean && !other;
+      Cellsph::insert_by_key(jlist, key, jj, jfull, other ? HUGE_VAL : dx * dx + dy * dy);
     }
   }
   sorted_build = neighbor->ncalls;
-}
-
-/* ----------------------------------------------------------------------
-   'permolecule yes': whether this neighbour build's list holds only pairs
-   of one molecule, scanned once per build (the decks exclude the fluid's
-   pairs of two cells from the list, so the pair loop can skip its
-   per-pair molecule test: about 6 % of a 37-cell tissue's step)
-------------------------------------------------------------------------- */
-
-int PairSPHCellfluid::list_within_molecules()
-{
-  if (neighbor->ncalls == mol_scanned) return mol_clean;
-  const tagint *molecule = atom->molecule;
-  int clean = 1;
-  for (int ii = 0; ii < list->inum && clean; ii++) {
-    const int i = list->ilist[ii];
-    const int *jlist = list->firstneigh[i];
-    for (int jj = 0; jj < list->numneigh[i]; jj++)
-      if (molecule[jlist[jj] & NEIGHMASK] != molecule[i]) {
-        clean = 0;
-        break;
-      }
-  }
-  mol_scanned = neighbor->ncalls;
   mol_clean = clean;
-  return clean;
 }
 
 /* ----------------------------------------------------------------------
@@ -553,8 +533,7 @@ void PairSPHCellfluid::init_style()
   if (!force->newton_pair && comm->me == 0)
     error->warning(FLERR, "Pair sph/cellfluid is faster with newton_pair on");
   neighbor->add_request(this);
-  mol_scanned = -1;    // a new run may bring new molecule IDs with the same build count
-  sorted_build = -1;
+  sorted_build = -1;    // a new run may bring new molecule IDs with the same build count
   if (permol) size_cells();
   check_timestep();
   set_hcut();

@@ -74,13 +74,11 @@ class PairSPHCellfluid : public Pair {
   double **cellc;        // per molecule and step: 1/Z, 1/h, (2h)^2, the (1/r) dW/dr prefactor
   int cell_of(tagint m) const { return (m >= 1 && m <= nmol) ? (int) m : 0; }
   void size_cells();
-  // the neighbour build (Neighbor::ncalls) whose list was scanned for pairs of two molecules, and
-  // whether it held none (then the pair loop needs no molecule test: 'neigh_modify exclude molecule/inter')
-  bigint mol_scanned;
-  int mol_clean;
-  int list_within_molecules();
-  // the neighbour build whose lists sort_neighbours() put in order of distance
+  // the neighbour build (Neighbor::ncalls) whose list sort_neighbours() put in order of distance, and
+  // whether that list held no pair of two molecules (then the pair loop needs no molecule test:
+  // 'neigh_modify exclude molecule/inter')
   bigint sorted_build;
+  int mol_clean;
   std::vector<double> sortkey;    // its scratch: one atom's keys (grown to the longest list, not per step)
   void sort_neighbours();
   template <int CELLS, int EVFLAG, int MOMENT> void eval();
