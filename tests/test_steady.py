@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from cellsph.runs.steady import Criterion, Series, drift, first_steady, parse_check, read_steady
+from cellsph.model.params import steady_from
 from helpers import INPUTS, run_lmp, run_state
 
 # the decks' sampling: a sample every 2000 steps, 100 samples in the fit (198 000 steps)
@@ -90,6 +91,11 @@ def test_criterion_defaults_are_the_decks() -> None:
     assert (Criterion.from_params({"nw": "40"}, stage=1).check) == 500
     assert Criterion.from_params({"dt": "5e-10"}, stage=1).check == 4000
     assert Criterion.from_params({"tol": "1e-2", "baseline": 7}).tol == 1e-2
+    # a stage-2 deck: no stop before a full baseline after the 0.4 ms mass ramp
+    # (2e-9 s at X/X0 = 0.6, n_w = 100: check 1000, rampsteps 200 000)
+    c2 = Criterion.from_params(stage=2, xfrac=0.6)
+    assert (c2.tol, c2.check, c2.minsteps) == (1e-3, 1000, 200000 + 99 * 1000)
+    assert Criterion.from_params({"ramptime": "1e-5"}, stage=2, xfrac=0.6).minsteps == 5000 + 99 * 1000
 
 
 def test_parse_check_reads_both_line_formats() -> None:
@@ -109,25 +115,30 @@ BOX = ["units si", "dimension 2", "boundary f f p", "atom_style atomic", "region
 NOISE = "(2*(sin({s}*12.9898)*43758.5453-floor(sin({s}*12.9898)*43758.5453))-1)"
 
 
-def test_deck_variables_decide_as_the_reference(tmp_path: Path) -> None:
+@pytest.mark.parametrize("ramp, first", [("no", 150), ("yes", 300 + 19 * 5)])
+def test_deck_variables_decide_as_the_reference(tmp_path: Path, ramp: str, first: int) -> None:
     """inputs/steady.lmp on a relaxing series with noise: its bounds and decision at every check
-    equal the Python reference's from the same samples."""
-    var = {"check": 5, "baseline": 20, "tol": 2e-3, "steadyk": 3, "vtol": 0.1, "minsteps": 150}
+    equal the Python reference's from the same samples; behind a mass ramp (300 steps) no stop
+    before a full baseline after its end."""
+    var = {"check": 5, "baseline": 20, "tol": 2e-3, "steadyk": 3, "vtol": 0.1, "minsteps": 150,
+           "ramp": ramp, "rampsteps": 300}
     body = BOX + [f"variable {k} index {v}" for k, v in var.items()] + [
         f"variable steadyM equal 2e-9*(1+0.05*exp(-step/60)+3e-5*{NOISE.format(s='step')})",
         f"variable steadyA equal 3e-8*(1-0.02*exp(-step/40)+1e-4*{NOISE.format(s='(step+7)')})",
+        f"variable steadyE equal 1.5*(1+0.03*exp(-step/100)+2e-4*{NOISE.format(s='(step+3)')})",
         "variable vrms equal 0.5*(step<200)+0.01",
         f"include {INPUTS / 'steady.lmp'}",
         "fix p all print 5 \"S $(step) $(v_steadyM:%.17g) $(v_steadyA:%.17g) $(v_vrms:%.17g) $(v_dM:%.17g) "
-        "$(v_dA:%.17g) $(v_driftM:%.17g) $(v_seM:%.17g) $(v_bn) $(v_steady)\"",
+        "$(v_dA:%.17g) $(v_driftM:%.17g) $(v_seM:%.17g) $(v_bn) $(v_steady) $(v_steadyE:%.17g) $(v_dE:%.17g)\"",
         "run 700"]
     deck = tmp_path / "s.lmp"
     deck.write_text("\n".join(body) + "\n")
     rows = [[float(t) for t in l.split()[1:]] for l in run_lmp(deck).stdout.splitlines() if l.startswith("S ")]
-    crit = Criterion(tol=2e-3, k=3, baseline=20, vtol=0.1, minsteps=150, check=5)
+    crit = Criterion(tol=2e-3, k=3, baseline=20, vtol=0.1, minsteps=first, check=5)
+    assert crit.minsteps == steady_from({k: str(v) for k, v in var.items()}, stage=2)
     a = np.array(rows)
-    steps, m, ar, v = a[:, 0], a[:, 1], a[:, 2], a[:, 3]
-    decisions = []
+    steps, m, ar, v, el = a[:, 0], a[:, 1], a[:, 2], a[:, 3], a[:, 10]
+    decisions, without_el = [], []
     for i in range(len(a)):
         j = i + 1
         dm, da = crit.bounds(steps[:j], m[:j], ar[:j])
@@ -137,13 +148,20 @@ def test_deck_variables_decide_as_the_reference(tmp_path: Path) -> None:
             assert a[i, 5] == pytest.approx(da.bound, rel=1e-9)
             assert a[i, 6] == pytest.approx(dm.drift, rel=1e-9, abs=1e-15)
             assert a[i, 7] == pytest.approx(dm.se, rel=1e-9, abs=1e-15)
-        ref = crit.steady(steps[:j], m[:j], ar[:j], v[i])
+            assert a[i, 11] == pytest.approx(drift(steps[:j][-20:], el[:j][-20:], 3).bound, rel=1e-9)
+        ref = crit.steady(steps[:j], m[:j], ar[:j], v[i], el[:j])
         assert bool(a[i, 9]) == ref, f"step {steps[i]}"
         decisions.append(ref)
+        without_el.append(crit.steady(steps[:j], m[:j], ar[:j], v[i]))
     # the series passes through both answers, so the comparison means something
     assert any(decisions) and not all(decisions)
     # the speed holds it to step 200, the drift bound beyond: both parts of the decision are compared
-    assert steps[decisions.index(True)] > 200 + 10 * crit.check
+    # (behind the ramp, the ramp's end decides: the series is steady enough before it)
+    stop = steps[decisions.index(True)]
+    assert stop > 200 + 10 * crit.check
+    assert (stop == first) == (ramp == "yes")
+    # the elongation, which relaxes last, holds the stop back where no ramp does
+    assert (steps[without_el.index(True)] < stop) == (ramp == "no")
 
 
 def test_real_run_steady_lines_replay_to_the_same_bounds(tmp_path: Path) -> None:

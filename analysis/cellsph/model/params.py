@@ -162,6 +162,17 @@ def deck_dt(variables: Mapping[str, str], stage: int = 0, xfrac: float | None = 
     return float(param("dt"))
 
 
+def steady_from(variables: Mapping[str, str], stage: int = 0, xfrac: float | None = None) -> int:
+    """The first step at which such a run may stop steady (``v_steadyfrom`` of inputs/steady.lmp):
+    ``minsteps``, and behind a stage-2 deck's mass ramp a full baseline after the ramp's end,
+    max(minsteps, rampsteps + (baseline - 1) check)."""
+    first = run_steps("minsteps", variables, stage, xfrac)
+    if int(float(variables.get("stage", stage))) != 2 or str(variables.get("ramp", "yes")) != "yes":
+        return first
+    span = (int(_value("baseline", variables)) - 1) * run_steps("check", variables, stage, xfrac)
+    return max(first, run_steps("rampsteps", variables, stage, xfrac) + span)
+
+
 def run_steps(name: str, variables: Mapping[str, str], stage: int = 0, xfrac: float | None = None) -> int:
     """``maxsteps``, ``minsteps``, ``check`` or ``rampsteps`` of such a run: the ``-var`` value, else its
     model time (``maxtime``, ``mintime``, ``checktime``, ``ramptime``) over the run's time step, rounded as

@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Mapping, TextIO
 
 from .. import REPO_ROOT, mpistack
-from ..model.params import deck_path, deck_stage, deck_xfrac, param, run_steps
+from ..model.params import deck_path, deck_stage, deck_xfrac, param, run_steps, steady_from
 from .steady import parse_check
 
 RESTART_FILES = ("restart.a", "restart.b")
@@ -154,7 +154,7 @@ class SteadyProgress:
     On a terminal it is a tqdm bar over the run's guard (``maxsteps``); otherwise one plain line
     every ``interval`` seconds at most, so that logs are not flooded.  The time left to the steady
     state extrapolates the recent log-linear decay of the largest criterion ratio
-    (dM/M / tol, dA/A / tol, vrms / vtol); the guard bounds it."""
+    (dM/M / tol, dA/A / tol, dE/E / tol, vrms / vtol); the guard bounds it."""
 
     def __init__(self, outdir: Path, label: str, variables: Mapping[str, str], stream: TextIO | None = None,
                  position: int = 0, interval: float = 60.0, poll: float = 0.5, stage: int = 0,
@@ -162,7 +162,7 @@ class SteadyProgress:
         self.path = outdir / "steady.txt"
         self.label = label
         self.maxsteps = run_steps("maxsteps", variables, stage, xfrac)
-        self.minsteps = run_steps("minsteps", variables, stage, xfrac)
+        self.minsteps = steady_from(variables, stage, xfrac)
         self.tol = float(variables.get("tol", param("tol")))
         self.vtol = float(variables.get("vtol", param("vtol")))
         self.stream = stream if stream is not None else sys.stderr
@@ -176,7 +176,7 @@ class SteadyProgress:
 
     def ratio(self, rec: dict[str, float]) -> float:
         """How far a sample is from steady: 1 at the thresholds, below 1 when met."""
-        return max(rec["dM"] / self.tol, rec["dA"] / self.tol, rec["vrms"] / self.vtol)
+        return max(rec["dM"] / self.tol, rec["dA"] / self.tol, rec.get("dE/E", 0.0) / self.tol, rec["vrms"] / self.vtol)
 
     def estimate(self) -> tuple[float | None, float | None]:
         """(seconds to the steady state or None if not yet falling, seconds to the guard or None)."""

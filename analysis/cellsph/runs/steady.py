@@ -1,6 +1,6 @@
 """The steady-state criterion of the state decks (``inputs/steady.lmp``), in Python.
 
-The decks sample the fluid mass M and the area A every ``check`` steps and keep the last
+The decks sample the fluid mass M, the area A and the elongation EL every ``check`` steps and keep the last
 ``baseline`` samples (``fix cell/history``).  For each sampled quantity y the least-squares line
 y = a + b t against the step t gives
 
@@ -8,9 +8,11 @@ y = a + b t against the step t gives
 * its standard error from the residual scatter, SE = s (t_max - t_min) / sqrt(Sxx), with
   s^2 = sum of squared residuals / (n - 2) and Sxx = sum (t - mean t)^2.
 
-A state is steady when, with the baseline full, (|D| + k SE) / |mean y| < ``tol`` for M and for A,
-the r.m.s. speed is below ``vtol`` and at least ``minsteps`` steps have run (docs/decks.md, 'Steady
-state and the guard', derives the thresholds).  This module is the reference the deck is tested
+A state is steady when, with the baseline full, (|D| + k SE) / |mean y| < ``tol`` for M, A and the
+elongation EL (decks before 2026-12-24: M and A),
+the r.m.s. speed is below ``vtol`` and at least ``minsteps`` steps have run (behind a stage-2 deck's
+mass ramp: a full baseline after the ramp's end; docs/decks.md, 'Steady state and the guard', derives
+the thresholds).  This module is the reference the deck is tested
 against (tests/test_steady.py) and replays the criterion over the logs of finished runs
 (:func:`replay`, ``scripts/steady_criterion.py``).
 """
@@ -24,7 +26,7 @@ from typing import Iterable, Mapping, Sequence
 
 import numpy as np
 
-from ..model.params import param, run_steps
+from ..model.params import param, run_steps, steady_from
 
 
 @dataclass(frozen=True)
@@ -69,7 +71,7 @@ class Criterion:
     k: float            #: standard errors added to the drift
     baseline: int       #: samples in the fit; no steady state before it is full
     vtol: float         #: r.m.s. speed (m/s)
-    minsteps: int       #: no steady state before this step
+    minsteps: int       #: no steady state before this step (behind a mass ramp: a baseline after its end)
     check: int          #: steps between samples
 
     @classmethod
@@ -85,18 +87,22 @@ class Criterion:
 
         svars = {k: str(v) for k, v in o.items()}
         return cls(tol=get("tol"), k=get("steadyk"), baseline=int(get("baseline")), vtol=get("vtol"),
-                   minsteps=run_steps("minsteps", svars, stage, xfrac), check=run_steps("check", svars, stage, xfrac))
+                   minsteps=steady_from(svars, stage, xfrac), check=run_steps("check", svars, stage, xfrac))
 
     def bounds(self, steps: Sequence[float], mass: Sequence[float], area: Sequence[float]) -> tuple[Drift, Drift]:
         """(:class:`Drift` of the mass, of the area) over the newest ``baseline`` samples."""
         s = slice(-self.baseline, None)
         return (drift(steps[s], mass[s], self.k), drift(steps[s], area[s], self.k))
 
-    def steady(self, steps: Sequence[float], mass: Sequence[float], area: Sequence[float], vrms: float) -> bool:
-        """The deck's ``v_steady`` at the newest sample, given the samples so far (oldest first)."""
+    def steady(self, steps: Sequence[float], mass: Sequence[float], area: Sequence[float], vrms: float,
+               elong: Sequence[float] | None = None) -> bool:
+        """The deck's ``v_steady`` at the newest sample, given the samples so far (oldest first);
+        ``elong``, the elongation's samples (None: the criterion of older decks, on M and A alone)."""
         if len(steps) < self.baseline or steps[-1] < self.minsteps or not vrms < self.vtol:
             return False
         dm, da = self.bounds(steps, mass, area)
+        if elong is not None and not drift(steps[-self.baseline:], elong[-self.baseline:], self.k).bound < self.tol:
+            return False
         return dm.bound < self.tol and da.bound < self.tol
 
 
@@ -110,13 +116,15 @@ class Series:
     area: np.ndarray
     vrms: np.ndarray
     source: str = ""    #: where they were read from
+    elong: np.ndarray | None = None    #: the elongation's samples (None: a deck that did not sample it)
 
 
 def first_steady(series: Series, crit: Criterion) -> int | None:
     """Index of the first sample at which ``crit`` stops the run (None: never)."""
     for i in range(len(series.steps)):
         j = i + 1
-        if crit.steady(series.steps[:j], series.mass[:j], series.area[:j], float(series.vrms[i])):
+        el = None if series.elong is None else series.elong[:j]
+        if crit.steady(series.steps[:j], series.mass[:j], series.area[:j], float(series.vrms[i]), el):
             return i
     return None
 
@@ -125,7 +133,8 @@ def first_steady(series: Series, crit: Criterion) -> int | None:
 
 def parse_check(line: str) -> dict[str, float] | None:
     """The numbers of one ``steady-state check:`` line of steady.txt: step, dM, dA, vrms and, from
-    decks with this criterion, n, M, A, driftM, seM, driftA, seA (None: not such a line)."""
+    decks with this criterion, n, M, A, driftM, seM, driftA, seA and (since 2026-12-24) E, dE/E, driftE,
+    seE of the elongation (None: not such a line)."""
     tok = line.split()
     if len(tok) < 10 or tok[0] != "steady-state" or tok[1] != "check:":
         return None
@@ -150,8 +159,9 @@ def series_from_steady(path: Path) -> Series | None:
     recs = read_steady(path)
     if not recs or "M" not in recs[0]:
         return None
+    elong = np.array([r["E"] for r in recs]) if all("E" in r for r in recs) else None
     return Series(np.array([r["step"] for r in recs], dtype=float), np.array([r["M"] for r in recs]),
-                  np.array([r["A"] for r in recs]), np.array([r["vrms"] for r in recs]), str(path))
+                  np.array([r["A"] for r in recs]), np.array([r["vrms"] for r in recs]), str(path), elong)
 
 
 def series_from_log(path: Path) -> Series:
