@@ -139,14 +139,15 @@ def test_time_step_past_the_stability_limit_is_warned_at_setup(tmp_path, dt, war
 
 
 @pytest.mark.parametrize("state,nw,extra,dt,steps", [
-    ("turgor_150", 40, {}, 4e-9, 1500), ("moisture_080", 40, {}, 2e-9, 3000),
+    ("turgor_150", 40, {}, 4e-9, 1500), ("moisture_080", 40, {}, 4e-9, 1500),
     ("moisture_080", 40, {"start": "cold"}, 1e-9, 6000), ("turgor_150", 160, {}, 2.45574811421e-09, 2443),
-    ("moisture_020", 100, {}, 1.7570141733e-09, 3415)])
+    ("moisture_080", 100, {}, 3.51402834661e-09, 1707), ("moisture_020", 100, {}, 1.7570141733e-09, 3415)])
 def test_guard_is_a_model_time_over_the_decks_step(tmp_path, state: str, nw: int, extra: dict, dt: float,
                                                      steps: int) -> None:
     """maxtime 6 us: 1500 steps of a stage-1 deck at n_w = 40 (dtstage1 auto: dtstage1max = 4e-9 s), 2443 at
-    n_w = 160 (0.24 h0/c = 2.456e-9 s); 3000 of a flaccid stage-2 deck at n_w = 40 (dtstage2 auto: dtstage2max),
-    3415 of X/X0 = 0.2 at n_w = 100 (0.24 h0 sqrt(0.2)/c = 1.757e-9 s), 6000 of a stage-2 deck started cold
+    n_w = 160 (0.24 h0/c = 2.456e-9 s); 1500 of a flaccid stage-2 deck at n_w = 40 (dtstage2 auto: dtstage2max
+    = 4e-9 s), 1707 and 3415 of X/X0 = 0.8 and 0.2 at n_w = 100 (0.24 h0 sqrt(X/X0)/c = 3.514e-9 and
+    1.757e-9 s), 6000 of a stage-2 deck started cold
     (1e-9 s); the Python rule (cellsph.model.params.deck_dt, run_steps) gives the same step and counts, and
     the checks come every 2 us."""
     from cellsph.model.params import deck_dt, deck_stage, deck_xfrac, run_steps
@@ -281,7 +282,7 @@ def test_stage2_starts_from_the_flaccid_cell(tmp_path) -> None:
     assert r.max() == pytest.approx(75e-6 - 1.0 * x0, abs=0.02 * x0)    # the outermost ring (jitter 0.01 x0)
     assert hot["mass"] == pytest.approx(s**2 * cold["mass"], rel=1e-11)
     c = math.sqrt(7 * 20e6 / 1000.0)
-    dt = min(2e-9, 0.24 * 1.3 * x0 * math.sqrt(0.6) / c)
+    dt = min(4e-9, 0.24 * 1.3 * x0 * math.sqrt(0.6) / c)
     assert float(_logged(hot["outdir"], "timestep").split()[1]) == pytest.approx(dt, rel=1e-11)
     assert float(_logged(hot["outdir"], "timestep").split()[1]) == deck_dt({"nw": "40"}, 2, 0.6)
     assert float(_logged(cold["outdir"], "timestep").split()[1]) == 1e-9 == deck_dt({"nw": "40", "start": "cold"}, 2, 0.6)

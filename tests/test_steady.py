@@ -92,10 +92,10 @@ def test_criterion_defaults_are_the_decks() -> None:
     assert Criterion.from_params({"dt": "5e-10"}, stage=1).check == 4000
     assert Criterion.from_params({"tol": "1e-2", "baseline": 7}).tol == 1e-2
     # a stage-2 deck: no stop before a full baseline after the 0.4 ms mass ramp
-    # (2e-9 s at X/X0 = 0.6, n_w = 100: check 1000, rampsteps 200 000)
+    # (3.043e-9 s at X/X0 = 0.6, n_w = 100: check 657, rampsteps 131 439)
     c2 = Criterion.from_params(stage=2, xfrac=0.6)
-    assert (c2.tol, c2.check, c2.minsteps) == (1e-3, 1000, 200000 + 99 * 1000)
-    assert Criterion.from_params({"ramptime": "1e-5"}, stage=2, xfrac=0.6).minsteps == 5000 + 99 * 1000
+    assert (c2.tol, c2.check, c2.minsteps) == (1e-3, 657, 131439 + 99 * 657)
+    assert Criterion.from_params({"ramptime": "1e-5", "dt": "2e-9"}, stage=2).minsteps == 5000 + 99 * 1000
 
 
 def test_parse_check_reads_both_line_formats() -> None:
