@@ -70,6 +70,23 @@ def test_a_bar_on_a_terminal(tmp_path) -> None:
     assert "fresh" in out.getvalue() and "2.00k/10.0k" in out.getvalue() and "dM/M 1.0e-03" in out.getvalue()
 
 
+def test_the_elongation_counts_where_the_deck_samples_it(tmp_path) -> None:
+    """A check line with the elongation's bound: the ratio is the largest of the four, and the line shows it;
+    stage 2 waits for a full baseline after the ramp (rampsteps + (baseline - 1) check)."""
+    line = _line(2000, 1e-5, 2e-5, 1e-3).rstrip("\n") + (" n 100 M 1.0e-09 A 1.0e-08 driftM 0 seM 0 driftA 0 seA 0 "
+                                                         "E 1.2e+00 dE/E 3.000e-03 driftE 0 seE 0\n")
+    (tmp_path / "steady.txt").write_text(line)
+    p = SteadyProgress(tmp_path, "moisture_060", {"tol": "1e-3", "vtol": "2e-2", "dt": "2e-9"}, stage=2)
+    p._read()
+    assert p._samples[-1][2] == pytest.approx(3.0)            # dE/E / tol, above dM/M / tol and vrms / vtol
+    assert "dE/E 3.0e-03" in p.text()
+    assert p.minsteps == 200000 + 99 * 1000                   # 0.4 ms ramp and 100 samples at 2e-9 s
+    (tmp_path / "steady.txt").write_text(_line(2000, 1e-5, 2e-5, 1e-3))
+    q = SteadyProgress(tmp_path, "fresh", {"tol": "1e-3", "vtol": "2e-2"})
+    q._read()
+    assert q._samples[-1][2] == pytest.approx(0.05) and "dE/E" not in q.text()    # an older deck's line
+
+
 def test_trim_keeps_what_precedes_the_restart(tmp_path) -> None:
     frame = "ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n1\nITEM: ATOMS id x\n1 0.0\n"
     (tmp_path / "dump.lammpstrj").write_text("".join(frame.format(s) for s in (0, 1000, 2000, 3000)))

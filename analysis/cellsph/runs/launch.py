@@ -147,6 +147,11 @@ def _steady_fields(line: str) -> dict[str, float] | None:
     return parse_check(line)
 
 
+def _elong(rec: dict[str, float]) -> str:
+    """' dE/E x' for a check line of a deck that samples the elongation, else ''."""
+    return f" dE/E {rec['dE/E']:.1e}" if "dE/E" in rec else ""
+
+
 class SteadyProgress:
     """Live progress of one run from its ``steady.txt``: the step, the distance to the steady-state
     criterion and an estimate of the time left.
@@ -211,8 +216,8 @@ class SteadyProgress:
         left = (f"~{_duration(to_steady)} to steady" if to_steady is not None else "steady time unknown")
         if to_guard is not None:
             left += f", guard in {_duration(to_guard)}"
-        return (f"{self.label}: step {rec['step']}/{self.maxsteps}  dM/M {rec['dM']:.1e} dA/A {rec['dA']:.1e} "
-                f"(tol {self.tol:.0e})  vrms {rec['vrms']:.1e} m/s (tol {self.vtol:.0e})  {left}")
+        return (f"{self.label}: step {rec['step']}/{self.maxsteps}  dM/M {rec['dM']:.1e} dA/A {rec['dA']:.1e}"
+                + _elong(rec) + f" (tol {self.tol:.0e})  vrms {rec['vrms']:.1e} m/s (tol {self.vtol:.0e})  {left}")
 
     def _read(self) -> None:
         try:
@@ -240,7 +245,7 @@ class SteadyProgress:
                 self._bar.n = self._samples[-1][1]
                 to_steady, _ = self.estimate()
                 rec = self._rec
-                self._bar.set_postfix_str(f"dM/M {rec['dM']:.1e} dA/A {rec['dA']:.1e} vrms {rec['vrms']:.1e}"
+                self._bar.set_postfix_str(f"dM/M {rec['dM']:.1e} dA/A {rec['dA']:.1e}{_elong(rec)} vrms {rec['vrms']:.1e}"
                                           + (f" ~{_duration(to_steady)} to steady" if to_steady is not None else ""),
                                           refresh=True)
         elif not final and time.monotonic() - self._last_line >= self.interval and self._samples:
