@@ -72,13 +72,14 @@ def test_fresh_deck_two_ranks(tmp_path) -> None:
 
 
 def test_stage2_deck_holds_the_target_mass(tmp_path) -> None:
-    f = run_state(tmp_path, "moisture_060", rampsteps=2000, maxsteps=3000)
-    assert f["step"] == 3000
+    # 4 us of ramp and 2 us of hold at the deck's 4e-9 s (n_w = 40)
+    f = run_state(tmp_path, "moisture_060", rampsteps=1000, maxsteps=1500)
+    assert f["step"] == 1500
     assert f["mass"] == pytest.approx(0.6 * M0, rel=1e-9)
     g = measure_dump(f["outdir"] / "final.lammpstrj", DATA40, quiet=True)[-1]
     assert g["n_outside"] == 0 and g["n_self_intersections"] == 0
-    # the flaccid start (the default): the fast ramp has put the fluid under tension (-6.2 kPa with MPICH),
-    # calmly (r.m.s. speed 0.017 m/s), before the wall follows it
+    # the flaccid start (the default): the fast ramp has put the fluid under tension (-15.4 kPa with MPICH
+    # on 1 rank), calmly (r.m.s. speed 0.029 m/s), before the wall follows it
     assert -20e3 < f["Pmean"] < -1e3 and f["vrms"] < 0.05
 
 
