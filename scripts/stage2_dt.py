@@ -10,10 +10,11 @@ against the 1e-9 s run's and whether they are within the stage-2 tolerances of
 run to the same 1 ms guard (model time) at every step, so each pair compares the same model time.
 Existing runs (a ``states.csv``) are reused; ``--no-run`` only writes the page.
 
-``--steps N:LIST`` gives resolution N its own steps (repeatable).
+``--steps N:LIST`` and ``--states N:LIST`` give resolution N its own steps and states (repeatable); a
+resolution without a shipped cell gets one built under ``<out>/nw<N>`` (``cellsph-build-cell --jitter 0.01``).
 
 Usage: .venv/bin/python scripts/stage2_dt.py [--nw 40,100] [--steps [N:]2e-9,3e-9,4e-9,auto ...]
-[--states moisture_080,moisture_060,moisture_040,moisture_020] [--out runs/stage2_dt] [--no-run]
+[--states [N:]moisture_080,moisture_060,moisture_040,moisture_020 ...] [--out runs/stage2_dt] [--no-run]
 [-o docs/results/stage2_dt.md]
 """
 
@@ -33,11 +34,26 @@ REPO = Path(__file__).resolve().parents[1]
 REFERENCE = "1e-9"
 
 
-def run(out: Path, nw: int, step: str, states: str) -> None:
+def data_file(base: Path, nw: int) -> Path | None:
+    """The cell of resolution nw: the shipped one, else one built (as the shipped ones are) under base."""
+    shipped = REPO / "inputs" / "data" / f"cell_nw{nw}.data"
+    if shipped.is_file():
+        return None
+    data = base / f"cell_nw{nw}.data"
+    if not data.is_file():
+        base.mkdir(parents=True, exist_ok=True)
+        subprocess.run([str(Path(sys.executable).parent / "cellsph-build-cell"), "-o", str(data), "--nw", str(nw),
+                        "--jitter", "0.01"], check=True, cwd=REPO)
+    return data
+
+
+def run(out: Path, nw: int, step: str, states: str, data: Path | None) -> None:
     if (out / "states.csv").is_file():
         return
     cmd = [str(Path(sys.executable).parent / "cellsph-run-states"), "--out", str(out), "--nw", str(nw),
            "--states", f"fresh,{states}", "--no-figures", "--quiet"]
+    if data is not None:
+        cmd += ["--var", "datafile", str(data)]
     if step != "auto":
         cmd += ["--var", "dtstage2", step]
     print(" ".join(cmd[1:]), flush=True)
@@ -60,17 +76,22 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--nw", default="40,100", help="resolutions (default %(default)s)")
     ap.add_argument("--steps", action="append", default=None, help="steps (s) against 1e-9 s, comma-separated; "
                     "auto: the decks' rule; N:LIST for resolution N alone (repeatable; default 2e-9,3e-9,4e-9,auto)")
-    ap.add_argument("--states", default="moisture_080,moisture_060,moisture_040,moisture_020")
+    ap.add_argument("--states", action="append", default=None, help="stage-2 states, comma-separated; N:LIST for "
+                    "resolution N alone (repeatable; default moisture_080,moisture_060,moisture_040,moisture_020)")
     ap.add_argument("--out", type=Path, default=REPO / "runs" / "stage2_dt")
     ap.add_argument("--no-run", action="store_true", help="only write the page from the runs in --out")
     ap.add_argument("-o", "--output", type=Path, default=REPO / "docs" / "results" / "stage2_dt.md")
     ns = ap.parse_args(argv)
-    states = ns.states.split(",")
-    steps: dict[int, list[str]] = {}
-    for spec in ns.steps or ["2e-9,3e-9,4e-9,auto"]:
-        key, _, val = spec.rpartition(":")
-        for nw in ([int(key)] if key else [int(n) for n in ns.nw.split(",")]):
-            steps[nw] = val.split(",")
+    def per_nw(specs: list[str], default: str) -> dict[int, list[str]]:
+        out = {int(n): default.split(",") for n in ns.nw.split(",")}
+        for spec in specs:
+            key, _, val = spec.rpartition(":")
+            for nw in ([int(key)] if key else [int(n) for n in ns.nw.split(",")]):
+                out[nw] = val.split(",")
+        return out
+
+    steps = per_nw(ns.steps or [], "2e-9,3e-9,4e-9,auto")
+    states_of = per_nw(ns.states or [], "moisture_080,moisture_060,moisture_040,moisture_020")
     lines = ["# The stage-2 time step against Table 1's 1e-9 s", "",
              f"Measured {datetime.date.today()} by `scripts/stage2_dt.py` (the decks' defaults: the flaccid start, "
              "Eq. 17 beside the ramp; every state to its 1 ms guard, so each pair compares one model time; "
@@ -79,9 +100,11 @@ def main(argv: list[str] | None = None) -> int:
              "tolerances (1 %, 0.02).", ""]
     for nw in (int(n) for n in ns.nw.split(",")):
         base = ns.out / f"nw{nw}"
+        states = states_of[nw]
+        data = None if ns.no_run else data_file(base, nw)
         for step in [REFERENCE] + steps[nw]:
             if not ns.no_run:
-                run(base / f"dt{step}", nw, step, ns.states)
+                run(base / f"dt{step}", nw, step, ",".join(states), data)
         ref = table(base / f"dt{REFERENCE}")
         lines += [f"## n_w = {nw}", "", "| step | state | dt (s) | steps | A/A0 | D/D0 | P/P0 | R/R0 | EL/EL0 | C/C0 | "
                   "within |", "|---|---|---|---|---|---|---|---|---|---|---|"]
