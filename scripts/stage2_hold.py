@@ -10,9 +10,9 @@ state can stop behind its 0.4 ms ramp, 1 ms, the guard, and 2 ms), the change fr
 last time against the stage-2 tolerances (A/A0 within 1 %, EL/EL0 within 0.02), and the range of the
 last 0.5 ms.  ``--no-run`` measures the runs already in ``--out``.
 
-Usage: .venv/bin/python scripts/stage2_hold.py [--maxtime 2e-3] [--dumpevery 10000]
+Usage: .venv/bin/python scripts/stage2_hold.py [--nw 100,40] [--maxtime 2e-3] [--dumpevery 10000]
 [--states moisture_080,moisture_060,moisture_040,moisture_020] [--times 6e-4,1e-3,2e-3]
-[--out runs/stage2_hold] [--no-run] [-o docs/results/stage2_hold.md]
+[--out runs/stage2_hold] (each resolution into <out>/nw<N>) [--no-run] [-o docs/results/stage2_hold.md]
 """
 
 from __future__ import annotations
@@ -28,22 +28,26 @@ sys.path.insert(0, str(REPO / "analysis"))
 from cellsph.measure.table import measure_dump  # noqa: E402
 from cellsph.runs.states import read_final  # noqa: E402
 
-DATA = REPO / "inputs" / "data" / "cell_nw100.data"
 SHAPES = (("A/A0", "A_m2", "A"), ("EL/EL0", "EL", "EL"), ("R/R0", "R", "R"), ("C/C0", "C", "C"))
 TAIL = 5e-4    # s: the window of the last range
 
 
-def run(out: Path, states: str, maxtime: float, dumpevery: int) -> None:
-    cmd = [str(Path(sys.executable).parent / "cellsph-run-states"), "--out", str(out), "--states", f"fresh,{states}",
+def data_file(nw: int) -> Path:
+    return REPO / "inputs" / "data" / f"cell_nw{nw}.data"
+
+
+def run(out: Path, nw: int, states: str, maxtime: float, dumpevery: int) -> None:
+    cmd = [str(Path(sys.executable).parent / "cellsph-run-states"), "--out", str(out), "--nw", str(nw),
+           "--states", f"fresh,{states}",
            "--var", "maxtime", f"{maxtime:g}", "--var", "tol", "0", "--var", "dumpevery", str(dumpevery),
            "--no-figures", "--quiet"]
     print(" ".join(cmd[1:]), flush=True)
     subprocess.run(cmd, check=True, cwd=REPO)
 
 
-def measure(out: Path, state: str, fresh: dict) -> list[dict[str, float]]:
+def measure(out: Path, nw: int, state: str, fresh: dict) -> list[dict[str, float]]:
     """Per dump frame: the time (s) and the four descriptors over the fresh state's."""
-    rows = measure_dump(out / state / "dump.lammpstrj", DATA, quiet=True)
+    rows = measure_dump(out / state / "dump.lammpstrj", data_file(nw), quiet=True)
     return [{"t": float(r["time_s"]), **{lab: float(r[col]) / float(fresh[key]) for lab, col, key in SHAPES}}
             for r in rows]
 
@@ -54,6 +58,8 @@ def nearest(rows: list[dict[str, float]], t: float) -> dict[str, float]:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--nw", default="100,40", help="wall particles, comma-separated (shipped cells: 40, 100; "
+                    "default %(default)s); each into <out>/nw<N>")
     ap.add_argument("--maxtime", type=float, default=2e-3, help="the held states' guard (s, default %(default)s)")
     ap.add_argument("--dumpevery", type=int, default=10000, help="steps between dump frames (default %(default)s)")
     ap.add_argument("--states", default="moisture_080,moisture_060,moisture_040,moisture_020")
@@ -64,35 +70,37 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("-o", "--output", type=Path, default=REPO / "docs" / "results" / "stage2_hold.md")
     ns = ap.parse_args(argv)
     times = [float(t) for t in ns.times.split(",")]
-    if not ns.no_run:
-        run(ns.out, ns.states, ns.maxtime, ns.dumpevery)
-    fresh = read_final(ns.out / "fresh" / "final.txt")
     head = " | ".join(f"{lab} at {t * 1e3:g} ms" for t in times for lab, _, _ in SHAPES[:2])
     lines = [
         "# The stage-2 states held for twice the guard",
         "",
-        f"Measured {datetime.date.today()} by `scripts/stage2_hold.py` (n_w = 100, the decks' defaults, guard "
+        f"Measured {datetime.date.today()} by `scripts/stage2_hold.py` (the decks' defaults, guard "
         f"{ns.maxtime * 1e3:g} ms instead of 1 ms, `-var tol 0`: no state stops before it; a dump every "
         f"{ns.dumpevery} steps, measured by `cellsph.measure`). Descriptors over the fresh state's, as in the main "
         "job's table; the fresh state is run with the same settings, so it is its state at the guard, not at its "
-        "steady stop. The stage-2 states are the main job's up to 1 ms (the same decks, the same bits): the 1 ms "
-        "columns are the main job's figures but for that normalisation.",
-        "",
-        f"| state | {head} | A/A0 change from 1 ms (%) | EL/EL0 change from 1 ms | A/A0, EL/EL0 range of the last "
-        f"{TAIL * 1e3:g} ms |",
-        "|---|" + "---|" * (2 * len(times) + 3),
+        "steady stop. The stage-2 states are the main job's up to 1 ms (the same decks, the same bits): at n_w = 100 "
+        "the 1 ms columns are the main job's figures but for that normalisation and the nearest dump frame.",
     ]
-    for state in ns.states.split(","):
-        rows = measure(ns.out, state, fresh)
-        at = [nearest(rows, t) for t in times]
-        guard, last = nearest(rows, 1e-3), at[-1]
-        tail = [r for r in rows if r["t"] >= rows[-1]["t"] - TAIL]
-        cells = " | ".join(f"{r['A/A0']:.4f} | {r['EL/EL0']:.3f}" for r in at)
-        lines.append(f"| {state} | {cells} | {100 * (last['A/A0'] / guard['A/A0'] - 1):+.2f} | "
-                     f"{last['EL/EL0'] - guard['EL/EL0']:+.3f} | {min(r['A/A0'] for r in tail):.4f}-"
-                     f"{max(r['A/A0'] for r in tail):.4f}, {min(r['EL/EL0'] for r in tail):.3f}-"
-                     f"{max(r['EL/EL0'] for r in tail):.3f} |")
-        print(lines[-1], flush=True)
+    for nw in (int(n) for n in ns.nw.split(",")):
+        out = ns.out / f"nw{nw}"
+        if not ns.no_run:
+            run(out, nw, ns.states, ns.maxtime, ns.dumpevery)
+        fresh = read_final(out / "fresh" / "final.txt")
+        lines += ["", f"## n_w = {nw}", "",
+                  f"| state | {head} | A/A0 change from 1 ms (%) | EL/EL0 change from 1 ms | A/A0, EL/EL0 range of "
+                  f"the last {TAIL * 1e3:g} ms |",
+                  "|---|" + "---|" * (2 * len(times) + 3)]
+        for state in ns.states.split(","):
+            rows = measure(out, nw, state, fresh)
+            at = [nearest(rows, t) for t in times]
+            guard, last = nearest(rows, 1e-3), at[-1]
+            tail = [r for r in rows if r["t"] >= rows[-1]["t"] - TAIL]
+            cells = " | ".join(f"{r['A/A0']:.4f} | {r['EL/EL0']:.3f}" for r in at)
+            lines.append(f"| {state} | {cells} | {100 * (last['A/A0'] / guard['A/A0'] - 1):+.2f} | "
+                         f"{last['EL/EL0'] - guard['EL/EL0']:+.3f} | {min(r['A/A0'] for r in tail):.4f}-"
+                         f"{max(r['A/A0'] for r in tail):.4f}, {min(r['EL/EL0'] for r in tail):.3f}-"
+                         f"{max(r['EL/EL0'] for r in tail):.3f} |")
+            print(lines[-1], flush=True)
     lines += ["", "The stage-2 tolerances of a state against a longer run: A/A0, D/D0, P/P0 within 1 %, R/R0, "
               "EL/EL0, C/C0 within 0.02.", ""]
     ns.output.write_text("\n".join(lines))
