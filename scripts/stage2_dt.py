@@ -29,30 +29,18 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from compare_states import compare  # noqa: E402  (the tolerances live there)
+from segment_contact import datafile  # noqa: E402  (the shipped cell, else one built as they are)
 
 REPO = Path(__file__).resolve().parents[1]
 REFERENCE = "1e-9"
 
 
-def data_file(base: Path, nw: int) -> Path | None:
-    """The cell of resolution nw: the shipped one, else one built (as the shipped ones are) under base."""
-    shipped = REPO / "inputs" / "data" / f"cell_nw{nw}.data"
-    if shipped.is_file():
-        return None
-    data = base / f"cell_nw{nw}.data"
-    if not data.is_file():
-        base.mkdir(parents=True, exist_ok=True)
-        subprocess.run([str(Path(sys.executable).parent / "cellsph-build-cell"), "-o", str(data), "--nw", str(nw),
-                        "--jitter", "0.01"], check=True, cwd=REPO)
-    return data
-
-
-def run(out: Path, nw: int, step: str, states: str, data: Path | None) -> None:
+def run(out: Path, nw: int, step: str, states: str, data: Path) -> None:
     if (out / "states.csv").is_file():
         return
     cmd = [str(Path(sys.executable).parent / "cellsph-run-states"), "--out", str(out), "--nw", str(nw),
            "--states", f"fresh,{states}", "--no-figures", "--quiet"]
-    if data is not None:
+    if data != REPO / "inputs" / "data" / f"cell_nw{nw}.data":    # the runner's own default otherwise
         cmd += ["--var", "datafile", str(data)]
     if step != "auto":
         cmd += ["--var", "dtstage2", step]
@@ -101,9 +89,9 @@ def main(argv: list[str] | None = None) -> int:
     for nw in (int(n) for n in ns.nw.split(",")):
         base = ns.out / f"nw{nw}"
         states = states_of[nw]
-        data = None if ns.no_run else data_file(base, nw)
-        for step in [REFERENCE] + steps[nw]:
-            if not ns.no_run:
+        if not ns.no_run:
+            data = datafile(base, nw)
+            for step in [REFERENCE] + steps[nw]:
                 run(base / f"dt{step}", nw, step, ",".join(states), data)
         ref = table(base / f"dt{REFERENCE}")
         lines += [f"## n_w = {nw}", "", "| step | state | dt (s) | steps | A/A0 | D/D0 | P/P0 | R/R0 | EL/EL0 | C/C0 | "
