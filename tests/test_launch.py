@@ -80,7 +80,7 @@ def test_the_elongation_counts_where_the_deck_samples_it(tmp_path) -> None:
     p._read()
     assert p._samples[-1][2] == pytest.approx(3.0)            # dE/E / tol, above dM/M / tol and vrms / vtol
     assert "dE/E 3.0e-03" in p.text()
-    assert p.minsteps == 200000 + 99 * 1000                   # 0.4 ms ramp and 100 samples at 2e-9 s
+    assert p.steadyfrom == 200000 + 99 * 1000                   # 0.4 ms ramp and 100 samples at 2e-9 s
     (tmp_path / "steady.txt").write_text(_line(2000, 1e-5, 2e-5, 1e-3))
     q = SteadyProgress(tmp_path, "fresh", {"tol": "1e-3", "vtol": "2e-2"})
     q._read()

@@ -167,7 +167,7 @@ class SteadyProgress:
         self.path = outdir / "steady.txt"
         self.label = label
         self.maxsteps = run_steps("maxsteps", variables, stage, xfrac)
-        self.minsteps = steady_from(variables, stage, xfrac)
+        self.steadyfrom = steady_from(variables, stage, xfrac)    # the first step the deck may stop steady
         self.tol = float(variables.get("tol", param("tol")))
         self.vtol = float(variables.get("vtol", param("vtol")))
         self.stream = stream if stream is not None else sys.stderr
@@ -199,9 +199,9 @@ class SteadyProgress:
         sxx = sum((x - mx) ** 2 for x in xs)
         slope = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx if sxx > 0 else 0.0
         if ys[-1] <= 0:
-            steps = max(self.minsteps - s[-1][1], 0)
+            steps = max(self.steadyfrom - s[-1][1], 0)
         elif slope < 0:
-            steps = max(-ys[-1] / slope, self.minsteps - s[-1][1])
+            steps = max(-ys[-1] / slope, self.steadyfrom - s[-1][1])
         else:
             return None, guard
         steps = min(steps, self.maxsteps - s[-1][1])
