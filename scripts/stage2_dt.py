@@ -21,14 +21,13 @@ Usage: .venv/bin/python scripts/stage2_dt.py [--nw 40,100] [--steps [N:]2e-9,3e-
 from __future__ import annotations
 
 import argparse
-import csv
 import datetime
 import subprocess
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from compare_states import compare  # noqa: E402  (the tolerances live there)
+from compare_states import compare, rows as table  # noqa: E402  (the tolerances live there)
 from segment_contact import datafile  # noqa: E402  (the shipped cell, else one built as they are)
 
 REPO = Path(__file__).resolve().parents[1]
@@ -46,11 +45,6 @@ def run(out: Path, nw: int, step: str, states: str, data: Path) -> None:
         cmd += ["--var", "dtstage2", step]
     print(" ".join(cmd[1:]), flush=True)
     subprocess.run(cmd, check=True, cwd=REPO)
-
-
-def table(path: Path) -> dict[str, dict[str, str]]:
-    with open(path / "states.csv") as fh:
-        return {r["state"]: r for r in csv.DictReader(fh)}
 
 
 def step_of(out: Path, state: str) -> str:
