@@ -63,6 +63,8 @@ PairSPHCellfluid::PairSPHCellfluid(LAMMPS *lmp) : Pair(lmp)
   mom = nullptr;
   nmax = 0;
   moment_flag = 0;
+  moment_every = 1;
+  moment_now = 0;
   moment_mean = 0.0;
   moment_factor = 1.0;
   nextra = 2;
@@ -143,16 +145,22 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
   if (moment_flag && !mom) nmax = 0;    // 'moment yes' set after the arrays were sized
   grow_peratom();
   if (neighbor->ncalls != sorted_build) sort_neighbours();
+  // 'momentevery N': the mean moment on multiples of N and at every run's set-up (so a run resumed
+  // from a restart file, which starts a run, takes it where the whole run did); held in between,
+  // when the loop scales its forces and rate by the held factor instead.  The schedule is the
+  // step's, the same on any number of ranks
+  moment_now = moment_flag && (moment_every <= 1 || update->setupflag || moment_mean == 0.0 ||
+                               update->ntimestep % moment_every == 0);
   // the pair loop specialised on what varies by run or step, not by pair
   if (permol && mol_clean) {    // CELLS = 2: every listed pair within one molecule
-    if (evflag) moment_flag ? eval<2, 1, 1>() : eval<2, 1, 0>();
-    else moment_flag ? eval<2, 0, 1>() : eval<2, 0, 0>();
+    if (evflag) moment_now ? eval<2, 1, 1>() : eval<2, 1, 0>();
+    else moment_now ? eval<2, 0, 1>() : eval<2, 0, 0>();
   } else if (permol) {
-    if (evflag) moment_flag ? eval<1, 1, 1>() : eval<1, 1, 0>();
-    else moment_flag ? eval<1, 0, 1>() : eval<1, 0, 0>();
+    if (evflag) moment_now ? eval<1, 1, 1>() : eval<1, 1, 0>();
+    else moment_now ? eval<1, 0, 1>() : eval<1, 0, 0>();
   } else {
-    if (evflag) moment_flag ? eval<0, 1, 1>() : eval<0, 1, 0>();
-    else moment_flag ? eval<0, 0, 1>() : eval<0, 0, 0>();
+    if (evflag) moment_now ? eval<0, 1, 1>() : eval<0, 1, 0>();
+    else moment_now ? eval<0, 0, 1>() : eval<0, 0, 0>();
   }
 
   // optional per-atom output: 'fix ... property/atom d_pressure'
@@ -207,7 +215,9 @@ void PairSPHCellfluid::sort_neighbours()
    ('permolecule yes'): each molecule its own h and Z (hmol, zmol), and
    only pairs within one molecule interact (the fluids of two cells are
    parted by their walls, yet closer than the kernel's support); CELLS = 2:
-   the same, with a list that holds no pair of two molecules
+   the same, with a list that holds no pair of two molecules.  MOMENT = 1:
+   this step takes the mean moment; 0: no moment, or ('momentevery') the
+   held factor, folded into the pair prefactor (1 without 'moment')
 ------------------------------------------------------------------------- */
 
 template <int CELLS, int EVFLAG, int MOMENT> void PairSPHCellfluid::eval()
@@ -227,6 +237,8 @@ template <int CELLS, int EVFLAG, int MOMENT> void PairSPHCellfluid::eval()
   comm->forward_comm(this);
 
   const double zinv = 1.0 / Z;
+  // a held moment factor (exactly 1 without 'moment', which keeps those bits)
+  const double cm = (!MOMENT && moment_flag) ? moment_factor : 1.0;
   if (CELLS)
     for (int m = 0; m <= nmol; m++) {    // 0: atoms without a cell (not fluid)
       // the same arithmetic as the single cell's constants below, so a one-cell tissue has its bits
@@ -309,7 +321,7 @@ template <int CELLS, int EVFLAG, int MOMENT> void PairSPHCellfluid::eval()
       const double mj = pj[4];
 
       const double dvx = vxi - pj[2], dvy = vyi - pj[3];
-      const double mmw = mi * mj * wfac * zinvi;
+      const double mmw = mi * mj * wfac * (zinvi * cm);
       const double fp = -mmw * (pi_r2 + pj[5]);
       const double fv = mmw * (mui + visc[jtype]) * (rinvi * pj[6]);
       const double fx = fp * delx + fv * dvx;
@@ -356,9 +368,11 @@ template <int CELLS, int EVFLAG, int MOMENT> void PairSPHCellfluid::eval()
   if (MOMENT) {
     apply_moment(nall);
     gfac *= moment_factor;
+  } else {
+    gfac *= cm;
   }
   if (CELLS) {
-    const double c = MOMENT ? moment_factor : 1.0;
+    const double c = MOMENT ? moment_factor : cm;
     for (int ii = 0; ii < inum; ii++) drho[ilist[ii]] *= cellc[molecule[ilist[ii]]][0] * c;
   } else {
     for (int ii = 0; ii < inum; ii++) drho[ilist[ii]] *= gfac;
@@ -416,7 +430,8 @@ void PairSPHCellfluid::settings(int narg, char **arg)
 {
   if (narg < 2)
     error->all(FLERR, "Illegal pair_style sph/cellfluid command: expected "
-               "'pair_style sph/cellfluid h Z [hmax H] [hfollow F] [moment yes|no] [permolecule yes|no]'");
+               "'pair_style sph/cellfluid h Z [hmax H] [hfollow F] [moment yes|no] [momentevery N] "
+               "[permolecule yes|no]'");
   h = utils::numeric(FLERR, arg[0], false, lmp);
   Z = utils::numeric(FLERR, arg[1], false, lmp);
   if (!(h > 0.0)) error->all(FLERR, "Pair sph/cellfluid: smoothing length h = {} must be > 0", h);
@@ -425,6 +440,7 @@ void PairSPHCellfluid::settings(int narg, char **arg)
   hmax_set = 0;
   hfollow = 0.0;
   moment_flag = 0;
+  moment_every = 1;
   permol = 0;
   for (int iarg = 2; iarg < narg; iarg += 2) {
     if (iarg + 1 >= narg)
@@ -438,10 +454,15 @@ void PairSPHCellfluid::settings(int narg, char **arg)
         error->all(FLERR, "Pair sph/cellfluid: hfollow = {} must be >= 1 (or 0: off)", hfollow);
     } else if (strcmp(arg[iarg], "moment") == 0) {
       moment_flag = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+    } else if (strcmp(arg[iarg], "momentevery") == 0) {
+      const double n = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(n >= 1.0 && n <= 1e9 && n == std::floor(n)))
+        error->all(FLERR, "Pair sph/cellfluid: momentevery = {} must be an integer >= 1", arg[iarg + 1]);
+      moment_every = static_cast<int>(n);
     } else if (strcmp(arg[iarg], "permolecule") == 0) {
       permol = utils::logical(FLERR, arg[iarg + 1], false, lmp);
     } else
-      error->all(FLERR, "Illegal pair_style sph/cellfluid keyword {}: expected hmax, hfollow, moment or permolecule",
+      error->all(FLERR, "Illegal pair_style sph/cellfluid keyword {}: expected hmax, hfollow, moment, momentevery or permolecule",
                  arg[iarg]);
   }
   hcut = hmax;
@@ -453,6 +474,7 @@ void PairSPHCellfluid::settings(int narg, char **arg)
   pvector[1] = 1.0;
   moment_mean = 0.0;
   moment_factor = 1.0;
+  moment_now = 0;
 }
 
 /* ----------------------------------------------------------------------
@@ -678,7 +700,9 @@ void PairSPHCellfluid::write_restart_settings(FILE *fp)
   fwrite(&Z, sizeof(double), 1, fp);
   fwrite(&hmax, sizeof(double), 1, fp);
   fwrite(&hmax_set, sizeof(int), 1, fp);
-  fwrite(&moment_flag, sizeof(int), 1, fp);
+  // the moment's slot holds its interval N (0: off), so a file of before (1) reads as every step
+  const int moment_slot = moment_flag ? moment_every : 0;
+  fwrite(&moment_slot, sizeof(int), 1, fp);
   fwrite(&hfollow, sizeof(double), 1, fp);
   fwrite(&permol, sizeof(int), 1, fp);
 }
@@ -701,6 +725,8 @@ void PairSPHCellfluid::read_restart_settings(FILE *fp)
   MPI_Bcast(&moment_flag, 1, MPI_INT, 0, world);
   MPI_Bcast(&hfollow, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&permol, 1, MPI_INT, 0, world);
+  moment_every = moment_flag > 1 ? moment_flag : 1;
+  moment_flag = moment_flag ? 1 : 0;
   hcut = hmax;
   comm_reverse = moment_flag ? 2 : 1;
 }
@@ -750,7 +776,7 @@ int PairSPHCellfluid::pack_reverse_comm(int n, int first, double *buf)
   int m = 0;
   for (int i = first; i < first + n; i++) {
     buf[m++] = drho[i];
-    if (moment_flag) buf[m++] = mom[i];
+    if (moment_now) buf[m++] = mom[i];
   }
   return m;
 }
@@ -760,7 +786,7 @@ void PairSPHCellfluid::unpack_reverse_comm(int n, int *list, double *buf)
   int m = 0;
   for (int k = 0; k < n; k++) {
     drho[list[k]] += buf[m++];
-    if (moment_flag) mom[list[k]] += buf[m++];
+    if (moment_now) mom[list[k]] += buf[m++];
   }
 }
 

@@ -64,7 +64,10 @@ class PairSPHCellfluid : public Pair {
   int press_index;       // index of an optional custom vector 'pressure' (-1: none)
 
   int moment_flag;        // 1: divide the kernel gradient by the mean full-support moment
-  double moment_mean;     // that mean of the last compute (0: none or off)
+  int moment_every;       // 'momentevery N': the mean is taken on steps that are multiples of N and at
+                          // each run's set-up, and held in between (1: every step)
+  int moment_now;         // 1: this compute takes the mean (the reverse communication carries M_i)
+  double moment_mean;     // that mean of the last compute that took it (0: none or off)
   double moment_factor;   // 1/moment_mean, or 1
 
   double dt_warned;      // time step of the last stability warning (0: none yet)

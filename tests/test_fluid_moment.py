@@ -159,3 +159,87 @@ def test_bad_moment_value_is_an_error(tmp_path) -> None:
     deck = write_deck(tmp_path / "bad.lmp", lattice(fl, 6, pair=False) + _moment_lines(fl, "maybe") + ["run 0"])
     proc = run_lmp(deck, check=False)
     assert proc.returncode != 0 and "maybe" in lmp_error(proc)
+
+
+def _held_lines(fl: Fluid, every: int) -> list[str]:
+    return [f"pair_style sph/cellfluid {fl.h!r} {fl.Z!r} hmax {fl.h * fl.hmax_ratio!r} moment yes momentevery {every}",
+            f"pair_coeff 1 1 {fl.rho0!r} {fl.K!r} {fl.PT!r} {fl.mu!r}"]
+
+
+def _flowing_lattice(lmp_factory, fl: Fluid, every: int, steps: int):
+    """A jittered periodic lattice in a strong shear flow (M moves from step to step), 'momentevery'."""
+    lmp = lmp_factory()
+    for c in lattice(fl, 10, rho=1000.4, pair=False) + _held_lines(fl, every) + [
+            f"displace_atoms all random {0.08 * fl.dx!r} {0.08 * fl.dx!r} 0 17 units box",
+            f"variable vx atom 5.0*sin({2 * np.pi / (10 * fl.dx)!r}*y)",
+            "velocity all set v_vx NULL NULL", "fix nve all nve", "fix fl all cellfluid/drying",
+            "fix 2d all enforce2d", "compute pm all pair sph/cellfluid", "thermo_style custom step c_pm[1]",
+            f"run {steps}"]:
+        lmp.command(c)
+    return lmp
+
+
+def test_held_moment_scales_the_forces_by_the_mean_of_its_step(lmp_factory) -> None:
+    """'momentevery 1000' against 'momentevery 1' from the same state: both take the mean at the
+    set-up (step 0), so step 1 starts from the same positions; there the held run's forces are the
+    other's times M_1/M_0 (the plain forces over M_0, not over step 1's own mean M_1)."""
+    fl = Fluid()
+    held, fresh = _flowing_lattice(lmp_factory, fl, 1000, 1), _flowing_lattice(lmp_factory, fl, 1, 1)
+    m0, m1 = _moment(held)[0], _moment(fresh)[0]
+    f_held, f_fresh = _by_id(held, "f"), _by_id(fresh, "f")
+    fmax = np.max(np.abs(f_fresh))
+    np.testing.assert_array_equal(_by_id(held, "x"), _by_id(fresh, "x"))
+    assert abs(m1 / m0 - 1.0) > 1e-9        # the flow moved the mean in one step
+    np.testing.assert_allclose(f_held, f_fresh * (m1 / m0), rtol=0, atol=1e-14 * fmax)
+    assert np.max(np.abs(f_held - f_fresh)) > 1e2 * 1e-14 * fmax
+    # Newton's third law holds with the held factor too
+    assert np.max(np.abs(f_held.sum(axis=0))) < 1e-12 * fmax * len(f_held)
+
+
+def _means_by_step(lmp, tmp_path, runs: list[str]) -> list[tuple[int, float]]:
+    """compute pair's mean moment as fix print writes it every step of the given run commands (and
+    at each run's set-up), in order."""
+    out = tmp_path / "m.txt"
+    lmp.command("variable mbar equal c_pm[1]")
+    lmp.command(f'fix pr all print 1 "$(step) $(v_mbar:%.17g)" file {out} screen no')
+    for r in runs:
+        lmp.command(r)
+    lmp.command("unfix pr")
+    rows = [l.split() for l in out.read_text().splitlines() if l and not l.startswith("#")]
+    return [(int(a), float(b)) for a, b in rows]
+
+
+def test_held_moment_is_taken_on_multiples_of_n_and_at_setup(lmp_factory, tmp_path) -> None:
+    """'momentevery 4': the mean changes at steps 4 and 8, at the set-up of a run that starts at
+    step 10, and at step 12, and holds on every other step."""
+    fl = Fluid()
+    lmp = _flowing_lattice(lmp_factory, fl, 4, 0)
+    rows = _means_by_step(lmp, tmp_path, ["run 10", "run 3"])
+    steps = [s for s, _ in rows]
+    assert steps == list(range(0, 11)) + list(range(10, 14)), steps
+    changed = [rows[k][0] for k in range(1, len(rows)) if rows[k][1] != rows[k - 1][1]]
+    assert changed == [4, 8, 10, 12], changed
+    assert rows[10] == (10, rows[9][1]) and rows[11][0] == 10    # step 10 held, then its set-up
+
+
+def test_held_moment_survives_a_restart(lmp_factory, tmp_path) -> None:
+    """A restart file keeps 'momentevery': a run resumed at a multiple of N repeats the whole run to
+    the bit (with the default of 1 after the restart it would not)."""
+    fl = Fluid()
+    whole = _flowing_lattice(lmp_factory, fl, 3, 6)
+    whole.command("run 5")
+    f_whole = _by_id(whole, "f")
+    part = _flowing_lattice(lmp_factory, fl, 3, 6)
+    resumed = restarted(lmp_factory, part, fl, tmp_path / "h.restart")
+    for c in ["fix nve all nve", "fix fl all cellfluid/drying", "fix 2d all enforce2d", "run 5"]:
+        resumed.command(c)
+    np.testing.assert_array_equal(_by_id(resumed, "f"), f_whole)
+
+
+@pytest.mark.parametrize("value", ["0", "-2", "2.5"])
+def test_bad_momentevery_is_an_error(tmp_path, value: str) -> None:
+    fl = Fluid()
+    lines = [f"pair_style sph/cellfluid {fl.h!r} {fl.Z!r} moment yes momentevery {value}",
+             f"pair_coeff 1 1 {fl.rho0!r} {fl.K!r} {fl.PT!r} {fl.mu!r}", "run 0"]
+    proc = run_lmp(write_deck(tmp_path / "bad.lmp", lattice(fl, 6, pair=False) + lines), check=False)
+    assert proc.returncode != 0 and "momentevery" in lmp_error(proc) and value in lmp_error(proc)
