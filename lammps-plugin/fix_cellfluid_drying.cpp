@@ -864,19 +864,6 @@ void FixCellfluidDrying::update_shrink()
 }
 
 /* ----------------------------------------------------------------------
-   Eq. 17 for particle i this step (kg): explicit, or backward Euler
-------------------------------------------------------------------------- */
-
-double FixCellfluidDrying::particle_transfer(int i, double coef, const double *rho, const double *rmass,
-                                             const double *press, const double *prho0, const double *pbulk,
-                                             const double *ppt, const int *type) const
-{
-  const int t = type[i];
-  return implicit ? rmass[i] * (implicit_ratio(coef * rho[i] / rmass[i], rho[i], prho0[t], pbulk[t], ppt[t]) - 1.0)
-                  : coef * rho[i] * (press[i] + osmotic);
-}
-
-/* ----------------------------------------------------------------------
    backward Euler of Eq. 17 for one particle at fixed volume: the mass ratio
    s = m_new/m solves s = 1 + a s (P(rho s) + Pi), a = -dt A_c L_p / n_f * rho/m,
    with the density following the mass (Eq. 14's mass term) and P the EOS of

@@ -113,8 +113,15 @@ class FixCellfluidDrying : public Fix {
 
   double *rho_vector();
   void apply_ramp(double *rho, double *rmass);
-  double particle_transfer(int, double, const double *, const double *, const double *, const double *,
-                           const double *, const double *, const int *) const;
+  // Eq. 17 for particle i this step (kg): explicit, or backward Euler.  Inline: called once per fluid
+  // atom and step, and a call there kept that loop's sum in memory
+  double particle_transfer(int i, double coef, const double *rho, const double *rmass, const double *press,
+                           const double *prho0, const double *pbulk, const double *ppt, const int *type) const
+  {
+    const int t = type[i];
+    return implicit ? rmass[i] * (implicit_ratio(coef * rho[i] / rmass[i], rho[i], prho0[t], pbulk[t], ppt[t]) - 1.0)
+                    : coef * rho[i] * (press[i] + osmotic);
+  }
   int one_of(int, char **, int, const char *, const char *, const char *);
   double implicit_ratio(double a, double rho, double rho0, double bulk, double pturgor) const;
   void update_geometry();

@@ -117,13 +117,12 @@ inline bool midpoint_law(bool vatt, double f0, double f0a, double av, double a, 
 // (the caller's, once per type pair), else 1/8.  fo, fp: the forces on o and p (the force on w is
 // -(fo + fp)); e the energy, v the virial tensor.  false: nothing within reach.  Two divisions and no
 // square root: the law needs d only as d^2 (F/d = f0 [(a/d)^8 - (a/d)^4] / d^2)
-inline bool segment_force(double *const *x, int w, int p, int o, double f0, double f0a, double a, double ca,
-                          bool att, double wellcut, double reach, double fo[3], double fp[3], double &e, double v[6],
-                          double &esq)
+// segment_force_e: the same with the element's e, |e|^2 and 1/|e|^2 given (PairCellwallLJ::Element)
+inline bool segment_force_e(double *const *x, int w, int o, double ex, double ey, double ez, double esq,
+                            double einv, double f0, double f0a, double a, double ca, bool att, double wellcut,
+                            double reach, double fo[3], double fp[3], double &e, double v[6])
 {
-  const double ex = x[p][0] - x[w][0], ey = x[p][1] - x[w][1], ez = x[p][2] - x[w][2];
   const double qx = x[o][0] - x[w][0], qy = x[o][1] - x[w][1], qz = x[o][2] - x[w][2];
-  esq = ex * ex + ey * ey + ez * ez;
   const double qe = qx * ex + qy * ey + qz * ez;
   // one test of "-1/2 < t < 3/2 and d < reach" without a division (d^2 |e|^2 = |q|^2 |e|^2 - (q.e)^2,
   // 1e-9 loose so that it never drops a pair the exact tests below keep): most candidates miss, in a
@@ -133,7 +132,6 @@ inline bool segment_force(double *const *x, int w, int p, int o, double f0, doub
   const int within = (int) (qe > -0.5 * esq) + (int) (qe < 1.5 * esq) +
       (int) (qq * esq - qe * qe < (1.0 + 1e-9) * (reach * reach) * esq);
   if (within != 3) return false;
-  const double einv = 1.0 / esq;
   const double t = qe * einv;
   const double dx = qx - t * ex, dy = qy - t * ey, dz = qz - t * ez;
   const double dsq = dx * dx + dy * dy + dz * dz;
@@ -170,6 +168,15 @@ inline bool segment_force(double *const *x, int w, int p, int o, double f0, doub
   v[4] = qx * fo[2] + ex * fp[2];
   v[5] = qy * fo[2] + ey * fp[2];
   return true;
+}
+
+inline bool segment_force(double *const *x, int w, int p, int o, double f0, double f0a, double a, double ca,
+                          bool att, double wellcut, double reach, double fo[3], double fp[3], double &e, double v[6],
+                          double &esq)
+{
+  const double ex = x[p][0] - x[w][0], ey = x[p][1] - x[w][1], ez = x[p][2] - x[w][2];
+  esq = ex * ex + ey * ey + ez * ez;
+  return segment_force_e(x, w, o, ex, ey, ez, esq, 1.0 / esq, f0, f0a, a, ca, att, wellcut, reach, fo, fp, e, v);
 }
 }    // namespace
 
@@ -533,13 +540,17 @@ template <int VIRT, int PERMOL, int SEG> void PairCellwallLJ::eval_forces()
           if (PERMOL && molecule[p] != molecule[w]) continue;
           if (SEG && like && (tag[o] == tag[p] || bonded(tag[o], tag[p]))) continue;
           if (SEG) {
-            double fo[3], fpp[3], e, v[6], esq;
-            const bool hit =
-                segment_force(x, w, p, o, c.f0r, c.f0a, c.va, c.ca, c.vatt, c.wellcut, c.vatt ? c.ca : c.va, fo, fpp, e,
-                              v, esq);
-            if (esq > lmaxsq)
+            const Element &el = velem[(size_t) w * vmaxp + (size_t) (m - m0)];
+            if (el.esq > lmaxsq)
               error->one(FLERR, "Pair cellwall/lj virtual: element {}-{} is longer than {} = "
                          "1.5 x the bond equilibrium length", tw, vpartner[m], lmax);
+            // o within reach of the line and its projection within -1/2 < t < 3/2 needs
+            // |o - w|^2 < reach^2 + (3/2)^2 |e|^2 (rsq is |o - w|^2, of either sign): two in three of
+            // the listed candidates fail this one test (loose by 2e-9, so it drops none that hits)
+            if (rsq >= (c.vreachsq + 2.25 * el.esq) * (1.0 + 2e-9)) continue;
+            double fo[3], fpp[3], e, v[6];
+            const bool hit = segment_force_e(x, w, o, el.ex, el.ey, el.ez, el.esq, el.einv, c.f0r, c.f0a, c.va,
+                                             c.ca, c.vatt, c.wellcut, c.vatt ? c.ca : c.va, fo, fpp, e, v);
             if (!hit) continue;
             if (side) {    // o = i
               fxi += fo[0];
@@ -643,13 +654,26 @@ void PairCellwallLJ::find_partners()
   const int nall = atom->nlocal + atom->nghost;
   const tagint *tag = atom->tag;
   const bigint ntagv = (bigint) vstart.size() - 1;
+  double **x = atom->x;
   vpidx.assign((size_t) nall * vmaxp, -1);
+  if (seg_flag) velem.resize((size_t) nall * vmaxp);
   for (int a = 0; a < nall; a++) {
     const tagint t = tag[a];
     if (t < 0 || t > ntagv - 1) continue;
     for (bigint m = vstart[t]; m < vstart[t + 1]; m++) {
-      const int p = atom->map(vpartner[m]);
-      if (p >= 0) vpidx[(size_t) a * vmaxp + (size_t) (m - vstart[t])] = domain->closest_image(a, p);
+      int p = atom->map(vpartner[m]);
+      if (p < 0) continue;
+      p = domain->closest_image(a, p);
+      const size_t k = (size_t) a * vmaxp + (size_t) (m - vstart[t]);
+      vpidx[k] = p;
+      if (seg_flag) {
+        Element &el = velem[k];
+        el.ex = x[p][0] - x[a][0];
+        el.ey = x[p][1] - x[a][1];
+        el.ez = x[p][2] - x[a][2];
+        el.esq = el.ex * el.ex + el.ey * el.ey + el.ez * el.ez;
+        el.einv = 1.0 / el.esq;
+      }
     }
   }
   if (!wall_seg || !unlisted12) return;

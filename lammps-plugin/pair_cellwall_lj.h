@@ -112,6 +112,12 @@ class PairCellwallLJ : public Pair {
   // per local+ghost atom of this step: the index of each partner's closest image (-1: none within
   // the ghost cut-off), found once per step instead of once per listed pair
   std::vector<int> vpidx;
+  // 'virtual segment': each of those elements' vector e = x_p - x_w (m), |e|^2 (m^2) and 1/|e|^2, once
+  // per step (each element meets a dozen fluid atoms); the same operations as per pair, the same bits
+  struct Element {
+    double ex, ey, ez, esq, einv;
+  };
+  std::vector<Element> velem;
   // 'wallseg': the same for each atom ID's element partners with a smaller ID (reverse CSR)
   std::vector<bigint> rvstart;
   std::vector<tagint> rvpartner;
