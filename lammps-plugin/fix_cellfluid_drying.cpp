@@ -647,28 +647,33 @@ void FixCellfluidDrying::final_integrate()
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
 
-  for (int i = 0; i < nlocal; i++)
-    if (mask[i] & groupbit) rho[i] += dtf * drho[i];
+  double **v = atom->v;
+  const bool keep = keep_momentum && (transfer || ramp);
+  // one cell with 'momentum keep': the fluid's momentum before the masses change is summed in the
+  // same pass (the same sums in the same order: the geometry below reads neither rho, m nor v)
+  if (keep && !cells) {
+    cbuf.assign((size_t) 3 * ncell, 0.0);
+    double px = 0.0, py = 0.0;    // in registers: a sum through memory waits on its own store
+    for (int i = 0; i < nlocal; i++)
+      if (mask[i] & groupbit) {
+        rho[i] += dtf * drho[i];
+        px -= rmass[i] * v[i][0];
+        py -= rmass[i] * v[i][1];
+      }
+    cbuf[0] = px;
+    cbuf[1] = py;
+  } else {
+    for (int i = 0; i < nlocal; i++)
+      if (mask[i] & groupbit) rho[i] += dtf * drho[i];
+  }
 
   // area, perimeter and diameter of every cell (geo[3c + 0, 1, 2])
   if (transfer || hadapt) update_geometry();
 
-  // momentum keep: each cell's fluid momentum before the masses change
-  double **v = atom->v;
-  const bool keep = keep_momentum && (transfer || ramp);
-  if (keep) {
+  // momentum keep: each cell's fluid momentum before the masses change (one cell: summed above)
+  if (keep && cells) {
     cbuf.assign((size_t) 3 * ncell, 0.0);
-    if (!cells) {
-      // one cell: the same sums in registers (a sum through memory waits on its own store)
-      double px = 0.0, py = 0.0;
-      for (int i = 0; i < nlocal; i++)
-        if (mask[i] & groupbit) {
-          px -= rmass[i] * v[i][0];
-          py -= rmass[i] * v[i][1];
-        }
-      cbuf[0] = px;
-      cbuf[1] = py;
-    } else {
+    {
       // a tissue keeps each cell's atoms side by side: the sums stay in registers along a run of one
       // cell's atoms, taken from and put back to cbuf where the cell changes (the same operations)
       int cur = -1;
@@ -792,12 +797,16 @@ void FixCellfluidDrying::final_integrate()
       } else
         all[3 * c] = all[3 * c + 1] = 0.0;
     if (!cells) {
-      const double sx = all[0], sy = all[1];
-      for (int i = 0; i < nlocal; i++)
-        if (mask[i] & groupbit) {
-          v[i][0] -= sx;
-          v[i][1] -= sy;
-        }
+      // one cell: with a changing Z the shift waits for the density's pass below (one pass, not two)
+      shift_pending = (zmode != ZFIXED);
+      shift_x = all[0];
+      shift_y = all[1];
+      if (!shift_pending)
+        for (int i = 0; i < nlocal; i++)
+          if (mask[i] & groupbit) {
+            v[i][0] -= shift_x;
+            v[i][1] -= shift_y;
+          }
     } else
       for (int i = 0; i < nlocal; i++)
         if (mask[i] & groupbit) {
@@ -821,8 +830,19 @@ void FixCellfluidDrying::final_integrate()
       ratioc[c] = zc[c] / znew;
       zc[c] = znew;
     }
-    for (int i = 0; i < nlocal; i++)
-      if (mask[i] & groupbit) rho[i] *= ratioc[cell_of(i)];
+    if (shift_pending) {
+      const double r = ratioc[0];
+      for (int i = 0; i < nlocal; i++)
+        if (mask[i] & groupbit) {
+          v[i][0] -= shift_x;
+          v[i][1] -= shift_y;
+          rho[i] *= r;
+        }
+    } else {
+      for (int i = 0; i < nlocal; i++)
+        if (mask[i] & groupbit) rho[i] *= ratioc[cell_of(i)];
+    }
+    shift_pending = false;
   }
 
   if (hadapt)

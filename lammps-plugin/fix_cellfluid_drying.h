@@ -111,6 +111,9 @@ class FixCellfluidDrying : public Fix {
   bigint cache_step;
   double cache[NVALUES];
 
+  // one cell: the momentum shift of this step, applied in the density's pass of the new Z
+  bool shift_pending = false;
+  double shift_x = 0.0, shift_y = 0.0;
   double *rho_vector();
   void apply_ramp(double *rho, double *rmass);
   // Eq. 17 for particle i this step (kg): explicit, or backward Euler.  Inline: called once per fluid
