@@ -545,8 +545,8 @@ template <int VIRT, int PERMOL, int SEG> void PairCellwallLJ::eval_forces()
               error->one(FLERR, "Pair cellwall/lj virtual: element {}-{} is longer than {} = "
                          "1.5 x the bond equilibrium length", tw, vpartner[m], lmax);
             // o within reach of the line and its projection within -1/2 < t < 3/2 needs
-            // |o - w|^2 < reach^2 + (3/2)^2 |e|^2 (rsq is |o - w|^2, of either sign): two in three of
-            // the listed candidates fail this one test (loose by 2e-9, so it drops none that hits)
+            // |o - w|^2 < reach^2 + (3/2)^2 |e|^2 (rsq is |o - w|^2, of either sign): a third of the
+            // listed candidates fail this one test (loose by 2e-9, so it drops none that hits)
             if (rsq >= (c.vreachsq + 2.25 * el.esq) * (1.0 + 2e-9)) continue;
             double fo[3], fpp[3], e, v[6];
             const bool hit = segment_force_e(x, w, o, el.ex, el.ey, el.ez, el.esq, el.einv, c.f0r, c.f0a, c.va,
