@@ -26,13 +26,20 @@ deck variables beside the default one, interleaved with the rest.
 ``--perf`` adds a profile per style (pair, bond, angle, fix, compute, neighbour lists, communication and
 MPI waiting) from ``perf record`` of one more ``cell`` run per rank count (skipped without ``perf``).
 
+``--csv FILE`` also writes the figures as a table (part 6 of ``cellsph-report`` reads
+``docs/results/bench_cell.csv``): one row per run and rank count (``kind`` cost: us per step, ns per
+particle-step, the paired ratio to ``taitwater`` with its quartiles and range), per LAMMPS timing section of
+a ``cell`` run (``kind`` section: us per step and % of the loop) and, with ``--perf``, per style (``kind``
+style: % of the CPU samples).
+
 Usage: .venv/bin/python scripts/bench_cell.py [--steps 20000] [--repeats 3] [--nprocs 1 2]
-[--variant NAME=VALUE[,NAME=VALUE]] [--perf] [-o docs/results/bench_cell.md].  Never run it beside another job: timings here drift by 20-70 %.
+[--variant NAME=VALUE[,NAME=VALUE]] [--perf] [-o docs/results/bench_cell.md] [--csv docs/results/bench_cell.csv].  Never run it beside another job: timings here drift by 20-70 %.
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
 import datetime
 import math
 import re
@@ -223,7 +230,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--perf", action="store_true", help="also profile the cell per style with perf record "
                     "(one more run per rank count)")
     ap.add_argument("-o", "--output", help="markdown report to write (default: print only)")
+    ap.add_argument("--csv", help="also write the figures as a CSV table (kind, nprocs, run, ...)")
     ns = ap.parse_args(argv)
+    table: list[dict[str, object]] = []
+    day = datetime.date.today().isoformat()
     variants = {"cell": []}
     for v in ns.variant:
         pairs = [kv.split("=", 1) for kv in v.split(",")]
@@ -268,9 +278,16 @@ def main(argv: list[str] | None = None) -> int:
                 q = statistics.quantiles(pairs, n=4) if len(pairs) > 1 else [ratio, ratio, ratio]
                 lines.append(f"| {k} | {natoms[k]} | {med * natoms[k] * 1e6:.1f} | {med * 1e9:.1f} | {ratio:.2f} | "
                              f"{q[0]:.2f}-{q[2]:.2f} ({pairs[0]:.2f}-{pairs[-1]:.2f}) |")
+                table.append({"kind": "cost", "nprocs": n, "run": k, "atoms": natoms[k],
+                              "us_per_step": med * natoms[k] * 1e6, "ns_per_particle_step": med * 1e9,
+                              "ratio": ratio, "q1": q[0], "q3": q[2], "lo": pairs[0], "hi": pairs[-1]})
             lines.append("")
             for label, pr in prof.items():
                 total = sum(statistics.median(v) for v in pr.values())
+                for sname, v in pr.items():
+                    table.append({"kind": "section", "nprocs": n, "run": label, "name": sname,
+                                  "us_per_step": statistics.median(v) * 1e6,
+                                  "pct": 100 * statistics.median(v) / total})
                 lines += [f"Profile of `{label}` ({n} rank{'s' if n > 1 else ''}): "
                           + ", ".join(f"{s} {statistics.median(v) * 1e6:.1f} us ({100 * statistics.median(v) / total:.0f} %)"
                                       for s, v in pr.items()), ""]
@@ -286,6 +303,8 @@ def main(argv: list[str] | None = None) -> int:
             for r in rows:
                 if any(shares[n].get(r, 0.0) >= 0.05 for n in ns.nprocs):
                     lines.append(f"| {r} | " + " | ".join(f"{shares[n].get(r, 0.0):.1f} %" for n in ns.nprocs) + " |")
+                    for n in ns.nprocs:
+                        table.append({"kind": "style", "nprocs": n, "run": "cell", "name": r, "pct": shares[n].get(r, 0.0)})
             lines += ["", f"LAMMPS' timing table above puts both pair styles under Pair, the bond and angle styles "
                       "under Bond, and the fixes with the computes they call under Modify; a rank that waits for "
                       "the other inside a style's exchange counts there. perf splits them by the function that "
@@ -296,6 +315,16 @@ def main(argv: list[str] | None = None) -> int:
     if ns.output:
         Path(ns.output).write_text("\n".join(lines) + "\n")
         print(f"bench_cell: wrote {ns.output}")
+    if ns.csv:
+        cols = ["date", "steps", "repeats", "kind", "nprocs", "run", "name", "atoms", "us_per_step",
+                "ns_per_particle_step", "ratio", "q1", "q3", "lo", "hi", "pct"]
+        with open(ns.csv, "w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=cols)
+            w.writeheader()
+            for row in table:
+                w.writerow({"date": day, "steps": ns.steps, "repeats": ns.repeats,
+                            **{k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()}})
+        print(f"bench_cell: wrote {ns.csv}")
     return 0
 
 

@@ -23,7 +23,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from compare_states import compare  # noqa: E402  (the tolerances live there)
+from cellsph.studies.sameanswer import compare  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 SHOWN = ("A/A0", "D/D0", "P/P0", "R/R0", "EL/EL0", "C/C0", "Pmean_Pa", "steps", "steady")

@@ -27,7 +27,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from compare_states import compare, rows as table  # noqa: E402  (the tolerances live there)
+from cellsph.studies.sameanswer import compare, rows as table  # noqa: E402
 from segment_contact import datafile  # noqa: E402  (the shipped cell, else one built as they are)
 
 REPO = Path(__file__).resolve().parents[1]

@@ -158,7 +158,8 @@ def test_tiny_report_runs_every_study(tmp_path) -> None:
                  "## 3. The paper's sensitivity studies", "(paper Fig. 10-11)", "(paper Fig. 14-15)",
                  "## 4. A tissue of cells", "### 7 cells, wall contraction", "### Against the apple-tissue measurements",
                  "### Cost and scaling", "Mayor", "### 4 disordered cells",
-                 "## 5. The wall-fluid contact: the variants and the decks' defaults", "| **segment** (decks) |"):
+                 "## 5. The wall-fluid contact: the variants and the decks' defaults", "| **segment** (decks) |",
+                 "## 6. Steady states in a fraction of the steps", "### Cost per particle-step against `sph/taitwater`"):
         assert head in text
     # the tissue's miniature: every state of every sweep in its tables, no particle out of its cell
     assert "| moisture_020 | 0.200 |" in text and "Integrity: 0 violations" in text
@@ -186,11 +187,11 @@ def test_tiny_report_runs_every_study(tmp_path) -> None:
     assert "Kept from an earlier call: parts 1 (speed against error), 3 (the paper's sensitivity studies), " \
            "4 (a tissue of cells)" in text3
     order = [text3.index(h) for h in ("## 1. Speed", "## 2. Stability", "## 3. The paper", "## 4. A tissue",
-                                      "## 5. The wall-fluid contact")]
+                                      "## 5. The wall-fluid contact", "## 6. Steady states")]
     assert order == sorted(order) and text3.count("## 4. A tissue") == 1 and text3.count("## 5. The wall") == 1
     assert text3[text3.index("## 4. A tissue"):] == text[text.index("## 4. A tissue"):]
     # each call's account is kept with the parts it wrote, once: a second such call changes nothing
-    assert text3.count("<!-- cellsph-report account of parts 1,3,4,5 -->") == 1
+    assert text3.count("<!-- cellsph-report account of parts 1,3,4,5,6 -->") == 1
     assert text3.count("Written by `cellsph-report --parts 2`") == 1
     again3 = subprocess.run(cmd + ["--parts", "2", "--no-run"], capture_output=True, text=True, timeout=600)
     assert again3.returncode == 0 and doc.read_text() == text3
@@ -211,7 +212,7 @@ def test_tiny_report_runs_every_study(tmp_path) -> None:
 
 
 def test_report_rejects_bad_arguments(tmp_path) -> None:
-    for args, msg in ((["--parts", "6"], "parts are 1, 2, 3, 4 and 5"), (["--parts", "x"], "not a list"),
+    for args, msg in ((["--parts", "7"], "parts are 1, 2, 3, 4, 5 and 6"), (["--parts", "x"], "not a list"),
                       (["--jobs", "0"], "--jobs 0 must be >= 1")):
         proc = subprocess.run([str(BIN / "cellsph-report"), "--out", str(tmp_path)] + args, capture_output=True,
                               text=True)

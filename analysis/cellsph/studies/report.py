@@ -1,6 +1,6 @@
 """``cellsph-report``: run the studies (cached) and write ``docs/results/report.md``.
 
-    cellsph-report [--out runs/report] [-o docs/results/report.md] [--jobs 2] [--parts 1,2,3,4,5]
+    cellsph-report [--out runs/report] [-o docs/results/report.md] [--jobs 2] [--parts 1,2,3,4,5,6]
                    [--no-run] [--tiny] [--submit slurm|pbs [--pretend] [--template FILE] [--flag F]]
 
 Part 1 (speed against error), part 2 (hard cases) and part 3 (the paper's sensitivity
@@ -9,7 +9,9 @@ project :mod:`cellsph.runs.engine` (cached in ``--out``, resumable, one-rank run
 side by side).  Part 4 (a tissue of cells, :mod:`cellsph.studies.part4`) runs its sweeps with
 ``cellsph-run-states`` in ``--out``/tissue/ (resumable by the runner) after the other parts' runs,
 then its benchmark alone.  Part 5 (:mod:`cellsph.studies.part5`) runs nothing: it reads the
-contact variants' table of ``cellsph-contact`` and the peel test's of ``cellsph-peel``.  A call of some parts into an existing report keeps the other parts'
+contact variants' table of ``cellsph-contact`` and the peel test's of ``cellsph-peel``; part 6
+(:mod:`cellsph.studies.part6`) neither: it reads the main job's, the cold-started long runs' and the
+benchmark's tables.  A call of some parts into an existing report keeps the other parts'
 sections.  ``--submit`` hands the missing runs to a cluster's batch scheduler instead,
 one job per run with its ranks and wall time (``--pretend``: print the job scripts); a later
 call without ``--submit`` finds them done and writes the report.  The report and its figures are written next to ``-o``.  ``--tiny`` runs a miniature
@@ -71,7 +73,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--out", default="runs/report", help="cache of the runs (default %(default)s)")
     ap.add_argument("-o", "--output", default="docs/results/report.md", help="the report (default %(default)s)")
     ap.add_argument("--jobs", type=int, default=2, help="one-rank runs side by side (default %(default)s)")
-    ap.add_argument("--parts", default="1,2,3,4,5", help="comma-separated parts to run and report (default %(default)s)")
+    ap.add_argument("--parts", default="1,2,3,4,5,6", help="comma-separated parts to run and report (default %(default)s)")
     ap.add_argument("--no-run", action="store_true", help="report the cached runs only; list the missing ones")
     ap.add_argument("--run-only", action="store_true", help="make the runs, write no report")
     ap.add_argument("--tiny", action="store_true", help="a miniature of every study (CI)")
@@ -87,10 +89,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         parts = sorted({int(p) for p in ns.parts.split(",")})
     except ValueError:
-        print(f"cellsph-report: error: --parts {ns.parts!r} is not a list of 1, 2, 3, 4, 5", file=sys.stderr)
+        print(f"cellsph-report: error: --parts {ns.parts!r} is not a list of 1, 2, 3, 4, 5, 6", file=sys.stderr)
         return 2
-    if not parts or any(p not in (1, 2, 3, 4, 5) for p in parts):
-        print(f"cellsph-report: error: --parts {ns.parts!r}: parts are 1, 2, 3, 4 and 5", file=sys.stderr)
+    if not parts or any(p not in (1, 2, 3, 4, 5, 6) for p in parts):
+        print(f"cellsph-report: error: --parts {ns.parts!r}: parts are 1, 2, 3, 4, 5 and 6", file=sys.stderr)
         return 2
     if ns.jobs < 1:
         print(f"cellsph-report: error: --jobs {ns.jobs} must be >= 1", file=sys.stderr)

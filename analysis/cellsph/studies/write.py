@@ -4,7 +4,7 @@ Every number in the report is read from a run's ``final.txt``, ``final.lammpstrj
 ``log.lammps`` or ``meta.json``; every sentence that compares with the paper is made from
 checks on those numbers (:data:`cellsph.studies.part3.CLAIMS`), so a rerun with other results
 rewrites it.  Each part computes first (:mod:`.part1`, :mod:`.part2`, :mod:`.part3`, :mod:`.part4`,
-:mod:`.part5`: ``compute``) and is then written (``write``); this module adds the head with the headlines.
+:mod:`.part5`, :mod:`.part6`: ``compute``) and is then written (``write``); this module adds the head with the headlines.
 
 A call of some parts into an existing report keeps the other parts' sections from it, with the
 provenance paragraphs of the call that wrote them, so that one part can be brought up to date
@@ -18,12 +18,13 @@ from pathlib import Path
 from typing import Sequence
 
 from ..runs.cache import Cache, Run, machine
-from . import part1, part2, part3, part4, part5
+from . import part1, part2, part3, part4, part5, part6
 from .cases import Plan
 from .common import spans
 
 NAMES = {1: "1 (speed against error)", 2: "2 (hard cases)", 3: "3 (the paper's sensitivity studies)",
-         4: "4 (a tissue of cells)", 5: "5 (the wall-fluid contact's variants and defaults)"}
+         4: "4 (a tissue of cells)", 5: "5 (the wall-fluid contact's variants and defaults)",
+         6: "6 (steady states in a fraction of the steps)"}
 
 
 MARK = "<!-- cellsph-report account of parts "   #: opens each call's account in the report's head
@@ -119,6 +120,11 @@ def write_report(cache: Cache, plan: Plan, parts: Sequence[int], output: Path, t
         body += part5.write(r5)
         missing += r5.missing
         heads.append(part5.headline(r5))
+    if 6 in parts:
+        r6 = part6.compute()
+        body += part6.write(r6)
+        missing += r6.missing
+        heads.append(part6.headline(r6))
     # the parts not in this call, kept from the report this call overwrites, with the accounts of the calls
     # that wrote them
     kept, kept_accounts = {}, []
@@ -126,7 +132,7 @@ def write_report(cache: Cache, plan: Plan, parts: Sequence[int], output: Path, t
         accounts, sections = split_report(output.read_text())
         kept = {p: sec for p, sec in sections.items() if p not in parts and p in NAMES}
         kept_accounts = [(ps & set(kept), lines) for ps, lines in accounts if ps & set(kept)]
-    engine_parts = [q for q in parts if q not in (4, 5)]
+    engine_parts = [q for q in parts if q not in (4, 5, 6)]
     head = [f"# Results{' (tiny CI miniature: the numbers mean nothing)' if plan.tiny else ''}", "",
             f"{MARK}{','.join(map(str, parts))} -->"]
     if not engine_parts:
@@ -136,6 +142,9 @@ def write_report(cache: Cache, plan: Plan, parts: Sequence[int], output: Path, t
         if 5 in parts:
             what.append("part 5 from the tables of `cellsph-contact` and `cellsph-peel` (docs/results/contact.csv, "
                         "peel.csv), nothing run")
+        if 6 in parts:
+            what.append("part 6 from the main job's, the cold-started long runs' and the benchmark's tables "
+                        "(docs/results/states.csv, cold_start.csv, bench_cell.csv), nothing run")
         head += [f"Written by `cellsph-report --parts {','.join(map(str, parts))}` on {machine()}: "
                  + "; ".join(what) + "."
                  + (f" **{missing} sweeps or tables are missing** (`cellsph-report --parts 4` makes part 4's sweeps, "
@@ -152,7 +161,9 @@ def write_report(cache: Cache, plan: Plan, parts: Sequence[int], output: Path, t
                f"made before a change of those files) and are reported as they ran; `cellsph-report` without "
                f"`--no-run` computes them again.")
             + (" Part 4 runs its own sweeps (its account at its head)." if 4 in parts else "")
-            + (" Part 5 reads the tables of `cellsph-contact` and `cellsph-peel`." if 5 in parts else ""), "",
+            + (" Part 5 reads the tables of `cellsph-contact` and `cellsph-peel`." if 5 in parts else "")
+            + (" Part 6 reads the main job's, the cold-started long runs' and the benchmark's tables." if 6 in parts
+               else ""), "",
             f"Wall time of the whole study: {total:.0f} s ({total / 3600:.2f} h) summed over the runs; {elapsed:.0f} s "
             f"({elapsed / 3600:.2f} h) elapsed from the first start to the last end of the runs (two 1-rank "
             f"runs side by side, 2-rank runs and timings alone). This call computed for {t_run:.0f} s."
@@ -172,7 +183,7 @@ def write_report(cache: Cache, plan: Plan, parts: Sequence[int], output: Path, t
     for p in sorted(set(parts) | set(kept)):
         if p in kept:
             body_p = kept[p]
-            # keep the order 1..4: a kept part goes where its number puts it
+            # keep the order 1..6: a kept part goes where its number puts it
             body = _insert_section(body, p, body_p)
     output.write_text("\n".join(head + body) + "\n")
     return missing

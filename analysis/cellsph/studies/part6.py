@@ -1,0 +1,176 @@
+"""Part 6 of the report: steady states in a fraction of the steps (the main job's cost and its answers).
+
+Nothing is run here; the part reads what the runs and the benchmark wrote:
+
+* ``docs/results/states.csv``: the README's main job (``scripts/validate_states.py`` copies it there);
+* ``docs/results/cold_start.csv``: the stage-1 states started from the cell as built (``start cold``)
+  and run long (``tol 1e-4``, a 2 ms guard), the reference a fast start must match
+  (``cellsph-run-states --states fresh,turgor_150,turgor_100,turgor_050,turgor_000 --var start cold
+  --var tol 1e-4 --var maxtime 2e-3``, its ``states.csv``);
+* ``docs/results/bench_cell.csv``: ``scripts/bench_cell.py --perf --csv`` (the cost per particle-step
+  against LAMMPS' ``sph/taitwater`` and the profiles).
+
+The criterion's derivation is computed here from the deck's constants (``inputs/params.lmp``): the ratio
+of what is left to relax after a baseline to the drift the least-squares fit measures across it, for an
+exponential relaxation.  The drying path is the page of ``cellsph-dry --compare``
+(``docs/results/dry.md``), linked.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .. import REPO_ROOT
+from ..model.params import param
+from .common import md_table
+from .sameanswer import rows, side_by_side, tolerances_text
+
+RESULTS = REPO_ROOT / "docs" / "results"
+STATES_CSV = RESULTS / "states.csv"
+COLD_CSV = RESULTS / "cold_start.csv"
+BENCH_CSV = RESULTS / "bench_cell.csv"
+RATIOS = (0.25, 0.5, 1.0, 2.0)      #: tau / T of the derivation's table
+
+
+def left_over_drift(ratio: float, n: int = 100) -> float:
+    """For y = exp(-t/tau) sampled at n evenly spaced points over a baseline of length T (ratio = tau/T):
+    what is left to relax after the last sample, y(T), over the drift b T of the least-squares line across
+    the samples (the drift the criterion bounds)."""
+    t = [k / (n - 1) for k in range(n)]
+    y = [math.exp(-x / ratio) for x in t]
+    mt, my = sum(t) / n, sum(y) / n
+    b = sum((a - mt) * (c - my) for a, c in zip(t, y)) / sum((a - mt) ** 2 for a in t)
+    return y[-1] / abs(b)
+
+
+@dataclass
+class Result:
+    """What part 6 reports."""
+
+    states: dict[str, dict[str, str]] = field(default_factory=dict)     #: the main job by state
+    cold: dict[str, dict[str, str]] = field(default_factory=dict)       #: the cold-started long runs
+    bench: list[dict[str, str]] = field(default_factory=list)           #: bench_cell.csv's rows
+    missing: int = 0                                                    #: tables not found
+
+
+def compute(states_csv: Path = STATES_CSV, cold_csv: Path = COLD_CSV, bench_csv: Path = BENCH_CSV) -> Result:
+    """Read the three tables (a missing one is counted, not an error)."""
+    r = Result()
+    for path, attr in ((states_csv, "states"), (cold_csv, "cold")):
+        if Path(path).is_file():
+            setattr(r, attr, rows(Path(path)))
+        else:
+            r.missing += 1
+    if Path(bench_csv).is_file():
+        with open(bench_csv) as fh:
+            r.bench = list(csv.DictReader(fh))
+    else:
+        r.missing += 1
+    return r
+
+
+def _ratio(r: Result, nprocs: int) -> dict[str, str] | None:
+    return next((b for b in r.bench if b["kind"] == "cost" and b["run"] == "cell" and int(b["nprocs"]) == nprocs),
+                None)
+
+
+def headline(r: Result) -> str:
+    """One line for the report's head."""
+    parts = []
+    if r.states:
+        steady = sum(s["steady"] == "1" for s in r.states.values())
+        wall = sum(float(s["wall_time_s"]) for s in r.states.values())
+        parts.append(f"{steady} of {len(r.states)} states steady before the guard ({wall:.0f} s of runs)")
+    if r.states and r.cold:
+        _, n, bad = side_by_side(r.cold, r.states, "cold", "fast")
+        parts.append(f"fast start against cold-started long runs: {n - bad} of {n} figures within the tolerances")
+    ratios = [(n, _ratio(r, n)) for n in (1, 2)]
+    if all(b for _, b in ratios):
+        parts.append("per particle-step " + " / ".join(f"{float(b['ratio']):.2f}x" for _, b in ratios)
+                     + " `sph/taitwater` (1 / 2 ranks)")
+    return "steady states: " + ("; ".join(parts) if parts else "no tables (see part 6)")
+
+
+def write(r: Result) -> list[str]:
+    """The part's markdown lines."""
+    tol, k, base, dt_check = param("tol"), param("steadyk"), int(param("baseline")), param("checktime")
+    span = (base - 1) * dt_check
+    L = ["## 6. Steady states in a fraction of the steps", "",
+         "The README's main job (nine states, n_w = 100) against the cold-started long runs of the same model, its "
+         "criterion, and the cost of a step against LAMMPS' own SPH fluid. The tables are read from "
+         "`docs/results/states.csv`, `cold_start.csv` and `bench_cell.csv` (the module's docstring, "
+         "`cellsph.studies.part6`, says how each is made).", "",
+         "### The steady-state criterion", "",
+         f"Every {dt_check * 1e6:g} us of model time the deck samples the fluid mass, the area and the elongation of "
+         f"the wall polygon and fits a least-squares line through the last {base} samples (a baseline of "
+         f"T = {span * 1e3:.3g} ms). A state is steady when, for each of the three, the drift across the baseline "
+         f"plus {k:g} standard errors of it is below {tol:g} of the mean (and the r.m.s. speed below "
+         f"{param('vtol'):g} m/s). Noise widens the bound and never passes a drift: the {k:g}-sigma interval of "
+         "the drift must lie within the tolerance. For a relaxation y = y_inf + c exp(-t/tau) what is left after "
+         "the baseline, over the drift the fit sees across it:", ""]
+    L += md_table(["tau / T", "left to relax / measured drift"],
+                  [[f"{x:g}", f"{left_over_drift(x, base):.3f}"] for x in RATIOS])
+    L += ["", f"So a stop puts each quantity within {left_over_drift(1.0, base):.2f} x {tol:g} of its asymptote "
+          "for every relaxation up to the baseline's length; a slower one (tau > T) can stop short of it. "
+          "The derivation in full: [decks.md](../decks.md), 'Steady state and the guard'.", ""]
+    L += ["### The fast start against cold-started long runs", ""]
+    if r.states and r.cold:
+        table, n, bad = side_by_side(r.cold, r.states, "cold, long", "main job")
+        L += [f"Reference: each stage-1 state from the cell as built, run to a ten times tighter tolerance or a 2 ms "
+              f"guard (`cold_start.csv`); the main job starts each at its Young-Laplace stretch (`start stretched`). "
+              f"Tolerances: {tolerances_text()}. {n - bad} of {n} figures are within them.", ""] + table + [""]
+    else:
+        L += ["(not measured yet: `docs/results/states.csv` or `cold_start.csv` is missing)", ""]
+    L += ["### The main job", ""]
+    if r.states:
+        rows_ = []
+        for name, s in r.states.items():
+            rows_.append([name, s["stage"], s["steps"], f"{float(s['wall_time_s']):.1f}",
+                          "yes" if s["steady"] == "1" else "no (guard)"])
+        wall = sum(float(s["wall_time_s"]) for s in r.states.values())
+        L += md_table(["state", "stage", "steps", "wall time (s)", "steady"], rows_)
+        L += ["", f"{wall:.0f} s of runs; the runner lays them out two side by side on one rank each "
+              "(the README gives its wall time).", ""]
+    else:
+        L += ["(not measured yet)", ""]
+    L += ["### Cost per particle-step against `sph/taitwater`", ""]
+    costs = [b for b in r.bench if b["kind"] == "cost"]
+    if costs:
+        day = costs[0]["date"]
+        L += [f"`scripts/bench_cell.py` on {day} ({costs[0]['repeats']} interleaved repeats of {costs[0]['steps']} "
+              "steps; medians of LAMMPS loop times; the ratio is the median of runs paired within a repeat):", ""]
+        L += md_table(["ranks", "run", "atoms", "us per step", "ns per particle-step", "/ taitwater",
+                       "quartiles (range)"],
+                      [[b["nprocs"], b["run"], b["atoms"], f"{float(b['us_per_step']):.1f}",
+                        f"{float(b['ns_per_particle_step']):.1f}", f"{float(b['ratio']):.2f}",
+                        f"{float(b['q1']):.2f}-{float(b['q3']):.2f} ({float(b['lo']):.2f}-{float(b['hi']):.2f})"]
+                       for b in costs])
+        secs = [b for b in r.bench if b["kind"] == "section" and b["run"] == "cell"]
+        if secs:
+            L += ["", "LAMMPS' timing sections of the `cell` run (us per step, % of the loop):", ""]
+            names = list(dict.fromkeys(b["name"] for b in secs))
+            ranks = sorted({b["nprocs"] for b in secs}, key=int)
+            by = {(b["nprocs"], b["name"]): b for b in secs}
+            L += md_table(["section"] + [f"{n} rank(s)" for n in ranks],
+                          [[s] + [f"{float(by[(n, s)]['us_per_step']):.1f} ({float(by[(n, s)]['pct']):.0f} %)"
+                                  if (n, s) in by else "-" for n in ranks] for s in names])
+        styles = [b for b in r.bench if b["kind"] == "style"]
+        if styles:
+            L += ["", "Per style (`perf record`, % of the CPU samples of one more `cell` run, all ranks; a rank's "
+                  "waiting in MPI is its own row):", ""]
+            names = list(dict.fromkeys(b["name"] for b in styles))
+            ranks = sorted({b["nprocs"] for b in styles}, key=int)
+            by = {(b["nprocs"], b["name"]): b for b in styles}
+            L += md_table(["style"] + [f"{n} rank(s)" for n in ranks],
+                          [[s] + [f"{float(by[(n, s)]['pct']):.1f} %" if (n, s) in by else "-" for n in ranks]
+                           for s in names])
+        L += ["", "The history of these figures and what was tried: [bench_cell.md](bench_cell.md).", ""]
+    else:
+        L += ["(not measured yet: `scripts/bench_cell.py --perf --csv docs/results/bench_cell.csv`)", ""]
+    L += ["### The drying path", "",
+          "One cell dried without stopping, from the fresh state through every state's X/X0, beside the independent "
+          "states: [dry.md](dry.md) (`cellsph-dry --compare`).", ""]
+    return L

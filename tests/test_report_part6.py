@@ -1,0 +1,91 @@
+"""Part 6 of the report (cellsph.studies.part6): steady states in a fraction of the steps, from the tables
+of the main job, the cold-started long runs and the benchmark.  Nothing is run: synthetic tables whose
+differences are known check the same-answer table, the criterion's derivation and the headline."""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import pytest
+
+from cellsph.studies import part6
+from cellsph.studies.sameanswer import TOL1, TOLCERR
+
+COLS = ["state", "stage", "X/X0", "A/A0", "D/D0", "P/P0", "R/R0", "EL/EL0", "C/C0", "steps", "wall_time_s",
+        "steady", "consistency_error_mean_pct"]
+
+
+def _states(path: Path, scale: dict[str, float], cerr: dict[str, float], steady: dict[str, str]) -> Path:
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=COLS)
+        w.writeheader()
+        for s, x in (("fresh", 1.0), ("turgor_100", 0.95), ("moisture_040", 0.4)):
+            stage = "2" if s.startswith("moisture") else "1"
+            a = 0.9 * x * scale.get(s, 1.0)
+            w.writerow({"state": s, "stage": stage, "X/X0": x, "A/A0": a, "D/D0": math.sqrt(a), "P/P0": 0.96,
+                        "R/R0": 0.9, "EL/EL0": 1.2, "C/C0": 0.8, "steps": 1000, "wall_time_s": 10.0,
+                        "steady": steady.get(s, "1"),
+                        # the runner leaves a stage-2 state's consistency error empty (no steady window)
+                        "consistency_error_mean_pct": "" if stage == "2" else cerr.get(s, -0.1)})
+    return path
+
+
+def _bench(path: Path) -> Path:
+    cols = ["date", "steps", "repeats", "kind", "nprocs", "run", "name", "atoms", "us_per_step",
+            "ns_per_particle_step", "ratio", "q1", "q3", "lo", "hi", "pct"]
+    rows = [{"kind": "cost", "nprocs": n, "run": run, "atoms": a, "us_per_step": u, "ns_per_particle_step": 1e3 * u / a,
+             "ratio": r, "q1": r - 0.01, "q3": r + 0.01, "lo": r - 0.02, "hi": r + 0.02}
+            for n, run, a, u, r in ((1, "taitwater", 794, 74.0, 1.0), (1, "cell", 894, 81.0, 0.97),
+                                    (2, "taitwater", 794, 47.0, 1.0), (2, "cell", 894, 58.0, 1.05))]
+    rows += [{"kind": "section", "nprocs": 1, "run": "cell", "name": "Pair", "us_per_step": 67.0, "pct": 84.0},
+             {"kind": "style", "nprocs": 2, "run": "cell", "name": "pair sph/cellfluid", "pct": 45.5}]
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=cols)
+        w.writeheader()
+        for r in rows:
+            w.writerow({"date": "2026-12-24", "steps": 5000, "repeats": 9, **r})
+    return path
+
+
+def test_left_over_drift_of_an_exponential() -> None:
+    """What is left after a baseline over its least-squares drift: the figures docs/decks.md derives
+    (0.02 at tau = T/4, 0.17 at T/2, 0.59 at T, 1.5 at 2T), growing with tau/T."""
+    f = [part6.left_over_drift(r, 100) for r in (0.25, 0.5, 1.0, 2.0)]
+    assert f[0] == pytest.approx(0.023, abs=0.001)
+    assert f[1] == pytest.approx(0.166, abs=0.002)
+    assert f[2] == pytest.approx(0.591, abs=0.002)
+    assert f[3] == pytest.approx(1.548, abs=0.005)
+    assert all(a < b for a, b in zip(f, f[1:]))
+
+
+def test_same_answer_table_marks_the_figures_beyond_the_tolerances(tmp_path) -> None:
+    """turgor_100's A/A0 off by twice the stage-1 tolerance and fresh's consistency error by twice its
+    bound: exactly those (and what follows from A: D/D0 moves by half, within) are marked 'no'."""
+    cold = _states(tmp_path / "cold.csv", {}, {}, {})
+    fast = _states(tmp_path / "fast.csv", {"turgor_100": 1 + 2 * TOL1}, {"fresh": -0.1 + 2 * TOLCERR},
+                   {"moisture_040": "0"})
+    r = part6.compute(fast, cold, _bench(tmp_path / "bench.csv"))
+    assert r.missing == 0
+    text = "\n".join(part6.write(r))
+    bad = [l for l in text.splitlines() if l.endswith("| no |")]
+    assert len(bad) == 2, bad
+    assert bad[0].startswith("| fresh | cerr (%) |") and bad[1].startswith("| turgor_100 | A/A0 |")
+    assert "| turgor_100 | D/D0 |" in text and "| moisture_040 | EL/EL0 |" in text
+    assert "| moisture_040 | 2 | 1000 | 10.0 | no (guard) |" in text
+    assert "| 2 | cell | 894 | 58.0 | 64.9 | 1.05 | 1.04-1.06 (1.03-1.07) |" in text
+    assert "| Pair | 67.0 (84 %) |" in text and "| pair sph/cellfluid | 45.5 % |" in text
+    head = part6.headline(r)
+    assert head.startswith("steady states: 2 of 3 states steady before the guard (30 s of runs)")
+    n = 6 + 6 + 6       # stage 1: five ratios and the consistency error; stage 2: three and three
+    assert f"{n - 2} of {n} figures within the tolerances" in head
+    assert head.endswith("per particle-step 0.97x / 1.05x `sph/taitwater` (1 / 2 ranks)")
+
+
+def test_missing_tables_are_counted_not_fatal(tmp_path) -> None:
+    r = part6.compute(tmp_path / "no.csv", tmp_path / "no2.csv", tmp_path / "no3.csv")
+    assert r.missing == 3
+    text = "\n".join(part6.write(r))
+    assert text.count("not measured yet") == 3
+    assert part6.headline(r) == "steady states: no tables (see part 6)"
