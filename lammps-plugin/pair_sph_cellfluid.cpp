@@ -149,8 +149,7 @@ void PairSPHCellfluid::compute(int eflag, int vflag)
   // from a restart file, which starts a run, takes it where the whole run did); held in between,
   // when the loop scales its forces and rate by the held factor instead.  The schedule is the
   // step's, the same on any number of ranks
-  moment_now = moment_flag && (moment_every <= 1 || update->setupflag || moment_mean == 0.0 ||
-                               update->ntimestep % moment_every == 0);
+  moment_now = moment_flag && (update->setupflag || moment_mean == 0.0 || update->ntimestep % moment_every == 0);
   // the pair loop specialised on what varies by run or step, not by pair
   if (permol && mol_clean) {    // CELLS = 2: every listed pair within one molecule
     if (evflag) moment_now ? eval<2, 1, 1>() : eval<2, 1, 0>();
@@ -298,6 +297,7 @@ template <int CELLS, int EVFLAG, int MOMENT> void PairSPHCellfluid::eval()
     const tagint moli = CELLS ? molecule[i] : 0;
     const double *cc = CELLS ? cellc[moli] : nullptr;
     const double zinvi = CELLS ? cc[0] : zinv;
+    const double zinvc = zinvi * cm;    // the pair prefactor's 1/Z, with a held moment factor
     const double hinv = CELLS ? cc[1] : hinv0;
     const double support2 = CELLS ? cc[2] : support0;
     const double wnorm = CELLS ? cc[3] : wnorm0;
@@ -321,7 +321,7 @@ template <int CELLS, int EVFLAG, int MOMENT> void PairSPHCellfluid::eval()
       const double mj = pj[4];
 
       const double dvx = vxi - pj[2], dvy = vyi - pj[3];
-      const double mmw = mi * mj * wfac * (zinvi * cm);
+      const double mmw = mi * mj * wfac * zinvc;
       const double fp = -mmw * (pi_r2 + pj[5]);
       const double fv = mmw * (mui + visc[jtype]) * (rinvi * pj[6]);
       const double fx = fp * delx + fv * dvx;

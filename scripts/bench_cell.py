@@ -241,7 +241,7 @@ def main(argv: list[str] | None = None) -> int:
             ap.error(f"--variant {v}: expected NAME=VALUE[,NAME=VALUE]")
         variants[f"cell {v}"] = [x for kv in pairs for x in ("-var", kv[0], kv[1])]
     lines = ["# The whole cell against LAMMPS' SPH fluid, and where a step's time goes", "",
-             f"Measured {datetime.date.today().isoformat()} by `scripts/bench_cell.py --steps {ns.steps} --repeats "
+             f"Measured {day} by `scripts/bench_cell.py --steps {ns.steps} --repeats "
              f"{ns.repeats}{' --perf' if ns.perf else ''}` (medians of LAMMPS loop times of interleaved runs; the script's docstring says what "
              "each run is). Cost per particle-step: loop time / (steps x atoms of the run); the ratios are to "
              "`taitwater`, the median of the ratios of runs paired within one repeat, with their quartiles and range.", ""]

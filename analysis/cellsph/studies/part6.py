@@ -22,6 +22,7 @@ import csv
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Callable
 
 from .. import REPO_ROOT
 from ..model.params import param
@@ -75,6 +76,15 @@ def compute(states_csv: Path = STATES_CSV, cold_csv: Path = COLD_CSV, bench_csv:
 def _ratio(r: Result, nprocs: int) -> dict[str, str] | None:
     return next((b for b in r.bench if b["kind"] == "cost" and b["run"] == "cell" and int(b["nprocs"]) == nprocs),
                 None)
+
+
+def _by_ranks(rows_: list[dict[str, str]], label: str, cell: Callable[[dict[str, str]], str]) -> list[str]:
+    """A table of bench rows by name (in their order) and rank count ('-' where a rank count lacks one)."""
+    names = list(dict.fromkeys(b["name"] for b in rows_))
+    ranks = sorted({b["nprocs"] for b in rows_}, key=int)
+    by = {(b["nprocs"], b["name"]): b for b in rows_}
+    return md_table([label] + [f"{n} rank(s)" for n in ranks],
+                    [[s] + [cell(by[(n, s)]) if (n, s) in by else "-" for n in ranks] for s in names])
 
 
 def headline(r: Result) -> str:
@@ -151,22 +161,12 @@ def write(r: Result) -> list[str]:
         secs = [b for b in r.bench if b["kind"] == "section" and b["run"] == "cell"]
         if secs:
             L += ["", "LAMMPS' timing sections of the `cell` run (us per step, % of the loop):", ""]
-            names = list(dict.fromkeys(b["name"] for b in secs))
-            ranks = sorted({b["nprocs"] for b in secs}, key=int)
-            by = {(b["nprocs"], b["name"]): b for b in secs}
-            L += md_table(["section"] + [f"{n} rank(s)" for n in ranks],
-                          [[s] + [f"{float(by[(n, s)]['us_per_step']):.1f} ({float(by[(n, s)]['pct']):.0f} %)"
-                                  if (n, s) in by else "-" for n in ranks] for s in names])
+            L += _by_ranks(secs, "section", lambda b: f"{float(b['us_per_step']):.1f} ({float(b['pct']):.0f} %)")
         styles = [b for b in r.bench if b["kind"] == "style"]
         if styles:
             L += ["", "Per style (`perf record`, % of the CPU samples of one more `cell` run, all ranks; a rank's "
                   "waiting in MPI is its own row):", ""]
-            names = list(dict.fromkeys(b["name"] for b in styles))
-            ranks = sorted({b["nprocs"] for b in styles}, key=int)
-            by = {(b["nprocs"], b["name"]): b for b in styles}
-            L += md_table(["style"] + [f"{n} rank(s)" for n in ranks],
-                          [[s] + [f"{float(by[(n, s)]['pct']):.1f} %" if (n, s) in by else "-" for n in ranks]
-                           for s in names])
+            L += _by_ranks(styles, "style", lambda b: f"{float(b['pct']):.1f} %")
         L += ["", "The history of these figures and what was tried: [bench_cell.md](bench_cell.md).", ""]
     else:
         L += ["(not measured yet: `scripts/bench_cell.py --perf --csv docs/results/bench_cell.csv`)", ""]
