@@ -120,6 +120,23 @@ def test_path_survives_a_violent_rate_on_two_ranks(path_run, tmp_path) -> None:
     assert read_final(out / "final.txt")["mass"] == pytest.approx(0.2 * M0, rel=1e-12)
 
 
+def test_path_goes_on_past_the_h_bound_of_a_segment(path_run, tmp_path) -> None:
+    """hfollow's bound just above the hguard (hmaxmargin 1.0201 against 1.02): a segment whose h grows by
+    0.01 % must stop at the guard and the next one re-bound, as in the state decks; a path deck without the
+    guard stopped with the fix's ERROR (h exceeds the pair's hmax) where the cell grows."""
+    from helpers import INPUTS, run_lmp
+
+    fin = read_final(path_run / "fresh" / "final.txt")
+    out = tmp_path / "guard"
+    proc = run_lmp(INPUTS / "dry.lmp", {"nw": 40, "datafile": path_run / "fresh" / "final.data", "start": "cold",
+                                        "Zstart": repr(fin["Z"]), "hstart": repr(fin["h"]), "dryprate": 100,
+                                        "drysteps2": 3000, "dryhold": 1000, "restartevery": 700,
+                                        "hmaxmargin": 1.0201, "outdir": out}, check=False)
+    assert proc.returncode == 0, proc.stdout[-3000:]
+    assert [m["state"] for m in read_marks(out / "marks.txt")] == list(MARKS)
+    assert read_final(out / "final.txt")["mass"] == pytest.approx(0.2 * M0, rel=1e-12)
+
+
 @pytest.mark.parametrize("var,value,expect", [("dryprate", "0", "dryprate = 0"),
                                               ("dryxend", "0.9", "dryxend = 0.9"),
                                               ("start", "stretched", "start = stretched")])
