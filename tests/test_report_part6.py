@@ -66,7 +66,7 @@ def test_same_answer_table_marks_the_figures_beyond_the_tolerances(tmp_path) -> 
     cold = _states(tmp_path / "cold.csv", {}, {}, {})
     fast = _states(tmp_path / "fast.csv", {"turgor_100": 1 + 2 * TOL1}, {"fresh": -0.1 + 2 * TOLCERR},
                    {"moisture_040": "0"})
-    r = part6.compute(fast, cold, _bench(tmp_path / "bench.csv"))
+    r = part6.compute(fast, cold, _bench(tmp_path / "bench.csv"), dry_csvs=())
     assert r.missing == 0
     text = "\n".join(part6.write(r))
     bad = [l for l in text.splitlines() if l.endswith("| no |")]
@@ -84,8 +84,54 @@ def test_same_answer_table_marks_the_figures_beyond_the_tolerances(tmp_path) -> 
 
 
 def test_missing_tables_are_counted_not_fatal(tmp_path) -> None:
-    r = part6.compute(tmp_path / "no.csv", tmp_path / "no2.csv", tmp_path / "no3.csv")
-    assert r.missing == 3
+    r = part6.compute(tmp_path / "no.csv", tmp_path / "no2.csv", tmp_path / "no3.csv",
+                      dry_csvs=(("the default rate", tmp_path / "no4.csv"),))
+    assert r.missing == 3 and not r.dry
     text = "\n".join(part6.write(r))
-    assert text.count("not measured yet") == 3
+    assert text.count("not measured yet") == 4
     assert part6.headline(r) == "steady states: no tables (see part 6)"
+
+
+def _path(path: Path, marks: dict[str, dict[str, float]]) -> Path:
+    """A drying path's dry.csv: each mark with the synthetic state table's values of its state, changed by
+    the given factors (ratio columns) or offsets (EL/EL0, C/C0, R/R0, the consistency error)."""
+    base = part6.rows(_states(path.with_suffix(".base.csv"), {}, {}, {}))
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=COLS)
+        w.writeheader()
+        for name, change in marks.items():
+            row = dict(base[name.removesuffix("_held")], state=name)
+            for k, v in change.items():
+                if k in ("R/R0", "EL/EL0", "C/C0", "consistency_error_mean_pct"):
+                    row[k] = float(row[k]) + v
+                else:
+                    row[k] = float(row[k]) * v
+            w.writerow(row)
+    return path
+
+
+def test_drying_path_marks_against_the_states(tmp_path) -> None:
+    """A path whose turgor_100 mark holds 0.5 % more mass (X/X0) and is 0.3 % rounder (R/R0, relative in
+    stage 1) and whose moisture_040 mark, and the one after the hold, are 0.05 more elongated: exactly
+    those figures are beyond the tolerances, counted by stage in the table and the headline; marks count
+    by their state's stage."""
+    states = _states(tmp_path / "states.csv", {}, {}, {})
+    dry = _path(tmp_path / "dry.csv", {"fresh": {}, "turgor_100": {"X/X0": 1.005, "R/R0": 0.0027},
+                                       "moisture_040": {"EL/EL0": 0.05, "A/A0": 1.004},
+                                       "moisture_040_held": {"EL/EL0": 0.05}})
+    r = part6.compute(states, tmp_path / "no.csv", tmp_path / "no2.csv", dry_csvs=(("the default rate", dry),))
+    cmp_ = part6.path_against_states(r.dry["the default rate"], r.states)
+    assert [m for m, _, _, _ in cmp_] == ["fresh", "turgor_100", "moisture_040", "moisture_040_held"]
+    assert [(s, st) for _, s, st, _ in cmp_][-1] == ("moisture_040", 2)
+    beyond = [(m, k) for m, _, _, c in cmp_ for k, _, _, ok in c if not ok]
+    assert beyond == [("turgor_100", "X/X0"), ("turgor_100", "R/R0"), ("moisture_040", "EL/EL0"),
+                      ("moisture_040_held", "EL/EL0")]
+    text = "\n".join(part6.write(r))
+    # stage 1's R/R0 is relative (0.0027 on 0.9: +0.30 %), stage 2's EL/EL0 absolute
+    assert "| turgor_100 | 1000 | 4 of 6 | X/X0 +0.50 %, R/R0 +0.30 % |" in text
+    assert "| moisture_040 | 1000 | 5 of 6 | EL/EL0 +0.050 |" in text
+    assert "| fresh | 1000 | 6 of 6 | - |" in text
+    # stage 1: fresh and turgor_100, six figures each; stage 2: two marks of six
+    assert "Path at the default rate: stage 1: 10 of 12 figures within; stage 2: 10 of 12 figures within." in text
+    assert part6.headline(r).endswith(
+        "drying path (the default rate) against the states: stage 1 10 of 12 figures within, stage 2 10 of 12 figures within")

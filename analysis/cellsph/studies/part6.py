@@ -12,8 +12,12 @@ Nothing is run here; the part reads what the runs and the benchmark wrote:
 
 The criterion's derivation is computed here from the deck's constants (``inputs/params.lmp``): the ratio
 of what is left to relax after a baseline to the drift the least-squares fit measures across it, for an
-exponential relaxation.  The drying path is the page of ``cellsph-dry --compare``
-(``docs/results/dry.md``), linked.
+exponential relaxation.  The drying paths are read from
+
+* ``docs/results/dry.csv`` and ``dry_slow4.csv``: the ``dry.csv`` of ``cellsph-dry --out DIR --compare
+  --states results`` (the default rate) and of the same with ``--label dry_slow4 --var dryprate 0.125
+  --var drysteps2 1600000`` (a quarter of it), copied; each mark is set against the main job's state of
+  its name with the same-answer tolerances (the full tables: the page ``docs/results/dry.md``).
 """
 
 from __future__ import annotations
@@ -27,12 +31,14 @@ from typing import Callable
 from .. import REPO_ROOT
 from ..model.params import param
 from .common import md_table
-from .sameanswer import rows, side_by_side, tolerances_text
+from .sameanswer import compare, rows, side_by_side, tolerances_text
 
 RESULTS = REPO_ROOT / "docs" / "results"
 STATES_CSV = RESULTS / "states.csv"
 COLD_CSV = RESULTS / "cold_start.csv"
 BENCH_CSV = RESULTS / "bench_cell.csv"
+#: the drying paths (label, dry.csv of cellsph-dry) in the order the part shows them
+DRY_CSVS = (("the default rate", RESULTS / "dry.csv"), ("a quarter of the default rate", RESULTS / "dry_slow4.csv"))
 RATIOS = (0.25, 0.5, 1.0, 2.0)      #: tau / T of the derivation's table
 
 
@@ -54,11 +60,13 @@ class Result:
     states: dict[str, dict[str, str]] = field(default_factory=dict)     #: the main job by state
     cold: dict[str, dict[str, str]] = field(default_factory=dict)       #: the cold-started long runs
     bench: list[dict[str, str]] = field(default_factory=list)           #: bench_cell.csv's rows
+    dry: dict[str, dict[str, dict[str, str]]] = field(default_factory=dict)  #: path label -> its marks
     missing: int = 0                                                    #: tables not found
 
 
-def compute(states_csv: Path = STATES_CSV, cold_csv: Path = COLD_CSV, bench_csv: Path = BENCH_CSV) -> Result:
-    """Read the three tables (a missing one is counted, not an error)."""
+def compute(states_csv: Path = STATES_CSV, cold_csv: Path = COLD_CSV, bench_csv: Path = BENCH_CSV,
+            dry_csvs: tuple[tuple[str, Path], ...] = DRY_CSVS) -> Result:
+    """Read the tables (a missing one is counted, not an error; a missing drying path is left out)."""
     r = Result()
     for path, attr in ((states_csv, "states"), (cold_csv, "cold")):
         if Path(path).is_file():
@@ -70,7 +78,40 @@ def compute(states_csv: Path = STATES_CSV, cold_csv: Path = COLD_CSV, bench_csv:
             r.bench = list(csv.DictReader(fh))
     else:
         r.missing += 1
+    for label, path in dry_csvs:
+        if Path(path).is_file():
+            r.dry[label] = rows(Path(path))
     return r
+
+
+def path_against_states(marks: dict[str, dict[str, str]], states: dict[str, dict[str, str]]) \
+        -> list[tuple[str, str, int, list[tuple[str, float, float, bool]]]]:
+    """(mark, its state, the state's stage, the same-answer comparison) for every mark of a drying path that has a state of its
+    name in the main job (the mark after the hold, ``<state>_held``, against that state).  The state is the
+    reference: relative differences are of the path's value to the state's."""
+    out = []
+    for name, m in marks.items():
+        s = states.get(name.removesuffix("_held"))
+        if s is not None:
+            out.append((name, s["state"], int(s["stage"]), compare(s, m)))
+    return out
+
+
+def _diff(k: str, x: float, y: float, stage: int) -> str:
+    """y against x as the tolerances take it: absolute for stage 2's R/R0, EL/EL0, C/C0 and for the
+    consistency error, relative (%) otherwise."""
+    absolute = (stage == 2 and k in ("R/R0", "EL/EL0", "C/C0")) or k.startswith("cerr")
+    return f"{y - x:+.3f}" if absolute else f"{100 * (y / x - 1):+.2f} %"
+
+
+def _path_counts(cmp_: list[tuple[str, str, int, list[tuple[str, float, float, bool]]]]) \
+        -> dict[int, tuple[int, int]]:
+    """Per stage of the states: (figures within the tolerances, figures compared)."""
+    out: dict[int, tuple[int, int]] = {}
+    for _, _, st, c in cmp_:
+        w, n = out.get(st, (0, 0))
+        out[st] = (w + sum(ok for *_, ok in c), n + len(c))
+    return out
 
 
 def _ratio(r: Result, nprocs: int) -> dict[str, str] | None:
@@ -101,6 +142,11 @@ def headline(r: Result) -> str:
     if all(b for _, b in ratios):
         parts.append("per particle-step " + " / ".join(f"{float(b['ratio']):.2f}x" for _, b in ratios)
                      + " `sph/taitwater` (1 / 2 ranks)")
+    if r.states and r.dry:
+        for label, marks in r.dry.items():
+            cnt = _path_counts(path_against_states(marks, r.states))
+            parts.append(f"drying path ({label}) against the states: " + ", ".join(
+                f"stage {st} {w} of {n} figures within" for st, (w, n) in sorted(cnt.items())))
     return "steady states: " + ("; ".join(parts) if parts else "no tables (see part 6)")
 
 
@@ -110,9 +156,9 @@ def write(r: Result) -> list[str]:
     span = (base - 1) * dt_check
     L = ["## 6. Steady states in a fraction of the steps", "",
          "The README's main job (nine states, n_w = 100) against the cold-started long runs of the same model, its "
-         "criterion, and the cost of a step against LAMMPS' own SPH fluid. The tables are read from "
-         "`docs/results/states.csv`, `cold_start.csv` and `bench_cell.csv` (the module's docstring, "
-         "`cellsph.studies.part6`, says how each is made).", "",
+         "criterion, the cost of a step against LAMMPS' own SPH fluid, and a cell dried without stopping against "
+         "the states. The tables are read from `docs/results/states.csv`, `cold_start.csv`, `bench_cell.csv`, "
+         "`dry.csv` and `dry_slow4.csv` (the module's docstring, `cellsph.studies.part6`, says how each is made).", "",
          "### The steady-state criterion", "",
          f"Every {dt_check * 1e6:g} us of model time the deck samples the fluid mass, the area and the elongation of "
          f"the wall polygon and fits a least-squares line through the last {base} samples (a baseline of "
@@ -170,7 +216,23 @@ def write(r: Result) -> list[str]:
         L += ["", "The history of these figures and what was tried: [bench_cell.md](bench_cell.md).", ""]
     else:
         L += ["(not measured yet: `scripts/bench_cell.py --perf --csv docs/results/bench_cell.csv`)", ""]
-    L += ["### The drying path", "",
-          "One cell dried without stopping, from the fresh state through every state's X/X0, beside the independent "
-          "states: [dry.md](dry.md) (`cellsph-dry --compare`).", ""]
+    L += ["### The drying path", ""]
+    L += ["One cell dried without stopping (`cellsph-dry`: the turgor falls linearly to 0, then the mass to 0.2 M0, "
+          "then a hold), each mark where it passes a state beside the main job's state of that name, with the "
+          f"tolerances above ({tolerances_text()}; the consistency error where the path's turgor is above 0). The "
+          "path's value is a moving state's: a figure beyond the tolerance says that the shape there depends on the "
+          "way it was reached, at that rate. The full tables and the figures: [dry.md](dry.md).", ""]
+    if r.states and r.dry:
+        for label, marks in r.dry.items():
+            cmp_ = path_against_states(marks, r.states)
+            cnt = _path_counts(cmp_)
+            L += [f"Path at {label}: " + "; ".join(f"stage {st}: {w} of {n} figures within"
+                                                       for st, (w, n) in sorted(cnt.items())) + ".", ""]
+            L += md_table(["mark", "step", "within", "beyond the tolerances (path against state)"],
+                          [[name, marks[name]["steps"], f"{sum(ok for *_, ok in c)} of {len(c)}",
+                            ", ".join(f"{k} {_diff(k, x, y, st)}" for k, x, y, ok in c if not ok) or "-"]
+                           for name, _, st, c in cmp_])
+            L += [""]
+    else:
+        L += ["(not measured yet: `docs/results/dry.csv`, `dry_slow4.csv` or `states.csv` is missing)", ""]
     return L
