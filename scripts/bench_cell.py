@@ -27,10 +27,19 @@ deck variables beside the default one, interleaved with the rest.
 MPI waiting) from ``perf record`` of one more ``cell`` run per rank count (skipped without ``perf``).
 
 ``--csv FILE`` also writes the figures as a table (part 6 of ``cellsph-report`` reads
-``docs/results/bench_cell.csv``): one row per run and rank count (``kind`` cost: us per step, ns per
-particle-step, the paired ratio to ``taitwater`` with its quartiles and range), per LAMMPS timing section of
-a ``cell`` run (``kind`` section: us per step and % of the loop) and, with ``--perf``, per style (``kind``
-style: % of the CPU samples).
+``docs/results/bench_cell.csv`` and ``bench_cell_openmpi.csv``): one row per run and rank count (``kind``
+cost: us per step, ns per particle-step, the paired ratio to ``taitwater`` with its quartiles and range), per
+LAMMPS timing section of a ``cell`` run (``kind`` section: us per step and % of the loop), with ``--perf``
+per style (``kind`` style: % of the CPU samples), and the stack's message costs (``kind`` latency, 2 ranks:
+``us_per_step`` holds the microseconds of one call, ``name`` ``p2p one-way`` or ``Allreduce``).  Every row
+carries the MPI stack (``mpi``: ``mpich`` or ``openmpi``).
+
+The MPI stack is the environment's: ``.venv/bin/python scripts/bench_cell.py`` times the PyPI wheel with
+MPICH, ``.venv-openmpi/bin/python scripts/bench_cell.py`` the site build with Open MPI (as root, with
+``OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1``).  The message costs come from
+``scripts/mpi_latency.c``, built with the stack's ``mpicc`` (a ping-pong of 1600 bytes, the size of a halo
+exchange here, and an Allreduce of one int); a step of the cell on 2 ranks has four point-to-point
+exchanges and two Allreduces, a step of ``taitwater`` two and one.
 
 Usage: .venv/bin/python scripts/bench_cell.py [--steps 20000] [--repeats 3] [--nprocs 1 2]
 [--variant NAME=VALUE[,NAME=VALUE]] [--perf] [-o docs/results/bench_cell.md] [--csv docs/results/bench_cell.csv].  Never run it beside another job: timings here drift by 20-70 %.
@@ -55,6 +64,7 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "analysis"))
 from cellsph.model.params import param  # noqa: E402
+from cellsph.mpistack import NAMES, run_problem, venv_stack  # noqa: E402
 
 BIN = Path(sys.executable).parent
 DATA = REPO / "inputs" / "data" / "cell_nw100.data"
@@ -220,6 +230,26 @@ def steady_start(tmp: Path) -> Path:
     return tmp / "fresh" / "final.data"
 
 
+def mpi_latency(stack: str, tmp: Path) -> dict[str, float] | None:
+    """The stack's point-to-point one-way time and Allreduce time on 2 ranks (us), from
+    scripts/mpi_latency.c built with the stack's mpicc (None, with a message, if it cannot be built)."""
+    cands = [BIN / "mpicc"] + ([Path(p) for p in (shutil.which("mpicc.openmpi"),) if p] if stack == "openmpi"
+                               else [Path(p) for p in (shutil.which("mpicc.mpich"),) if p])
+    mpicc = next((c for c in cands if c.exists()), None)
+    if mpicc is None:
+        print(f"bench_cell: no mpicc of {NAMES[stack]}; the message costs are left out", flush=True)
+        return None
+    exe = tmp / "mpi_latency"
+    b = subprocess.run([str(mpicc), "-O2", str(REPO / "scripts" / "mpi_latency.c"), "-o", str(exe)],
+                       capture_output=True, text=True)
+    if b.returncode != 0:
+        print(f"bench_cell: {mpicc} could not build scripts/mpi_latency.c; the message costs are left out\n"
+              f"{b.stderr[-500:]}", flush=True)
+        return None
+    m = re.search(r"p2p_us (\S+) allreduce_us (\S+)", run([str(exe)], 2))
+    return {"p2p one-way": float(m.group(1)), "Allreduce": float(m.group(2))} if m else None
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=20000, help="timed steps per run (default %(default)s)")
@@ -232,6 +262,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("-o", "--output", help="markdown report to write (default: print only)")
     ap.add_argument("--csv", help="also write the figures as a CSV table (kind, nprocs, run, ...)")
     ns = ap.parse_args(argv)
+    stack = venv_stack()
+    problem = run_problem(stack, max(ns.nprocs))
+    if problem:
+        ap.error(problem)
     table: list[dict[str, object]] = []
     day = datetime.date.today().isoformat()
     variants = {"cell": []}
@@ -244,7 +278,8 @@ def main(argv: list[str] | None = None) -> int:
              f"Measured {day} by `scripts/bench_cell.py --steps {ns.steps} --repeats "
              f"{ns.repeats}{' --perf' if ns.perf else ''}` (medians of LAMMPS loop times of interleaved runs; the script's docstring says what "
              "each run is). Cost per particle-step: loop time / (steps x atoms of the run); the ratios are to "
-             "`taitwater`, the median of the ratios of runs paired within one repeat, with their quartiles and range.", ""]
+             "`taitwater`, the median of the ratios of runs paired within one repeat, with their quartiles and range. "
+             f"MPI: {NAMES[stack]}.", ""]
     with tempfile.TemporaryDirectory() as td:
         tmp = Path(td)
         decks = fluid_decks(tmp, ns.steps)
@@ -294,6 +329,18 @@ def main(argv: list[str] | None = None) -> int:
             print("\n".join(lines[-len(cost) - 5:]), flush=True)
             if ns.perf:
                 shares[n] = perf_profile(cell_cmd(start, tmp / f"perf{n}", PERF_STEPS), n, tmp / f"perf{n}.data")
+        if 2 in ns.nprocs:
+            lat = mpi_latency(stack, tmp)
+            if lat:
+                for k, v in lat.items():
+                    table.append({"kind": "latency", "nprocs": 2, "run": "mpi_latency", "name": k, "us_per_step": v})
+                lines += [f"Message costs of this MPI on 2 ranks (`scripts/mpi_latency.c`): a point-to-point message "
+                          f"of 1600 bytes {lat['p2p one-way']:.2f} us one way, an Allreduce of one int "
+                          f"{lat['Allreduce']:.2f} us. A step of the cell on 2 ranks has four point-to-point exchanges "
+                          "(LAMMPS' forward and reverse, the fluid pair's density and mass forward and its rate "
+                          "reverse) and two Allreduces (the neighbour check, the fluid fix's sums); a step of "
+                          "`taitwater` has two and one.", ""]
+                print("\n".join(lines[-2:]), flush=True)
         if ns.perf and all(shares.get(n) for n in ns.nprocs):
             rows = [name for _, name in STYLE_OF] + [WAIT, OTHER]
             rows = list(dict.fromkeys(rows))
@@ -316,13 +363,13 @@ def main(argv: list[str] | None = None) -> int:
         Path(ns.output).write_text("\n".join(lines) + "\n")
         print(f"bench_cell: wrote {ns.output}")
     if ns.csv:
-        cols = ["date", "steps", "repeats", "kind", "nprocs", "run", "name", "atoms", "us_per_step",
+        cols = ["date", "mpi", "steps", "repeats", "kind", "nprocs", "run", "name", "atoms", "us_per_step",
                 "ns_per_particle_step", "ratio", "q1", "q3", "lo", "hi", "pct"]
         with open(ns.csv, "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=cols)
             w.writeheader()
             for row in table:
-                w.writerow({"date": day, "steps": ns.steps, "repeats": ns.repeats,
+                w.writerow({"date": day, "mpi": stack, "steps": ns.steps, "repeats": ns.repeats,
                             **{k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()}})
         print(f"bench_cell: wrote {ns.csv}")
     return 0

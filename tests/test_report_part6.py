@@ -32,20 +32,27 @@ def _states(path: Path, scale: dict[str, float], cerr: dict[str, float], steady:
     return path
 
 
-def _bench(path: Path) -> Path:
-    cols = ["date", "steps", "repeats", "kind", "nprocs", "run", "name", "atoms", "us_per_step",
-            "ns_per_particle_step", "ratio", "q1", "q3", "lo", "hi", "pct"]
+def _bench(path: Path, mpi: str | None = None, cell: tuple[float, float] = (0.97, 1.05),
+           latency: tuple[float, float] | None = None) -> Path:
+    """A benchmark table: the cell at the given 1- and 2-rank ratios; without ``mpi`` in the format of
+    before the stack's column (read as MPICH); with ``latency``, the message-cost rows (p2p, Allreduce)."""
+    cols = (["date"] + (["mpi"] if mpi else []) + ["steps", "repeats", "kind", "nprocs", "run", "name", "atoms",
+                                                   "us_per_step", "ns_per_particle_step", "ratio", "q1", "q3", "lo",
+                                                   "hi", "pct"])
     rows = [{"kind": "cost", "nprocs": n, "run": run, "atoms": a, "us_per_step": u, "ns_per_particle_step": 1e3 * u / a,
              "ratio": r, "q1": r - 0.01, "q3": r + 0.01, "lo": r - 0.02, "hi": r + 0.02}
-            for n, run, a, u, r in ((1, "taitwater", 794, 74.0, 1.0), (1, "cell", 894, 81.0, 0.97),
-                                    (2, "taitwater", 794, 47.0, 1.0), (2, "cell", 894, 58.0, 1.05))]
+            for n, run, a, u, r in ((1, "taitwater", 794, 74.0, 1.0), (1, "cell", 894, 81.0, cell[0]),
+                                    (2, "taitwater", 794, 47.0, 1.0), (2, "cell", 894, 58.0, cell[1]))]
+    if latency:
+        rows += [{"kind": "latency", "nprocs": 2, "run": "mpi_latency", "name": k, "us_per_step": v}
+                 for k, v in zip(("p2p one-way", "Allreduce"), latency)]
     rows += [{"kind": "section", "nprocs": 1, "run": "cell", "name": "Pair", "us_per_step": 67.0, "pct": 84.0},
              {"kind": "style", "nprocs": 2, "run": "cell", "name": "pair sph/cellfluid", "pct": 45.5}]
     with open(path, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=cols)
         w.writeheader()
         for r in rows:
-            w.writerow({"date": "2026-12-24", "steps": 5000, "repeats": 9, **r})
+            w.writerow({"date": "2026-12-24", "steps": 5000, "repeats": 9, **({"mpi": mpi} if mpi else {}), **r})
     return path
 
 
@@ -66,7 +73,7 @@ def test_same_answer_table_marks_the_figures_beyond_the_tolerances(tmp_path) -> 
     cold = _states(tmp_path / "cold.csv", {}, {}, {})
     fast = _states(tmp_path / "fast.csv", {"turgor_100": 1 + 2 * TOL1}, {"fresh": -0.1 + 2 * TOLCERR},
                    {"moisture_040": "0"})
-    r = part6.compute(fast, cold, _bench(tmp_path / "bench.csv"), dry_csvs=())
+    r = part6.compute(fast, cold, _bench(tmp_path / "bench.csv"), dry_csvs=(), bench_ompi_csv=None)
     assert r.missing == 0
     text = "\n".join(part6.write(r))
     bad = [l for l in text.splitlines() if l.endswith("| no |")]
@@ -85,7 +92,7 @@ def test_same_answer_table_marks_the_figures_beyond_the_tolerances(tmp_path) -> 
 
 def test_missing_tables_are_counted_not_fatal(tmp_path) -> None:
     r = part6.compute(tmp_path / "no.csv", tmp_path / "no2.csv", tmp_path / "no3.csv",
-                      dry_csvs=(("the default rate", tmp_path / "no4.csv"),))
+                      dry_csvs=(("the default rate", tmp_path / "no4.csv"),), bench_ompi_csv=tmp_path / "no5.csv")
     assert r.missing == 3 and not r.dry
     text = "\n".join(part6.write(r))
     assert text.count("not measured yet") == 4
@@ -119,7 +126,8 @@ def test_drying_path_marks_against_the_states(tmp_path) -> None:
     dry = _path(tmp_path / "dry.csv", {"fresh": {}, "turgor_100": {"X/X0": 1.005, "R/R0": 0.0027},
                                        "moisture_040": {"EL/EL0": 0.05, "A/A0": 1.004},
                                        "moisture_040_held": {"EL/EL0": 0.05}})
-    r = part6.compute(states, tmp_path / "no.csv", tmp_path / "no2.csv", dry_csvs=(("the default rate", dry),))
+    r = part6.compute(states, tmp_path / "no.csv", tmp_path / "no2.csv", dry_csvs=(("the default rate", dry),),
+                      bench_ompi_csv=None)
     cmp_ = part6.path_against_states(r.dry["the default rate"], r.states)
     assert [m for m, _, _, _ in cmp_] == ["fresh", "turgor_100", "moisture_040", "moisture_040_held"]
     assert [(s, st) for _, s, st, _ in cmp_][-1] == ("moisture_040", 2)
@@ -135,3 +143,20 @@ def test_drying_path_marks_against_the_states(tmp_path) -> None:
     assert "Path at the default rate: stage 1: 10 of 12 figures within; stage 2: 10 of 12 figures within." in text
     assert part6.headline(r).endswith(
         "drying path (the default rate) against the states: stage 1 10 of 12 figures within, stage 2 10 of 12 figures within")
+
+
+def test_open_mpi_benchmark_beside_the_wheels(tmp_path) -> None:
+    """With bench_cell_openmpi.csv the part shows its cost table after the wheel's, names both stacks, sets
+    their message costs side by side, and the headline adds its ratios; a table without the stack's column
+    is the wheel's MPICH."""
+    states = _states(tmp_path / "states.csv", {}, {}, {})
+    r = part6.compute(states, tmp_path / "no.csv", _bench(tmp_path / "b.csv", latency=(1.14, 0.27)), dry_csvs=(),
+                      bench_ompi_csv=_bench(tmp_path / "o.csv", "openmpi", (0.93, 0.96), (0.35, 0.28)))
+    text = "\n".join(part6.write(r))
+    assert "with MPICH (the PyPI wheel) (9 interleaved repeats" in text
+    assert "The same runs with Open MPI (the site build), `bench_cell_openmpi.csv`" in text
+    i, j = text.index("| 2 | cell | 894 | 58.0 | 64.9 | 1.05 |"), text.index("| 2 | cell | 894 | 58.0 | 64.9 | 0.96 |")
+    assert i < j
+    assert "| MPICH (the PyPI wheel) | 1.14 | 0.27 |" in text and "| Open MPI (the site build) | 0.35 | 0.28 |" in text
+    assert part6.headline(r).endswith("per particle-step 0.97x / 1.05x `sph/taitwater` (1 / 2 ranks; "
+                                      "Open MPI 0.93x / 0.96x)")

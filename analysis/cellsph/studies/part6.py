@@ -8,7 +8,10 @@ Nothing is run here; the part reads what the runs and the benchmark wrote:
   (``cellsph-run-states --states fresh,turgor_150,turgor_100,turgor_050,turgor_000 --var start cold
   --var tol 1e-4 --var maxtime 2e-3``, its ``states.csv``);
 * ``docs/results/bench_cell.csv``: ``scripts/bench_cell.py --perf --csv`` (the cost per particle-step
-  against LAMMPS' ``sph/taitwater`` and the profiles).
+  against LAMMPS' ``sph/taitwater``, the profiles and the MPI stack's message costs), run with
+  ``.venv/bin/python`` (the PyPI wheel with MPICH);
+* ``docs/results/bench_cell_openmpi.csv``: the same run with ``.venv-openmpi/bin/python`` (the site build
+  with Open MPI), shown beside it.
 
 The criterion's derivation is computed here from the deck's constants (``inputs/params.lmp``): the ratio
 of what is left to relax after a baseline to the drift the least-squares fit measures across it, for an
@@ -37,6 +40,8 @@ RESULTS = REPO_ROOT / "docs" / "results"
 STATES_CSV = RESULTS / "states.csv"
 COLD_CSV = RESULTS / "cold_start.csv"
 BENCH_CSV = RESULTS / "bench_cell.csv"
+BENCH_OMPI_CSV = RESULTS / "bench_cell_openmpi.csv"
+STACK_NAMES = {"mpich": "MPICH (the PyPI wheel)", "openmpi": "Open MPI (the site build)"}
 #: the drying paths (label, dry.csv of cellsph-dry) in the order the part shows them
 DRY_CSVS = (("the default rate", RESULTS / "dry.csv"), ("a quarter of the default rate", RESULTS / "dry_slow4.csv"))
 RATIOS = (0.25, 0.5, 1.0, 2.0)      #: tau / T of the derivation's table
@@ -60,13 +65,15 @@ class Result:
     states: dict[str, dict[str, str]] = field(default_factory=dict)     #: the main job by state
     cold: dict[str, dict[str, str]] = field(default_factory=dict)       #: the cold-started long runs
     bench: list[dict[str, str]] = field(default_factory=list)           #: bench_cell.csv's rows
+    bench_ompi: list[dict[str, str]] = field(default_factory=list)      #: bench_cell_openmpi.csv's (optional)
     dry: dict[str, dict[str, dict[str, str]]] = field(default_factory=dict)  #: path label -> its marks
     missing: int = 0                                                    #: tables not found
 
 
 def compute(states_csv: Path = STATES_CSV, cold_csv: Path = COLD_CSV, bench_csv: Path = BENCH_CSV,
-            dry_csvs: tuple[tuple[str, Path], ...] = DRY_CSVS) -> Result:
-    """Read the tables (a missing one is counted, not an error; a missing drying path is left out)."""
+            dry_csvs: tuple[tuple[str, Path], ...] = DRY_CSVS, bench_ompi_csv: Path | None = BENCH_OMPI_CSV) -> Result:
+    """Read the tables (a missing one is counted, not an error; a missing drying path or Open MPI benchmark
+    is left out)."""
     r = Result()
     for path, attr in ((states_csv, "states"), (cold_csv, "cold")):
         if Path(path).is_file():
@@ -78,6 +85,9 @@ def compute(states_csv: Path = STATES_CSV, cold_csv: Path = COLD_CSV, bench_csv:
             r.bench = list(csv.DictReader(fh))
     else:
         r.missing += 1
+    if bench_ompi_csv is not None and Path(bench_ompi_csv).is_file():
+        with open(bench_ompi_csv) as fh:
+            r.bench_ompi = list(csv.DictReader(fh))
     for label, path in dry_csvs:
         if Path(path).is_file():
             r.dry[label] = rows(Path(path))
@@ -114,9 +124,28 @@ def _path_counts(cmp_: list[tuple[str, str, int, list[tuple[str, float, float, b
     return out
 
 
-def _ratio(r: Result, nprocs: int) -> dict[str, str] | None:
-    return next((b for b in r.bench if b["kind"] == "cost" and b["run"] == "cell" and int(b["nprocs"]) == nprocs),
+def _ratio(bench: list[dict[str, str]], nprocs: int) -> dict[str, str] | None:
+    return next((b for b in bench if b["kind"] == "cost" and b["run"] == "cell" and int(b["nprocs"]) == nprocs),
                 None)
+
+
+def _stack(bench: list[dict[str, str]]) -> str:
+    """The MPI stack a benchmark table was measured with (tables without the column: the wheel's MPICH)."""
+    return STACK_NAMES.get(bench[0].get("mpi") or "mpich", bench[0].get("mpi", "")) if bench else ""
+
+
+def _cost_table(bench: list[dict[str, str]]) -> list[str]:
+    costs = [b for b in bench if b["kind"] == "cost"]
+    return md_table(["ranks", "run", "atoms", "us per step", "ns per particle-step", "/ taitwater",
+                     "quartiles (range)"],
+                    [[b["nprocs"], b["run"], b["atoms"], f"{float(b['us_per_step']):.1f}",
+                      f"{float(b['ns_per_particle_step']):.1f}", f"{float(b['ratio']):.2f}",
+                      f"{float(b['q1']):.2f}-{float(b['q3']):.2f} ({float(b['lo']):.2f}-{float(b['hi']):.2f})"]
+                     for b in costs])
+
+
+def _latency(bench: list[dict[str, str]]) -> dict[str, float]:
+    return {b["name"]: float(b["us_per_step"]) for b in bench if b["kind"] == "latency"}
 
 
 def _by_ranks(rows_: list[dict[str, str]], label: str, cell: Callable[[dict[str, str]], str]) -> list[str]:
@@ -138,10 +167,13 @@ def headline(r: Result) -> str:
     if r.states and r.cold:
         _, n, bad = side_by_side(r.cold, r.states, "cold", "fast")
         parts.append(f"fast start against cold-started long runs: {n - bad} of {n} figures within the tolerances")
-    ratios = [(n, _ratio(r, n)) for n in (1, 2)]
+    ratios = [(n, _ratio(r.bench, n)) for n in (1, 2)]
     if all(b for _, b in ratios):
+        other = [_ratio(r.bench_ompi, n) for n in (1, 2)]
         parts.append("per particle-step " + " / ".join(f"{float(b['ratio']):.2f}x" for _, b in ratios)
-                     + " `sph/taitwater` (1 / 2 ranks)")
+                     + " `sph/taitwater` (1 / 2 ranks"
+                     + ("; Open MPI " + " / ".join(f"{float(b['ratio']):.2f}x" for b in other) if all(other) else "")
+                     + ")")
     if r.states and r.dry:
         for label, marks in r.dry.items():
             cnt = _path_counts(path_against_states(marks, r.states))
@@ -196,14 +228,10 @@ def write(r: Result) -> list[str]:
     costs = [b for b in r.bench if b["kind"] == "cost"]
     if costs:
         day = costs[0]["date"]
-        L += [f"`scripts/bench_cell.py` on {day} ({costs[0]['repeats']} interleaved repeats of {costs[0]['steps']} "
-              "steps; medians of LAMMPS loop times; the ratio is the median of runs paired within a repeat):", ""]
-        L += md_table(["ranks", "run", "atoms", "us per step", "ns per particle-step", "/ taitwater",
-                       "quartiles (range)"],
-                      [[b["nprocs"], b["run"], b["atoms"], f"{float(b['us_per_step']):.1f}",
-                        f"{float(b['ns_per_particle_step']):.1f}", f"{float(b['ratio']):.2f}",
-                        f"{float(b['q1']):.2f}-{float(b['q3']):.2f} ({float(b['lo']):.2f}-{float(b['hi']):.2f})"]
-                       for b in costs])
+        L += [f"`scripts/bench_cell.py` on {day} with {_stack(r.bench)} ({costs[0]['repeats']} interleaved repeats "
+              f"of {costs[0]['steps']} steps; medians of LAMMPS loop times; the ratio is the median of runs paired "
+              "within a repeat):", ""]
+        L += _cost_table(r.bench)
         secs = [b for b in r.bench if b["kind"] == "section" and b["run"] == "cell"]
         if secs:
             L += ["", "LAMMPS' timing sections of the `cell` run (us per step, % of the loop):", ""]
@@ -213,6 +241,20 @@ def write(r: Result) -> list[str]:
             L += ["", "Per style (`perf record`, % of the CPU samples of one more `cell` run, all ranks; a rank's "
                   "waiting in MPI is its own row):", ""]
             L += _by_ranks(styles, "style", lambda b: f"{float(b['pct']):.1f} %")
+        o = [b for b in r.bench_ompi if b["kind"] == "cost"]
+        if o:
+            L += ["", f"The same runs with {_stack(r.bench_ompi)}, `bench_cell_openmpi.csv` ({o[0]['date']}, "
+                  f"{o[0]['repeats']} repeats of {o[0]['steps']} steps):", ""]
+            L += _cost_table(r.bench_ompi)
+        lat = [(_stack(b), _latency(b)) for b in (r.bench, r.bench_ompi) if b and _latency(b)]
+        if lat:
+            L += ["", "Message costs of each stack on 2 ranks (`scripts/mpi_latency.c`: a point-to-point message of "
+                  "1600 bytes one way, an Allreduce of one int). A step of the cell on 2 ranks makes four "
+                  "point-to-point exchanges (LAMMPS' forward and reverse, the fluid pair's density and mass forward "
+                  "and its rate reverse) and two Allreduces, a step of `taitwater` two and one:", ""]
+            L += md_table(["MPI", "point-to-point (us)", "Allreduce (us)"],
+                          [[name, f"{d.get('p2p one-way', float('nan')):.2f}", f"{d.get('Allreduce', float('nan')):.2f}"]
+                           for name, d in lat])
         L += ["", "The history of these figures and what was tried: [bench_cell.md](bench_cell.md).", ""]
     else:
         L += ["(not measured yet: `scripts/bench_cell.py --perf --csv docs/results/bench_cell.csv`)", ""]
