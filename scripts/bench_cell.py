@@ -185,7 +185,10 @@ def style_of(dso: str, symbol: str) -> str:
     for prefix, name in STYLE_OF:
         if prefix in symbol:
             return name
-    if "libmpi" in dso or "libucp" in dso or "libuc" in dso or "kernel" in dso or "sched_yield" in symbol:
+    # MPICH: libmpi (with UCX's libucp, libucs); Open MPI: libmpi, libopen-pal (its progress loop) and its
+    # components (mca_btl_vader.so, mca_pml_ob1.so, ...)
+    if any(k in dso for k in ("libmpi", "libucp", "libuc", "libopen-pal", "libopen-rte", "mca_", "kernel")) \
+            or "sched_yield" in symbol:
         return WAIT
     return OTHER
 
