@@ -142,7 +142,8 @@ def test_drying_path_marks_against_the_states(tmp_path) -> None:
     # stage 1: fresh and turgor_100, six figures each; stage 2: two marks of six
     assert "Path at the default rate: stage 1: 10 of 12 figures within; stage 2: 10 of 12 figures within." in text
     assert part6.headline(r).endswith(
-        "drying path (the default rate) against the states: stage 1 10 of 12 figures within, stage 2 10 of 12 figures within")
+        "drying path (the default rate) against the states: stage 1 10 of 12 figures within, "
+        "stage 2 10 of 12 figures within")
 
 
 def test_open_mpi_benchmark_beside_the_wheels(tmp_path) -> None:

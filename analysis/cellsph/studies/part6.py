@@ -96,9 +96,9 @@ def compute(states_csv: Path = STATES_CSV, cold_csv: Path = COLD_CSV, bench_csv:
 
 def path_against_states(marks: dict[str, dict[str, str]], states: dict[str, dict[str, str]]) \
         -> list[tuple[str, str, int, list[tuple[str, float, float, bool]]]]:
-    """(mark, its state, the state's stage, the same-answer comparison) for every mark of a drying path that has a state of its
-    name in the main job (the mark after the hold, ``<state>_held``, against that state).  The state is the
-    reference: relative differences are of the path's value to the state's."""
+    """(mark, its state, the state's stage, the same-answer comparison) for every mark of a drying path
+    that has a state of its name in the main job (the mark after the hold, ``<state>_held``, against that
+    state).  The state is the reference: relative differences are of the path's value to the state's."""
     out = []
     for name, m in marks.items():
         s = states.get(name.removesuffix("_held"))
@@ -131,10 +131,14 @@ def _ratio(bench: list[dict[str, str]], nprocs: int) -> dict[str, str] | None:
 
 def _stack(bench: list[dict[str, str]]) -> str:
     """The MPI stack a benchmark table was measured with (tables without the column: the wheel's MPICH)."""
-    return STACK_NAMES.get(bench[0].get("mpi") or "mpich", bench[0].get("mpi", "")) if bench else ""
+    if not bench:
+        return ""
+    key = bench[0].get("mpi") or "mpich"
+    return STACK_NAMES.get(key, key)
 
 
 def _cost_table(bench: list[dict[str, str]]) -> list[str]:
+    """The cost rows of a benchmark table, by rank count and run."""
     costs = [b for b in bench if b["kind"] == "cost"]
     return md_table(["ranks", "run", "atoms", "us per step", "ns per particle-step", "/ taitwater",
                      "quartiles (range)"],
@@ -145,6 +149,7 @@ def _cost_table(bench: list[dict[str, str]]) -> list[str]:
 
 
 def _latency(bench: list[dict[str, str]]) -> dict[str, float]:
+    """The stack's message costs (us per call) by name: 'p2p one-way', 'Allreduce'."""
     return {b["name"]: float(b["us_per_step"]) for b in bench if b["kind"] == "latency"}
 
 
@@ -253,7 +258,7 @@ def write(r: Result) -> list[str]:
                   "point-to-point exchanges (LAMMPS' forward and reverse, the fluid pair's density and mass forward "
                   "and its rate reverse) and two Allreduces, a step of `taitwater` two and one:", ""]
             L += md_table(["MPI", "point-to-point (us)", "Allreduce (us)"],
-                          [[name, f"{d.get('p2p one-way', float('nan')):.2f}", f"{d.get('Allreduce', float('nan')):.2f}"]
+                          [[name] + [f"{d.get(k, float('nan')):.2f}" for k in ("p2p one-way", "Allreduce")]
                            for name, d in lat])
         L += ["", "The history of these figures and what was tried: [bench_cell.md](bench_cell.md).", ""]
     else:
