@@ -17,6 +17,7 @@ import math
 from pathlib import Path
 from typing import Sequence
 
+from .. import REPO_ROOT
 from ..runs.cache import Cache, Run, machine
 from . import part1, part2, part3, part4, part5, part6
 from .cases import Plan
@@ -138,7 +139,9 @@ def write_report(cache: Cache, plan: Plan, parts: Sequence[int], output: Path, t
     if not engine_parts:
         what = []
         if 4 in parts:
-            what.append("part 4 from the tissue sweeps of the cache (`runs/report/tissue/`), its account at its head")
+            root = Path(out if out is not None else cache.root)
+            shown = root.relative_to(REPO_ROOT) if root.is_relative_to(REPO_ROOT) else root
+            what.append(f"part 4 from the tissue sweeps of the cache (`{shown}/tissue/`), its account at its head")
         if 5 in parts:
             what.append("part 5 from the tables of `cellsph-contact` and `cellsph-peel` (docs/results/contact.csv, "
                         "peel.csv), nothing run")
