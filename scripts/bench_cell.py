@@ -65,6 +65,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "analysis"))
 from cellsph.model.params import param  # noqa: E402
 from cellsph.mpistack import NAMES, run_problem, venv_stack  # noqa: E402
+from cellsph.studies.part6 import EXCHANGES  # noqa: E402
 
 BIN = Path(sys.executable).parent
 DATA = REPO / "inputs" / "data" / "cell_nw100.data"
@@ -236,9 +237,10 @@ def steady_start(tmp: Path) -> Path:
 def mpi_latency(stack: str, tmp: Path) -> dict[str, float] | None:
     """The stack's point-to-point one-way time and Allreduce time on 2 ranks (us), from
     scripts/mpi_latency.c built with the stack's mpicc (None, with a message, if it cannot be built)."""
-    cands = [BIN / "mpicc"] + ([Path(p) for p in (shutil.which("mpicc.openmpi"),) if p] if stack == "openmpi"
-                               else [Path(p) for p in (shutil.which("mpicc.mpich"),) if p])
-    mpicc = next((c for c in cands if c.exists()), None)
+    # the environment's own wrapper (the wheel ships one), else the distribution's of that stack (Debian:
+    # mpicc.openmpi, mpicc.mpich)
+    cands = [BIN / "mpicc", shutil.which(f"mpicc.{stack}")]
+    mpicc = next((Path(c) for c in cands if c and Path(c).exists()), None)
     if mpicc is None:
         print(f"bench_cell: no mpicc of {NAMES[stack]}; the message costs are left out", flush=True)
         return None
@@ -339,10 +341,7 @@ def main(argv: list[str] | None = None) -> int:
                     table.append({"kind": "latency", "nprocs": 2, "run": "mpi_latency", "name": k, "us_per_step": v})
                 lines += [f"Message costs of this MPI on 2 ranks (`scripts/mpi_latency.c`): a point-to-point message "
                           f"of 1600 bytes {lat['p2p one-way']:.2f} us one way, an Allreduce of one int "
-                          f"{lat['Allreduce']:.2f} us. A step of the cell on 2 ranks has four point-to-point exchanges "
-                          "(LAMMPS' forward and reverse, the fluid pair's density and mass forward and its rate "
-                          "reverse) and two Allreduces (the neighbour check, the fluid fix's sums); a step of "
-                          "`taitwater` has two and one.", ""]
+                          f"{lat['Allreduce']:.2f} us. {EXCHANGES}", ""]
                 print("\n".join(lines[-2:]), flush=True)
         if ns.perf and all(shares.get(n) for n in ns.nprocs):
             rows = [name for _, name in STYLE_OF] + [WAIT, OTHER]

@@ -45,6 +45,10 @@ STACK_NAMES = {"mpich": "MPICH (the PyPI wheel)", "openmpi": "Open MPI (the site
 #: the drying paths (label, dry.csv of cellsph-dry) in the order the part shows them
 DRY_CSVS = (("the default rate", RESULTS / "dry.csv"), ("a quarter of the default rate", RESULTS / "dry_slow4.csv"))
 RATIOS = (0.25, 0.5, 1.0, 2.0)      #: tau / T of the derivation's table
+#: what a 2-rank step synchronises on (scripts/mpi_census.py), beside sph/taitwater's (also bench_cell.py's page)
+EXCHANGES = ("A step of the cell on 2 ranks makes four point-to-point exchanges (LAMMPS' forward and reverse, the "
+             "fluid pair's density and mass forward and its rate reverse) and two Allreduces (the neighbour check, "
+             "the fluid fix's sums); a step of `taitwater` makes two and one.")
 
 
 def left_over_drift(ratio: float, n: int = 100) -> float:
@@ -254,9 +258,7 @@ def write(r: Result) -> list[str]:
         lat = [(_stack(b), _latency(b)) for b in (r.bench, r.bench_ompi) if b and _latency(b)]
         if lat:
             L += ["", "Message costs of each stack on 2 ranks (`scripts/mpi_latency.c`: a point-to-point message of "
-                  "1600 bytes one way, an Allreduce of one int). A step of the cell on 2 ranks makes four "
-                  "point-to-point exchanges (LAMMPS' forward and reverse, the fluid pair's density and mass forward "
-                  "and its rate reverse) and two Allreduces, a step of `taitwater` two and one:", ""]
+                  f"1600 bytes one way, an Allreduce of one int). {EXCHANGES}", ""]
             L += md_table(["MPI", "point-to-point (us)", "Allreduce (us)"],
                           [[name] + [f"{d.get(k, float('nan')):.2f}" for k in ("p2p one-way", "Allreduce")]
                            for name, d in lat])
