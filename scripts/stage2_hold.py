@@ -56,6 +56,43 @@ def nearest(rows: list[dict[str, float]], t: float) -> dict[str, float]:
     return min(rows, key=lambda r: abs(r["t"] - t))
 
 
+def mean_sd(v: list[float]) -> tuple[float, float]:
+    m = sum(v) / len(v)
+    return m, (sum((x - m) ** 2 for x in v) / (len(v) - 1)) ** 0.5 if len(v) > 1 else 0.0
+
+
+def block_stats(rows: list[dict[str, float]], start: float, length: float) \
+        -> list[tuple[float, float, dict[str, tuple[float, float]]]]:
+    """(block start, block end, {descriptor: (mean, sample sd)}) of the frames in consecutive blocks of
+    ``length`` from ``start`` on; a last block shorter than half the length is left out."""
+    out, t0, end = [], start, rows[-1]["t"]
+    while t0 + 0.5 * length <= end + 1e-12:
+        sel = [r for r in rows if t0 <= r["t"] < t0 + length or (t0 + length > end and r["t"] == end)]
+        if len(sel) >= 2:
+            out.append((t0, min(t0 + length, end), {lab: mean_sd([r[lab] for r in sel]) for lab, _, _ in SHAPES[:2]}))
+        t0 += length
+    return out
+
+
+def block_table(nw: int, states: list[str], blocks: dict, length: float) -> list[str]:
+    """Markdown lines: each state's block means and spreads, and the largest difference between two
+    blocks' means."""
+    lines = ["", f"Block means from 1 ms on, n_w = {nw} (mean and sample spread of the dump frames in each "
+             f"{length * 1e3:g} ms block; the last column: the largest difference between two blocks' means, "
+             "A/A0 in % of their mean):", "", "| state | block (ms) | A/A0 | EL/EL0 |", "|---|---|---|---|"]
+    for state in states:
+        bl = blocks[(nw, state)]
+        for t0, t1, st in bl:
+            (ma, sa), (me, se) = st["A/A0"], st["EL/EL0"]
+            lines.append(f"| {state} | {t0 * 1e3:g}-{t1 * 1e3:g} | {ma:.4f} +- {sa:.4f} | {me:.3f} +- {se:.3f} |")
+        if len(bl) > 1:
+            a = [st["A/A0"][0] for *_, st in bl]
+            e = [st["EL/EL0"][0] for *_, st in bl]
+            lines.append(f"| {state} | largest block difference | {100 * (max(a) - min(a)) / (sum(a) / len(a)):.2f} % "
+                         f"| {max(e) - min(e):.3f} |")
+    return lines
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--nw", default="100,40", help="wall particles, comma-separated (shipped cells: 40, 100; "
@@ -65,6 +102,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--states", default="moisture_080,moisture_060,moisture_040,moisture_020")
     ap.add_argument("--times", default="6e-4,1e-3,2e-3", help="model times of the table (s); the guard's change "
                     "is from 1e-3 to the last (default %(default)s)")
+    ap.add_argument("--block", type=float, default=0.0, help="with a guard of several ms: also the mean and spread "
+                    "of A/A0 and EL/EL0 over consecutive blocks of this model time (s) from 1 ms on (default 0: none)")
     ap.add_argument("--out", type=Path, default=REPO / "runs" / "stage2_hold")
     ap.add_argument("--no-run", action="store_true", help="measure the runs already in --out")
     ap.add_argument("-o", "--output", type=Path, default=REPO / "docs" / "results" / "stage2_hold.md")
@@ -81,6 +120,7 @@ def main(argv: list[str] | None = None) -> int:
         "steady stop. The stage-2 states are the main job's up to 1 ms (the same decks, the same bits): at n_w = 100 "
         "the 1 ms columns are the main job's figures but for that normalisation and the nearest dump frame.",
     ]
+    blocks: dict[tuple[int, str], list[tuple[float, float, dict[str, tuple[float, float]]]]] = {}
     for nw in (int(n) for n in ns.nw.split(",")):
         out = ns.out / f"nw{nw}"
         if not ns.no_run:
@@ -101,6 +141,10 @@ def main(argv: list[str] | None = None) -> int:
                          f"{max(r['A/A0'] for r in tail):.4f}, {min(r['EL/EL0'] for r in tail):.3f}-"
                          f"{max(r['EL/EL0'] for r in tail):.3f} |")
             print(lines[-1], flush=True)
+            if ns.block > 0.0:
+                blocks[(nw, state)] = block_stats(rows, 1e-3, ns.block)
+        if ns.block > 0.0:
+            lines += block_table(nw, ns.states.split(","), blocks, ns.block)
     lines += ["", "The stage-2 tolerances of a state against a longer run: A/A0, D/D0, P/P0 within 1 %, R/R0, "
               "EL/EL0, C/C0 within 0.02.", ""]
     ns.output.write_text("\n".join(lines))
