@@ -73,7 +73,8 @@ def test_same_answer_table_marks_the_figures_beyond_the_tolerances(tmp_path) -> 
     cold = _states(tmp_path / "cold.csv", {}, {}, {})
     fast = _states(tmp_path / "fast.csv", {"turgor_100": 1 + 2 * TOL1}, {"fresh": -0.1 + 2 * TOLCERR},
                    {"moisture_040": "0"})
-    r = part6.compute(fast, cold, _bench(tmp_path / "bench.csv"), dry_csvs=(), bench_ompi_csv=None)
+    r = part6.compute(fast, cold, _bench(tmp_path / "bench.csv"), dry_csvs=(), bench_ompi_csv=None,
+                      packing_csv=None)
     assert r.missing == 0
     text = "\n".join(part6.write(r))
     bad = [l for l in text.splitlines() if l.endswith("| no |")]
@@ -92,7 +93,8 @@ def test_same_answer_table_marks_the_figures_beyond_the_tolerances(tmp_path) -> 
 
 def test_missing_tables_are_counted_not_fatal(tmp_path) -> None:
     r = part6.compute(tmp_path / "no.csv", tmp_path / "no2.csv", tmp_path / "no3.csv",
-                      dry_csvs=(("the default rate", tmp_path / "no4.csv"),), bench_ompi_csv=tmp_path / "no5.csv")
+                      dry_csvs=(("the default rate", tmp_path / "no4.csv"),), bench_ompi_csv=tmp_path / "no5.csv",
+                      packing_csv=tmp_path / "no6.csv")
     assert r.missing == 3 and not r.dry
     text = "\n".join(part6.write(r))
     assert text.count("not measured yet") == 4
@@ -127,7 +129,7 @@ def test_drying_path_marks_against_the_states(tmp_path) -> None:
                                        "moisture_040": {"EL/EL0": 0.05, "A/A0": 1.004},
                                        "moisture_040_held": {"EL/EL0": 0.05}})
     r = part6.compute(states, tmp_path / "no.csv", tmp_path / "no2.csv", dry_csvs=(("the default rate", dry),),
-                      bench_ompi_csv=None)
+                      bench_ompi_csv=None, packing_csv=None)
     cmp_ = part6.path_against_states(r.dry["the default rate"], r.states)
     assert [m for m, _, _, _ in cmp_] == ["fresh", "turgor_100", "moisture_040", "moisture_040_held"]
     assert [(s, st) for _, s, st, _ in cmp_][-1] == ("moisture_040", 2)
@@ -152,7 +154,8 @@ def test_open_mpi_benchmark_beside_the_wheels(tmp_path) -> None:
     is the wheel's MPICH."""
     states = _states(tmp_path / "states.csv", {}, {}, {})
     r = part6.compute(states, tmp_path / "no.csv", _bench(tmp_path / "b.csv", latency=(1.14, 0.27)), dry_csvs=(),
-                      bench_ompi_csv=_bench(tmp_path / "o.csv", "openmpi", (0.93, 0.96), (0.35, 0.28)))
+                      bench_ompi_csv=_bench(tmp_path / "o.csv", "openmpi", (0.93, 0.96), (0.35, 0.28)),
+                      packing_csv=None)
     text = "\n".join(part6.write(r))
     assert "with MPICH (the PyPI wheel) (9 interleaved repeats" in text
     assert "The same runs with Open MPI (the site build), `bench_cell_openmpi.csv`" in text
@@ -161,3 +164,48 @@ def test_open_mpi_benchmark_beside_the_wheels(tmp_path) -> None:
     assert "| MPICH (the PyPI wheel) | 1.14 | 0.27 |" in text and "| Open MPI (the site build) | 0.35 | 0.28 |" in text
     assert part6.headline(r).endswith("per particle-step 0.97x / 1.05x `sph/taitwater` (1 / 2 ranks; "
                                       "Open MPI 0.93x / 0.96x)")
+
+
+def _packing(path: Path, cerr: dict[tuple[int, str], float], starts: tuple[str, ...] = ("cold", "fast")) -> Path:
+    """packing_ensemble.py's CSV: three seeds, fresh and turgor_100 of the synthetic state table, the consistency
+    error of each (seed, start) as given (default -0.1)."""
+    base = part6.rows(_states(path.with_suffix(".base.csv"), {}, {}, {}))
+    cols = ["seed", "start"] + COLS
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=cols)
+        w.writeheader()
+        for seed in (12345, 1, 2):
+            for start in starts:
+                for s in ("fresh", "turgor_100"):
+                    w.writerow({**base[s], "seed": seed, "start": start,
+                                "consistency_error_mean_pct": cerr.get((seed, start), -0.1)})
+    return path
+
+
+def test_packing_ensemble_in_the_part(tmp_path) -> None:
+    """packing.csv's seeds pair by seed: a fast start 0.06 points below the cold run of its seed, in every seed,
+    is beyond the 0.05 of the consistency error (standard error 0, though the seeds spread by 0.1), every other
+    figure is within; the part names the
+    seeds and the headline counts the mean differences."""
+    cold = {12345: -0.1, 1: -0.2, 2: -0.3}
+    pk = _packing(tmp_path / "packing.csv", {**{(s, "cold"): c for s, c in cold.items()},
+                                             **{(s, "fast"): c - 0.06 for s, c in cold.items()}})
+    r = part6.compute(tmp_path / "no.csv", tmp_path / "no2.csv", tmp_path / "no3.csv", dry_csvs=(),
+                      bench_ompi_csv=None, packing_csv=pk)
+    assert r.seeds == ["12345", "1", "2"]
+    cerr = [e for e in r.packing if e.quantity == "cerr (%)"]
+    assert [e.state for e in cerr] == ["fresh", "turgor_100"]
+    assert all(e.diff == pytest.approx(-0.06) and e.se == pytest.approx(0.0, abs=1e-12) and not e.within
+               for e in cerr)
+    assert sum(e.within for e in r.packing) == len(r.packing) - 2 == 10
+    text = "\n".join(part6.write(r))
+    assert "Over 3 built cells (the fluid jittered by up to 0.01 x0 with the seeds 12345, 1, 2" in text
+    assert "| fresh | cerr (%) | -0.2 | 0.1 | -0.26 | 0.1 | -0.060 | +0.000 | no |" in text
+    assert "over 3 built cells: 10 of 12 mean differences within" in part6.headline(r)
+
+
+def test_packing_ensemble_without_a_start_is_an_error(tmp_path) -> None:
+    pk = _packing(tmp_path / "packing.csv", {}, starts=("cold",))
+    with pytest.raises(ValueError, match="no rows of 12345 fast, 1 fast, 2 fast"):
+        part6.compute(tmp_path / "no.csv", tmp_path / "no2.csv", tmp_path / "no3.csv", dry_csvs=(),
+                      bench_ompi_csv=None, packing_csv=pk)

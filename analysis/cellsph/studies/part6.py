@@ -7,6 +7,8 @@ Nothing is run here; the part reads what the runs and the benchmark wrote:
   and run long (``tol 1e-4``, a 2 ms guard), the reference a fast start must match
   (``cellsph-run-states --states fresh,turgor_150,turgor_100,turgor_050,turgor_000 --var start cold
   --var tol 1e-4 --var maxtime 2e-3``, its ``states.csv``);
+* ``docs/results/packing.csv``: ``scripts/packing_ensemble.py`` (the same comparison over built cells of
+  eight jitter seeds, each seed's cold long run against its fast start; optional);
 * ``docs/results/bench_cell.csv``: ``scripts/bench_cell.py --perf --csv`` (the cost per particle-step
   against LAMMPS' ``sph/taitwater``, the profiles and the MPI stack's message costs), run with
   ``.venv/bin/python`` (the PyPI wheel with MPICH);
@@ -34,12 +36,13 @@ from typing import Callable
 from .. import REPO_ROOT
 from ..model.params import param
 from .common import md_table
-from .sameanswer import compare, rows, side_by_side, tolerances_text
+from .sameanswer import EnsembleRow, compare, ensemble, rows, side_by_side, tolerances_text
 
 RESULTS = REPO_ROOT / "docs" / "results"
 STATES_CSV = RESULTS / "states.csv"
 COLD_CSV = RESULTS / "cold_start.csv"
 BENCH_CSV = RESULTS / "bench_cell.csv"
+PACKING_CSV = RESULTS / "packing.csv"
 BENCH_OMPI_CSV = RESULTS / "bench_cell_openmpi.csv"
 STACK_NAMES = {"mpich": "MPICH (the PyPI wheel)", "openmpi": "Open MPI (the site build)"}
 #: the drying paths (label, dry.csv of cellsph-dry) in the order the part shows them
@@ -71,14 +74,32 @@ class Result:
     bench: list[dict[str, str]] = field(default_factory=list)           #: bench_cell.csv's rows
     bench_ompi: list[dict[str, str]] = field(default_factory=list)      #: bench_cell_openmpi.csv's (optional)
     dry: dict[str, dict[str, dict[str, str]]] = field(default_factory=dict)  #: path label -> its marks
+    packing: list[EnsembleRow] = field(default_factory=list)            #: packing.csv's ensemble (optional)
+    seeds: list[str] = field(default_factory=list)                      #: its seeds
     missing: int = 0                                                    #: tables not found
 
 
+def read_packing(path: Path) -> tuple[list[str], list[EnsembleRow]]:
+    """The seeds of ``scripts/packing_ensemble.py``'s CSV and its ensemble (cold long runs the reference)."""
+    by: dict[tuple[str, str], dict[str, dict[str, str]]] = {}
+    with open(path) as fh:
+        for row in csv.DictReader(fh):
+            by.setdefault((row["seed"], row["start"]), {})[row["state"]] = row
+    seeds = list(dict.fromkeys(seed for seed, _ in by))
+    missing = [f"{seed} {start}" for seed in seeds for start in ("cold", "fast") if (seed, start) not in by]
+    if missing:
+        raise ValueError(f"{path}: no rows of {', '.join(missing)}")
+    return seeds, ensemble([by[(s, "cold")] for s in seeds], [by[(s, "fast")] for s in seeds])
+
+
 def compute(states_csv: Path = STATES_CSV, cold_csv: Path = COLD_CSV, bench_csv: Path = BENCH_CSV,
-            dry_csvs: tuple[tuple[str, Path], ...] = DRY_CSVS, bench_ompi_csv: Path | None = BENCH_OMPI_CSV) -> Result:
-    """Read the tables (a missing one is counted, not an error; a missing drying path or Open MPI benchmark
-    is left out)."""
+            dry_csvs: tuple[tuple[str, Path], ...] = DRY_CSVS, bench_ompi_csv: Path | None = BENCH_OMPI_CSV,
+            packing_csv: Path | None = PACKING_CSV) -> Result:
+    """Read the tables (a missing one is counted, not an error; a missing drying path, Open MPI benchmark or
+    packing ensemble is left out)."""
     r = Result()
+    if packing_csv is not None and Path(packing_csv).is_file():
+        r.seeds, r.packing = read_packing(Path(packing_csv))
     for path, attr in ((states_csv, "states"), (cold_csv, "cold")):
         if Path(path).is_file():
             setattr(r, attr, rows(Path(path)))
@@ -176,6 +197,9 @@ def headline(r: Result) -> str:
     if r.states and r.cold:
         _, n, bad = side_by_side(r.cold, r.states, "cold", "fast")
         parts.append(f"fast start against cold-started long runs: {n - bad} of {n} figures within the tolerances")
+    if r.packing:
+        parts.append(f"over {len(r.seeds)} built cells: {sum(e.within for e in r.packing)} of {len(r.packing)} "
+                     "mean differences within")
     ratios = [(n, _ratio(r.bench, n)) for n in (1, 2)]
     if all(b for _, b in ratios):
         other = [_ratio(r.bench_ompi, n) for n in (1, 2)]
@@ -189,6 +213,26 @@ def headline(r: Result) -> str:
             parts.append(f"drying path ({label}) against the states: " + ", ".join(
                 f"stage {st} {w} of {n} figures within" for st, (w, n) in sorted(cnt.items())))
     return "steady states: " + ("; ".join(parts) if parts else "no tables (see part 6)")
+
+
+def _q(v: float, relative: bool) -> str:
+    return f"{100 * v:+.3f} %" if relative else f"{v:+.3f}"
+
+
+def packing_lines(r: Result) -> list[str]:
+    """The same comparison over built cells of other jitter seeds (``packing.csv``)."""
+    n = len(r.seeds)
+    L = [f"Over {n} built cells (the fluid jittered by up to 0.01 x0 with the seeds {', '.join(r.seeds)}; the "
+         "shipped cell is 12345), each seed's cold long run against its fast start (`scripts/packing_ensemble.py`, "
+         "`packing.csv`; the page `docs/results/packing.md` has every seed): each quantity's mean and spread over "
+         "the seeds, and the mean of the paired differences with its standard error. One run's answer is known "
+         "only to the spread of the seeds: the outermost fluid layer packs differently in each.", ""]
+    L += md_table(["state", "quantity", "cold mean", "cold spread", "fast mean", "fast spread", "fast - cold",
+                   "standard error", "within"],
+                  [[e.state, e.quantity, f"{e.ref_mean:.5g}", f"{e.ref_sd:.2g}", f"{e.mean:.5g}", f"{e.sd:.2g}",
+                    _q(e.diff, e.relative), _q(e.se, e.relative), "yes" if e.within else "no"] for e in r.packing])
+    return L + ["", f"{sum(e.within for e in r.packing)} of {len(r.packing)} mean differences are within the "
+                "tolerances.", ""]
 
 
 def write(r: Result) -> list[str]:
@@ -221,6 +265,8 @@ def write(r: Result) -> list[str]:
               f"Tolerances: {tolerances_text()}. {n - bad} of {n} figures are within them.", ""] + table + [""]
     else:
         L += ["(not measured yet: `docs/results/states.csv` or `cold_start.csv` is missing)", ""]
+    if r.packing:
+        L += packing_lines(r)
     L += ["### The main job", ""]
     if r.states:
         rows_ = []

@@ -10,6 +10,8 @@ studies and part 6 of the report.
 from __future__ import annotations
 
 import csv
+import math
+from dataclasses import dataclass
 from pathlib import Path
 
 REL1 = ("X/X0", "A/A0", "D/D0", "P/P0", "R/R0")          #: stage 1, relative tolerance TOL1
@@ -74,3 +76,66 @@ def side_by_side(ra: dict[str, dict[str, str]], rb: dict[str, dict[str, str]], n
               "|---|---|---|---|---|---|---|"] + summary + \
              ["", f"Wall time of the runs, all states: {na} {ta:.0f} s, {nb} {tb:.0f} s."]
     return lines, n, bad
+
+
+@dataclass
+class EnsembleRow:
+    """One quantity of one state over an ensemble of realizations (built cells of other jitter seeds),
+    a reference start against another, paired by realization."""
+
+    state: str
+    quantity: str
+    n: int                  #: realizations
+    ref_mean: float
+    ref_sd: float           #: spread of single runs: how well one run defines the state
+    mean: float
+    sd: float
+    diff: float             #: mean paired difference: relative (fraction) or absolute, as the tolerance
+    se: float               #: its standard error, sd of the differences / sqrt(n)
+    tol: float
+    relative: bool
+
+    @property
+    def within(self) -> bool:
+        return abs(self.diff) <= self.tol
+
+    @property
+    def resolved(self) -> bool:
+        """The ensemble tells a difference of the tolerance apart: 2 standard errors below it."""
+        return 2.0 * self.se < self.tol
+
+
+def _quantities(stage: int) -> list[tuple[str, float, bool]]:
+    """(column, tolerance, relative) of the same-answer check for a stage."""
+    if stage == 1:
+        q = [(k, TOL1, True) for k in REL1]
+    else:
+        q = [(k, TOL2, True) for k in REL2] + [(k, TOLABS2, False) for k in ABS2]
+    return q + [("consistency_error_mean_pct", TOLCERR, False)]
+
+
+def _mean_sd(v: list[float]) -> tuple[float, float]:
+    m = sum(v) / len(v)
+    return m, (math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else float("nan"))
+
+
+def ensemble(ref: list[dict[str, dict[str, str]]], other: list[dict[str, dict[str, str]]]) -> list[EnsembleRow]:
+    """The same-answer check over realizations: ``ref[i]`` and ``other[i]`` are the state tables (by state
+    name) of realization i with the two starts.  For every state that every table holds and every quantity
+    of its stage: both ensembles' mean and spread and the mean of the paired differences with its standard
+    error (relative for the tolerances in %, absolute for the others)."""
+    if len(ref) != len(other) or not ref:
+        raise ValueError(f"ensemble: {len(ref)} reference tables against {len(other)}; need the same number > 0")
+    names = [s for s in ref[0] if all(s in t for t in ref + other)]
+    out = []
+    for s in names:
+        for k, tol, rel in _quantities(int(ref[0][s]["stage"])):
+            if not all(t[s].get(k, "") for t in ref + other):
+                continue
+            xs = [float(t[s][k]) for t in ref]
+            ys = [float(t[s][k]) for t in other]
+            ds = [(y / x - 1.0) if rel else (y - x) for x, y in zip(xs, ys)]
+            (mx, sx), (my, sy), (md, sd) = _mean_sd(xs), _mean_sd(ys), _mean_sd(ds)
+            label = "cerr (%)" if k == "consistency_error_mean_pct" else k
+            out.append(EnsembleRow(s, label, len(xs), mx, sx, my, sy, md, sd / math.sqrt(len(ds)), tol, rel))
+    return out

@@ -1,0 +1,139 @@
+#!/usr/bin/env python3
+"""The stage-1 states over an ensemble of built cells: the fast start against the cold-started long run.
+
+A built cell's fluid is jittered by up to ``--jitter`` x0 (0.01, as the shipped cells) with a seed; each
+seed is one realization of the same model, and the outermost fluid layer packs differently in each
+(particles join it one at a time, each a step in the mass and the consistency error).  For every seed of
+``--seeds`` (the shipped cell's 12345 first) this builds the cell (``cellsph-build-cell``), runs the
+stage-1 states with the main job's defaults (``fast``: the stretched start, ``tol`` 1e-3) and from the cell
+as built run long (``cold``: ``start cold``, ``tol`` 1e-4, a 2 ms guard, as ``docs/results/cold_start.csv``),
+each with ``cellsph-run-states`` into ``--out``/s<seed>/{fast,cold}.  It then writes every run's row to
+``--csv`` and a page (``-o``): per seed the consistency error and X/X0 of both starts, and over the seeds
+each quantity's mean and spread with each start and the mean paired difference (fast - cold, the same
+seed) with its standard error, against the same-answer tolerances (``cellsph.studies.sameanswer``).
+``--no-run`` only reads the runs already in ``--out``.
+
+Usage: .venv/bin/python scripts/packing_ensemble.py [--seeds 12345,1,2,3,4,5,6,7] [--nw 100]
+[--states fresh,turgor_150,turgor_100,turgor_050] [--jitter 0.01] [--out runs/packing] [--no-run]
+[--csv docs/results/packing.csv] [-o docs/results/packing.md]
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import datetime
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "analysis"))
+from cellsph.studies.sameanswer import ensemble, rows, tolerances_text  # noqa: E402
+
+#: the two starts: label -> the runner's --var pairs
+STARTS = {"fast": [], "cold": [("start", "cold"), ("tol", "1e-4"), ("maxtime", "2e-3")]}
+#: the columns of the CSV, after seed and start (a subset of states.csv)
+COLUMNS = ("state", "stage", "X/X0", "A/A0", "D/D0", "P/P0", "R/R0", "consistency_error_mean_pct",
+           "consistency_error_std_pct", "fluid_mass_kg", "A_m2", "steps", "wall_time_s", "steady")
+
+
+def build(out: Path, nw: int, seed: int, jitter: float) -> Path:
+    data = out / "data" / f"cell_nw{nw}_s{seed}.data"
+    if not data.is_file():
+        data.parent.mkdir(parents=True, exist_ok=True)
+        subprocess.run([str(Path(sys.executable).parent / "cellsph-build-cell"), "-o", str(data), "--nw", str(nw),
+                        "--jitter", f"{jitter:g}", "--seed", str(seed)], check=True, cwd=REPO,
+                       stdout=subprocess.DEVNULL)
+    return data
+
+
+def run(out: Path, nw: int, states: str, data: Path, extra: list[tuple[str, str]]) -> None:
+    cmd = [str(Path(sys.executable).parent / "cellsph-run-states"), "--out", str(out), "--nw", str(nw),
+           "--states", states, "--var", "datafile", str(data), "--no-figures", "--quiet"]
+    for k, v in extra:
+        cmd += ["--var", k, v]
+    print(" ".join(cmd[1:]), flush=True)
+    subprocess.run(cmd, check=True, cwd=REPO)
+
+
+def fmt_q(value: float, relative: bool) -> str:
+    return f"{100 * value:+.3f} %" if relative else f"{value:+.3f}"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", default="12345,1,2,3,4,5,6,7", help="jitter seeds, comma-separated (default "
+                    "%(default)s; 12345 is the shipped cell's)")
+    ap.add_argument("--nw", type=int, default=100)
+    ap.add_argument("--states", default="fresh,turgor_150,turgor_100,turgor_050",
+                    help="stage-1 states, fresh first (it normalises the others) (default %(default)s)")
+    ap.add_argument("--jitter", type=float, default=0.01, help="the built cells' jitter / x0 (default %(default)s)")
+    ap.add_argument("--out", type=Path, default=REPO / "runs" / "packing")
+    ap.add_argument("--no-run", action="store_true", help="read the runs already in --out")
+    ap.add_argument("--csv", type=Path, default=REPO / "docs" / "results" / "packing.csv")
+    ap.add_argument("-o", "--output", type=Path, default=REPO / "docs" / "results" / "packing.md")
+    ns = ap.parse_args(argv)
+    seeds = [int(s) for s in ns.seeds.split(",")]
+    if ns.states.split(",")[0] != "fresh":
+        ap.error("--states must start with fresh (the other states are normalised by it)")
+
+    tables: dict[str, list[dict[str, dict[str, str]]]] = {k: [] for k in STARTS}
+    for seed in seeds:
+        data = build(ns.out, ns.nw, seed, ns.jitter)
+        for start, extra in STARTS.items():
+            d = ns.out / f"s{seed}" / start
+            if not ns.no_run:
+                run(d, ns.nw, ns.states, data, extra)
+            tables[start].append(rows(d))
+
+    ns.csv.parent.mkdir(parents=True, exist_ok=True)
+    with open(ns.csv, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(("seed", "start") + COLUMNS)
+        for i, seed in enumerate(seeds):
+            for start in STARTS:
+                for r in tables[start][i].values():
+                    w.writerow([seed, start] + [r.get(c, "") for c in COLUMNS])
+
+    ens = ensemble(tables["cold"], tables["fast"])
+    states = list(tables["cold"][0])
+    L = ["# The stage-1 states over an ensemble of built cells", "",
+         f"Measured {datetime.date.today()} by `scripts/packing_ensemble.py`: {len(seeds)} built cells (n_w = {ns.nw}, "
+         f"fluid jittered by up to {ns.jitter:g} x0 with the seeds {', '.join(map(str, seeds))}; 12345 is the "
+         "shipped cell), each run through the stage-1 states with the main job's defaults (`fast`: the stretched "
+         "start, `tol` 1e-3) and from the cell as built run long (`cold`: `start cold`, `tol` 1e-4, a 2 ms guard), "
+         f"1 rank per state, two side by side. The rows are in `{ns.csv.relative_to(REPO) if ns.csv.is_relative_to(REPO) else ns.csv}`.",
+         "", "## Each realization", "",
+         "| seed | state | cerr cold (%) | cerr fast (%) | fast - cold | X/X0 cold | X/X0 fast | fast / cold - 1 | "
+         "steps cold | steps fast |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for i, seed in enumerate(seeds):
+        for s in states:
+            c, f = tables["cold"][i][s], tables["fast"][i][s]
+            cc, cf = float(c["consistency_error_mean_pct"]), float(f["consistency_error_mean_pct"])
+            xc, xf = float(c["X/X0"]), float(f["X/X0"])
+            L.append(f"| {seed} | {s} | {cc:+.3f} | {cf:+.3f} | {cf - cc:+.3f} | {xc:.5f} | {xf:.5f} | "
+                     f"{100 * (xf / xc - 1):+.3f} % | {c['steps']} | {f['steps']} |")
+    L += ["", "## Over the realizations", "",
+          f"Mean and spread (sample standard deviation) over the {len(seeds)} seeds with each start, and the mean of "
+          "the paired differences (fast - cold, the same seed; relative for the quantities with a relative tolerance) "
+          "with its standard error. Tolerances: " + tolerances_text() + ". 'resolved': twice the standard error is "
+          "below the tolerance, so the ensemble can tell a difference of the tolerance apart.", "",
+          "| state | quantity | cold mean | cold spread | fast mean | fast spread | fast - cold | standard error | "
+          "tolerance | within | resolved |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for e in ens:
+        L.append(f"| {e.state} | {e.quantity} | {e.ref_mean:.5g} | {e.ref_sd:.2g} | {e.mean:.5g} | {e.sd:.2g} | "
+                 f"{fmt_q(e.diff, e.relative)} | {fmt_q(e.se, e.relative)} | {fmt_q(e.tol, e.relative).lstrip('+')} | "
+                 f"{'yes' if e.within else 'no'} | {'yes' if e.resolved else 'no'} |")
+    within = sum(e.within for e in ens)
+    L += ["", f"{within} of {len(ens)} mean differences are within the tolerances.", ""]
+    wall = {k: sum(float(r["wall_time_s"]) for t in v for r in t.values()) for k, v in tables.items()}
+    L += [f"Run time of the states (the runs' own wall times, summed): cold {wall['cold']:.0f} s, "
+          f"fast {wall['fast']:.0f} s.", ""]
+    ns.output.write_text("\n".join(L))
+    print(f"wrote {ns.output} and {ns.csv}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
