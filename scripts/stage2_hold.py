@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
-"""How far the stage-2 states are from steady at the guard: the four states held for twice as long.
+"""How far the stage-2 states are from steady at the guard: the four states held beyond it.
 
 Runs ``cellsph-run-states`` for the stage-2 states (and the fresh state, their reference) with a guard of
 ``--maxtime`` seconds of model time (default 2 ms, twice the decks' 1 ms), ``--var tol 0`` so that no
 state stops before it, and a dump every ``--dumpevery`` steps, into ``--out``.  It then measures every
-dump frame (``cellsph.measure``) and writes a markdown page: each state's A/A0, EL/EL0, R/R0 and C/C0
+dump frame (``cellsph.measure``; a state that stops with an ERROR before its guard up to its last frame,
+named on the page with the ERROR) and writes a markdown page: each state's A/A0, EL/EL0, R/R0 and C/C0
 (over the fresh state's, as the main job's table) at the ``--times`` (default 0.6 ms, the earliest a
 state can stop behind its 0.4 ms ramp, 1 ms, the guard, and 2 ms), the change from the guard to the
 last time against the stage-2 tolerances (A/A0 within 1 %, EL/EL0 within 0.02), and the range of the
@@ -42,7 +43,18 @@ def run(out: Path, nw: int, states: str, maxtime: float, dumpevery: int) -> None
            "--var", "maxtime", f"{maxtime:g}", "--var", "tol", "0", "--var", "dumpevery", str(dumpevery),
            "--no-figures", "--quiet"]
     print(" ".join(cmd[1:]), flush=True)
-    subprocess.run(cmd, check=True, cwd=REPO)
+    # a state that stops with an ERROR is measured up to its last frame (main says where and why)
+    if subprocess.run(cmd, cwd=REPO).returncode != 0:
+        print(f"stage2_hold: a state of {out} stopped with an error; measuring what it wrote", flush=True)
+
+
+def stopped(out: Path, state: str) -> str:
+    """'' for a state that ran to its guard, else the ERROR line of its log."""
+    if (out / state / "final.txt").is_file():
+        return ""
+    log = out / state / "log.lammps"
+    errs = [ln.strip() for ln in log.read_text().splitlines() if ln.startswith("ERROR")] if log.is_file() else []
+    return errs[-1] if errs else "no final.txt and no ERROR line in its log"
 
 
 def measure(out: Path, nw: int, state: str, fresh: dict) -> list[dict[str, float]]:
@@ -111,7 +123,7 @@ def main(argv: list[str] | None = None) -> int:
     times = [float(t) for t in ns.times.split(",")]
     head = " | ".join(f"{lab} at {t * 1e3:g} ms" for t in times for lab, _, _ in SHAPES[:2])
     lines = [
-        "# The stage-2 states held for twice the guard",
+        "# The stage-2 states held beyond the guard",
         "",
         f"Measured {datetime.date.today()} by `scripts/stage2_hold.py` (the decks' defaults, guard "
         f"{ns.maxtime * 1e3:g} ms instead of 1 ms, `-var tol 0`: no state stops before it; a dump every "
@@ -130,12 +142,19 @@ def main(argv: list[str] | None = None) -> int:
                   f"| state | {head} | A/A0 change from 1 ms (%) | EL/EL0 change from 1 ms | A/A0, EL/EL0 range of "
                   f"the last {TAIL * 1e3:g} ms |",
                   "|---|" + "---|" * (2 * len(times) + 3)]
+        early = []
         for state in ns.states.split(","):
             rows = measure(out, nw, state, fresh)
-            at = [nearest(rows, t) for t in times]
-            guard, last = nearest(rows, 1e-3), at[-1]
+            why = stopped(out, state)
+            if why:
+                early.append(f"* {state} stopped at {rows[-1]['t'] * 1e3:.2f} ms: {why}")
+            # a time more than a frame's interval after the last frame has no value (the dump's last frame
+            # of a state run to its guard is within one interval of it)
+            gap = (rows[-1]["t"] - rows[-2]["t"]) if len(rows) > 1 else 0.0
+            at = [nearest(rows, t) if t <= rows[-1]["t"] + gap else None for t in times]
+            guard, last = nearest(rows, 1e-3), rows[-1]
             tail = [r for r in rows if r["t"] >= rows[-1]["t"] - TAIL]
-            cells = " | ".join(f"{r['A/A0']:.4f} | {r['EL/EL0']:.3f}" for r in at)
+            cells = " | ".join(f"{r['A/A0']:.4f} | {r['EL/EL0']:.3f}" if r else "- | -" for r in at)
             lines.append(f"| {state} | {cells} | {100 * (last['A/A0'] / guard['A/A0'] - 1):+.2f} | "
                          f"{last['EL/EL0'] - guard['EL/EL0']:+.3f} | {min(r['A/A0'] for r in tail):.4f}-"
                          f"{max(r['A/A0'] for r in tail):.4f}, {min(r['EL/EL0'] for r in tail):.3f}-"
@@ -143,6 +162,8 @@ def main(argv: list[str] | None = None) -> int:
             print(lines[-1], flush=True)
             if ns.block > 0.0:
                 blocks[(nw, state)] = block_stats(rows, 1e-3, ns.block)
+        if early:
+            lines += ["", "Stopped before the guard (their changes and last range are to their last frame):", ""] + early
         if ns.block > 0.0:
             lines += block_table(nw, ns.states.split(","), blocks, ns.block)
     lines += ["", "The stage-2 tolerances of a state against a longer run: A/A0, D/D0, P/P0 within 1 %, R/R0, "
