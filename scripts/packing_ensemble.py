@@ -110,10 +110,13 @@ def main(argv: list[str] | None = None) -> int:
     for i, seed in enumerate(seeds):
         for s in states:
             c, f = tables["cold"][i][s], tables["fast"][i][s]
-            cc, cf = float(c["consistency_error_mean_pct"]), float(f["consistency_error_mean_pct"])
+            # a state at its guard has no steady window, so no consistency error
+            ce = (f"{float(c['consistency_error_mean_pct']):+.3f} | {float(f['consistency_error_mean_pct']):+.3f} | "
+                  f"{float(f['consistency_error_mean_pct']) - float(c['consistency_error_mean_pct']):+.3f}"
+                  if c["consistency_error_mean_pct"] and f["consistency_error_mean_pct"] else "- | - | -")
             xc, xf = float(c["X/X0"]), float(f["X/X0"])
-            L.append(f"| {seed} | {s} | {cc:+.3f} | {cf:+.3f} | {cf - cc:+.3f} | {xc:.5f} | {xf:.5f} | "
-                     f"{100 * (xf / xc - 1):+.3f} % | {c['steps']} | {f['steps']} |")
+            L.append(f"| {seed} | {s} | {ce} | {xc:.5f} | {xf:.5f} | {100 * (xf / xc - 1):+.3f} % | {c['steps']} | "
+                     f"{f['steps']} |")
     L += ["", "## Over the realizations", "",
           f"Mean and spread (sample standard deviation) over the {len(seeds)} seeds with each start, and the mean of "
           "the paired differences (fast - cold, the same seed; relative for the quantities with a relative tolerance) "

@@ -242,8 +242,8 @@ def write(r: Result) -> list[str]:
     L = ["## 6. Steady states in a fraction of the steps", "",
          "The README's main job (nine states, n_w = 100) against the cold-started long runs of the same model, its "
          "criterion, the cost of a step against LAMMPS' own SPH fluid, and a cell dried without stopping against "
-         "the states. The tables are read from `docs/results/states.csv`, `cold_start.csv`, `bench_cell.csv`, "
-         "`dry.csv` and `dry_slow4.csv` (the module's docstring, `cellsph.studies.part6`, says how each is made).", "",
+         "the states. The tables are read from `docs/results/states.csv`, `cold_start.csv`, `packing.csv`, "
+         "`bench_cell.csv`, `dry.csv` and `dry_slow4.csv` (the module's docstring, `cellsph.studies.part6`, says how each is made).", "",
          "### The steady-state criterion", "",
          f"Every {dt_check * 1e6:g} us of model time the deck samples the fluid mass, the area and the elongation of "
          f"the wall polygon and fits a least-squares line through the last {base} samples (a baseline of "

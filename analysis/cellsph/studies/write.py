@@ -146,9 +146,9 @@ def write_report(cache: Cache, plan: Plan, parts: Sequence[int], output: Path, t
             what.append("part 5 from the tables of `cellsph-contact` and `cellsph-peel` (docs/results/contact.csv, "
                         "peel.csv), nothing run")
         if 6 in parts:
-            what.append("part 6 from the main job's, the cold-started long runs', the benchmarks' and the drying "
-                        "paths' tables (docs/results/states.csv, cold_start.csv, bench_cell.csv, "
-                        "bench_cell_openmpi.csv, dry.csv, dry_slow4.csv), nothing run")
+            what.append("part 6 from the main job's, the cold-started long runs', the packing ensemble's, the "
+                        "benchmarks' and the drying paths' tables (docs/results/states.csv, cold_start.csv, "
+                        "packing.csv, bench_cell.csv, bench_cell_openmpi.csv, dry.csv, dry_slow4.csv), nothing run")
         head += [f"Written by `cellsph-report --parts {','.join(map(str, parts))}` on {machine()}: "
                  + "; ".join(what) + "."
                  + (f" **{missing} sweeps or tables are missing** (`cellsph-report --parts 4` makes part 4's sweeps, "
