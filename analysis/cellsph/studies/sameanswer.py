@@ -4,7 +4,8 @@ The tolerances are those a faster way of reaching a state must meet against a re
 same model: stage 1 X/X0, A/A0, D/D0, P/P0, R/R0 within 0.1 % (relative), the consistency error
 (steady-window mean) within 0.05 percentage points; stage 2 A/A0, D/D0, P/P0 within 1 %, R/R0, EL/EL0,
 C/C0 within 0.02 (absolute).  Used by ``scripts/compare_states.py`` (a page of two runs), the stage-2
-studies and part 6 of the report.
+studies and part 6 of the report; :func:`ensemble` is the same check over realizations of the built cell
+(jitter seeds), paired by seed (``scripts/packing_ensemble.py``, part 6).
 """
 
 from __future__ import annotations
