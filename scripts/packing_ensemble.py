@@ -3,7 +3,7 @@
 
 A built cell's fluid is jittered by up to ``--jitter`` x0 (0.01, as the shipped cells) with a seed; each
 seed is one realization of the same model, and the outermost fluid layer packs differently in each
-(particles join it one at a time, each a step in the mass and the consistency error).  For every seed of
+(it rearranges in discrete events, each a step in the mass and the consistency error).  For every seed of
 ``--seeds`` (the shipped cell's 12345 first) this builds the cell (``cellsph-build-cell``), runs the
 stage-1 states with the main job's defaults (``fast``: the stretched start, ``tol`` 1e-3) and from the cell
 as built run long (``cold``: ``start cold``, ``tol`` 1e-4, a 2 ms guard, as ``docs/results/cold_start.csv``),
@@ -14,7 +14,7 @@ seed) with its standard error, against the same-answer tolerances (``cellsph.stu
 ``--no-run`` only reads the runs already in ``--out``.
 
 Usage: .venv/bin/python scripts/packing_ensemble.py [--seeds 12345,1,2,3,4,5,6,7] [--nw 100]
-[--states fresh,turgor_150,turgor_100,turgor_050] [--jitter 0.01] [--out runs/packing] [--no-run]
+[--states fresh,turgor_150,turgor_100,turgor_050,turgor_000] [--jitter 0.01] [--out runs/packing] [--no-run]
 [--csv docs/results/packing.csv] [-o docs/results/packing.md]
 """
 
@@ -29,7 +29,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "analysis"))
-from cellsph.studies.sameanswer import ensemble, rows, tolerances_text  # noqa: E402
+from cellsph.studies.sameanswer import ensemble, fmt_diff, rows, tolerances_text  # noqa: E402
 
 #: the two starts: label -> the runner's --var pairs
 STARTS = {"fast": [], "cold": [("start", "cold"), ("tol", "1e-4"), ("maxtime", "2e-3")]}
@@ -57,16 +57,12 @@ def run(out: Path, nw: int, states: str, data: Path, extra: list[tuple[str, str]
     subprocess.run(cmd, check=True, cwd=REPO)
 
 
-def fmt_q(value: float, relative: bool) -> str:
-    return f"{100 * value:+.3f} %" if relative else f"{value:+.3f}"
-
-
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", default="12345,1,2,3,4,5,6,7", help="jitter seeds, comma-separated (default "
                     "%(default)s; 12345 is the shipped cell's)")
     ap.add_argument("--nw", type=int, default=100)
-    ap.add_argument("--states", default="fresh,turgor_150,turgor_100,turgor_050",
+    ap.add_argument("--states", default="fresh,turgor_150,turgor_100,turgor_050,turgor_000",
                     help="stage-1 states, fresh first (it normalises the others) (default %(default)s)")
     ap.add_argument("--jitter", type=float, default=0.01, help="the built cells' jitter / x0 (default %(default)s)")
     ap.add_argument("--out", type=Path, default=REPO / "runs" / "packing")
@@ -126,7 +122,7 @@ def main(argv: list[str] | None = None) -> int:
           "tolerance | within | resolved |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for e in ens:
         L.append(f"| {e.state} | {e.quantity} | {e.ref_mean:.5g} | {e.ref_sd:.2g} | {e.mean:.5g} | {e.sd:.2g} | "
-                 f"{fmt_q(e.diff, e.relative)} | {fmt_q(e.se, e.relative)} | {fmt_q(e.tol, e.relative).lstrip('+')} | "
+                 f"{fmt_diff(e.diff, e.relative)} | {fmt_diff(e.se, e.relative)} | {fmt_diff(e.tol, e.relative).lstrip('+')} | "
                  f"{'yes' if e.within else 'no'} | {'yes' if e.resolved else 'no'} |")
     within = sum(e.within for e in ens)
     L += ["", f"{within} of {len(ens)} mean differences are within the tolerances.", ""]

@@ -12,8 +12,10 @@ last time against the stage-2 tolerances (A/A0 within 1 %, EL/EL0 within 0.02), 
 last 0.5 ms.  ``--no-run`` measures the runs already in ``--out``.
 
 Usage: .venv/bin/python scripts/stage2_hold.py [--nw 100,40] [--maxtime 2e-3] [--dumpevery 10000]
-[--states moisture_080,moisture_060,moisture_040,moisture_020] [--times 6e-4,1e-3,2e-3]
+[--states moisture_080,moisture_060,moisture_040,moisture_020] [--times 6e-4,1e-3,2e-3] [--block 2e-3]
 [--out runs/stage2_hold] (each resolution into <out>/nw<N>) [--no-run] [-o docs/results/stage2_hold.md]
+(``docs/results/stage2_long.md``: ``--maxtime 1e-2 --dumpevery 25000 --times 1e-3,2e-3,5e-3,1e-2 --block 2e-3
+--out runs/stage2_long``, about 20 min)
 """
 
 from __future__ import annotations

@@ -36,7 +36,7 @@ from typing import Callable
 from .. import REPO_ROOT
 from ..model.params import param
 from .common import md_table
-from .sameanswer import EnsembleRow, compare, ensemble, rows, side_by_side, tolerances_text
+from .sameanswer import EnsembleRow, compare, ensemble, fmt_diff, rows, side_by_side, tolerances_text
 
 RESULTS = REPO_ROOT / "docs" / "results"
 STATES_CSV = RESULTS / "states.csv"
@@ -215,10 +215,6 @@ def headline(r: Result) -> str:
     return "steady states: " + ("; ".join(parts) if parts else "no tables (see part 6)")
 
 
-def _q(v: float, relative: bool) -> str:
-    return f"{100 * v:+.3f} %" if relative else f"{v:+.3f}"
-
-
 def packing_lines(r: Result) -> list[str]:
     """The same comparison over built cells of other jitter seeds (``packing.csv``)."""
     n = len(r.seeds)
@@ -230,7 +226,7 @@ def packing_lines(r: Result) -> list[str]:
     L += md_table(["state", "quantity", "cold mean", "cold spread", "fast mean", "fast spread", "fast - cold",
                    "standard error", "within"],
                   [[e.state, e.quantity, f"{e.ref_mean:.5g}", f"{e.ref_sd:.2g}", f"{e.mean:.5g}", f"{e.sd:.2g}",
-                    _q(e.diff, e.relative), _q(e.se, e.relative), "yes" if e.within else "no"] for e in r.packing])
+                    fmt_diff(e.diff, e.relative), fmt_diff(e.se, e.relative), "yes" if e.within else "no"] for e in r.packing])
     return L + ["", f"{sum(e.within for e in r.packing)} of {len(r.packing)} mean differences are within the "
                 "tolerances.", ""]
 

@@ -106,6 +106,11 @@ class EnsembleRow:
         return 2.0 * self.se < self.tol
 
 
+def fmt_diff(value: float, relative: bool) -> str:
+    """A difference (or its standard error) as the tolerances take it: relative in %, else absolute."""
+    return f"{100 * value:+.3f} %" if relative else f"{value:+.3f}"
+
+
 def _quantities(stage: int) -> list[tuple[str, float, bool]]:
     """(column, tolerance, relative) of the same-answer check for a stage."""
     if stage == 1:
