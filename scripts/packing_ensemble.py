@@ -11,11 +11,15 @@ each with ``cellsph-run-states`` into ``--out``/s<seed>/{fast,cold}.  It then wr
 ``--csv`` and a page (``-o``): per seed the consistency error and X/X0 of both starts, and over the seeds
 each quantity's mean and spread with each start and the mean paired difference (fast - cold, the same
 seed) with its standard error, against the same-answer tolerances (``cellsph.studies.sameanswer``).
-``--no-run`` only reads the runs already in ``--out``.
+With ``--held T`` it also runs fresh and turgor_150 of the ``--held-seeds`` from both starts with no
+criterion (``tol 0``) for T seconds of model time (``--out``/s<seed>/{fast,cold}_held) and adds the
+consistency error's mean over the 0.25 ms before each whole ms (from the thermo rows) and the settled
+values side by side: how long the error takes to settle, and how far the two starts' settled states are
+apart.  ``--no-run`` only reads the runs already in ``--out``.
 
 Usage: .venv/bin/python scripts/packing_ensemble.py [--seeds 12345,1,2,3,4,5,6,7] [--nw 100]
 [--states fresh,turgor_150,turgor_100,turgor_050,turgor_000] [--jitter 0.01] [--out runs/packing] [--no-run]
-[--csv docs/results/packing.csv] [-o docs/results/packing.md]
+[--csv docs/results/packing.csv] [-o docs/results/packing.md] [--held 5e-3 --held-seeds 12345,1]
 """
 
 from __future__ import annotations
@@ -29,6 +33,7 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "analysis"))
+from cellsph.measure.io import thermo_series  # noqa: E402
 from cellsph.studies.sameanswer import ensemble, fmt_diff, rows, tolerances_text  # noqa: E402
 
 #: the two starts: label -> the runner's --var pairs
@@ -57,6 +62,49 @@ def run(out: Path, nw: int, states: str, data: Path, extra: list[tuple[str, str]
     subprocess.run(cmd, check=True, cwd=REPO)
 
 
+HELD_STATES = "fresh,turgor_150"
+WINDOW = 2.5e-4    # s: the thermo rows averaged before each whole ms of a held run
+
+
+def cerr_at(log: Path, times: list[float]) -> list[float]:
+    """The consistency error's mean over the thermo rows in (t - WINDOW, t] for each t (nan: no row)."""
+    th = thermo_series(log)
+    t, c = th.column("Time"), th.column("v_cerr")
+    out = []
+    for x in times:
+        sel = c[(t > x - WINDOW) & (t <= x + 1e-12)]
+        out.append(float(sel.mean()) if len(sel) else float("nan"))
+    return out
+
+
+def held_lines(out: Path, seeds: list[int], held: float) -> list[str]:
+    """The page's section on the runs held without a criterion."""
+    times = [k * 1e-3 for k in range(1, int(round(held / 1e-3)) + 1)]
+    L = ["", f"## Held for {held * 1e3:g} ms", "",
+         f"Fresh and turgor_150 of the seeds {', '.join(map(str, seeds))} from both starts with no criterion (`tol` 0) "
+         f"for {held * 1e3:g} ms of model time. The consistency error (%) is the mean of the thermo rows in the "
+         f"{WINDOW * 1e3:g} ms before each time; the last columns compare the two starts at the end.", "",
+         "| seed | state | start | " + " | ".join(f"{x * 1e3:g} ms" for x in times) + " |",
+         "|---|---|---|" + "---|" * len(times)]
+    ends = []
+    for seed in seeds:
+        tabs = {k: rows(out / f"s{seed}" / f"{k}_held") for k in ("fast", "cold")}
+        for st in HELD_STATES.split(","):
+            for k in ("fast", "cold"):
+                vals = cerr_at(out / f"s{seed}" / f"{k}_held" / st / "log.lammps", times)
+                L.append(f"| {seed} | {st} | {k} | " + " | ".join(f"{v:+.3f}" for v in vals) + " |")
+            f, c = tabs["fast"][st], tabs["cold"][st]
+            ends.append(f"| {seed} | {st} | {float(f['consistency_error_mean_pct']) - float(c['consistency_error_mean_pct']):+.3f} | "
+                        f"{100 * (float(f['X/X0']) / float(c['X/X0']) - 1):+.3f} % | "
+                        f"{100 * (float(f['fluid_mass_kg']) / float(c['fluid_mass_kg']) - 1):+.3f} % | "
+                        f"{100 * (float(f['A/A0']) / float(c['A/A0']) - 1):+.4f} % |")
+    L += ["", f"At {held * 1e3:g} ms, fast against cold of the same seed (the consistency error: the steady-window "
+          "mean of the last samples):", "",
+          "| seed | state | cerr fast - cold (points) | X/X0 fast / cold - 1 | mass fast / cold - 1 | A/A0 fast / cold - 1 |",
+          "|---|---|---|---|---|---|"] + ends
+    return L
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", default="12345,1,2,3,4,5,6,7", help="jitter seeds, comma-separated (default "
@@ -66,6 +114,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="stage-1 states, fresh first (it normalises the others) (default %(default)s)")
     ap.add_argument("--jitter", type=float, default=0.01, help="the built cells' jitter / x0 (default %(default)s)")
     ap.add_argument("--out", type=Path, default=REPO / "runs" / "packing")
+    ap.add_argument("--held", type=float, default=0.0, help="also hold fresh and turgor_150 of --held-seeds this "
+                    "model time (s) from both starts without a criterion (default 0: not)")
+    ap.add_argument("--held-seeds", default="12345,1", help="the seeds of --held (default %(default)s)")
     ap.add_argument("--no-run", action="store_true", help="read the runs already in --out")
     ap.add_argument("--csv", type=Path, default=REPO / "docs" / "results" / "packing.csv")
     ap.add_argument("-o", "--output", type=Path, default=REPO / "docs" / "results" / "packing.md")
@@ -82,6 +133,14 @@ def main(argv: list[str] | None = None) -> int:
             if not ns.no_run:
                 run(d, ns.nw, ns.states, data, extra)
             tables[start].append(rows(d))
+    held_seeds = [int(x) for x in ns.held_seeds.split(",")] if ns.held > 0.0 else []
+    for seed in held_seeds:
+        data = build(ns.out, ns.nw, seed, ns.jitter)
+        for start, extra in STARTS.items():
+            keep = [kv for kv in extra if kv[0] == "start"]
+            if not ns.no_run:
+                run(ns.out / f"s{seed}" / f"{start}_held", ns.nw, HELD_STATES, data,
+                    keep + [("tol", "0"), ("maxtime", f"{ns.held:g}")])
 
     ns.csv.parent.mkdir(parents=True, exist_ok=True)
     with open(ns.csv, "w", newline="") as fh:
@@ -126,6 +185,8 @@ def main(argv: list[str] | None = None) -> int:
                  f"{'yes' if e.within else 'no'} | {'yes' if e.resolved else 'no'} |")
     within = sum(e.within for e in ens)
     L += ["", f"{within} of {len(ens)} mean differences are within the tolerances.", ""]
+    if held_seeds:
+        L += held_lines(ns.out, held_seeds, ns.held) + [""]
     wall = {k: sum(float(r["wall_time_s"]) for t in v for r in t.values()) for k, v in tables.items()}
     L += [f"Run time of the states (the runs' own wall times, summed): cold {wall['cold']:.0f} s, "
           f"fast {wall['fast']:.0f} s.", ""]
