@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -56,7 +57,8 @@ def stopped(out: Path, state: str) -> str:
         return ""
     log = out / state / "log.lammps"
     errs = [ln.strip() for ln in log.read_text().splitlines() if ln.startswith("ERROR")] if log.is_file() else []
-    return errs[-1] if errs else "no final.txt and no ERROR line in its log"
+    # LAMMPS ends the line with the source file and line of the build, a path of that machine: not the page's
+    return re.sub(r"\s*\([^()]*\.(cpp|h):\d+\)$", "", errs[-1]) if errs else "no final.txt and no ERROR line in its log"
 
 
 def measure(out: Path, nw: int, state: str, fresh: dict) -> list[dict[str, float]]:

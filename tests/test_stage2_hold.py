@@ -45,7 +45,8 @@ def test_a_state_without_final_txt_is_named_with_its_error(tmp_path) -> None:
     (tmp_path / "ok" / "final.txt").write_text("state ok\n")
     (tmp_path / "bad").mkdir()
     (tmp_path / "bad" / "log.lammps").write_text("Step\nERROR on proc 0: Fix cellfluid/drying: mass transfer "
-                                                 "empties fluid atom 301\nLast command: run\n")
+                                                 "empties fluid atom 301 (/home/u/cellsph/lammps-plugin/"
+                                                 "fix_cellfluid_drying.cpp:735)\nLast command: run\n")
     assert m.stopped(tmp_path, "ok") == ""
     assert m.stopped(tmp_path, "bad") == "ERROR on proc 0: Fix cellfluid/drying: mass transfer empties fluid atom 301"
     assert m.stopped(tmp_path, "none") == "no final.txt and no ERROR line in its log"
