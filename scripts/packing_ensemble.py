@@ -94,13 +94,15 @@ def held_lines(out: Path, seeds: list[int], held: float) -> list[str]:
                 vals = cerr_at(out / f"s{seed}" / f"{k}_held" / st / "log.lammps", times)
                 L.append(f"| {seed} | {st} | {k} | " + " | ".join(f"{v:+.3f}" for v in vals) + " |")
             f, c = tabs["fast"][st], tabs["cold"][st]
-            ends.append(f"| {seed} | {st} | {float(f['consistency_error_mean_pct']) - float(c['consistency_error_mean_pct']):+.3f} | "
+            dc = float(f["consistency_error_mean_pct"]) - float(c["consistency_error_mean_pct"])
+            ends.append(f"| {seed} | {st} | {dc:+.3f} | "
                         f"{100 * (float(f['X/X0']) / float(c['X/X0']) - 1):+.3f} % | "
                         f"{100 * (float(f['fluid_mass_kg']) / float(c['fluid_mass_kg']) - 1):+.3f} % | "
                         f"{100 * (float(f['A/A0']) / float(c['A/A0']) - 1):+.4f} % |")
     L += ["", f"At {held * 1e3:g} ms, fast against cold of the same seed (the consistency error: the steady-window "
           "mean of the last samples):", "",
-          "| seed | state | cerr fast - cold (points) | X/X0 fast / cold - 1 | mass fast / cold - 1 | A/A0 fast / cold - 1 |",
+          "| seed | state | cerr fast - cold (points) | X/X0 fast / cold - 1 | mass fast / cold - 1 | "
+          "A/A0 fast / cold - 1 |",
           "|---|---|---|---|---|---|"] + ends
     return L
 
@@ -152,13 +154,14 @@ def main(argv: list[str] | None = None) -> int:
                     w.writerow([seed, start] + [r.get(c, "") for c in COLUMNS])
 
     ens = ensemble(tables["cold"], tables["fast"])
+    shown = ns.csv.relative_to(REPO) if ns.csv.is_relative_to(REPO) else ns.csv
     states = list(tables["cold"][0])
     L = ["# The stage-1 states over an ensemble of built cells", "",
          f"Measured {datetime.date.today()} by `scripts/packing_ensemble.py`: {len(seeds)} built cells (n_w = {ns.nw}, "
          f"fluid jittered by up to {ns.jitter:g} x0 with the seeds {', '.join(map(str, seeds))}; 12345 is the "
          "shipped cell), each run through the stage-1 states with the main job's defaults (`fast`: the stretched "
          "start, `tol` 1e-3) and from the cell as built run long (`cold`: `start cold`, `tol` 1e-4, a 2 ms guard), "
-         f"1 rank per state, two side by side. The rows are in `{ns.csv.relative_to(REPO) if ns.csv.is_relative_to(REPO) else ns.csv}`.",
+         f"1 rank per state, two side by side. The rows are in `{shown}`.",
          "", "## Each realization", "",
          "| seed | state | cerr cold (%) | cerr fast (%) | fast - cold | X/X0 cold | X/X0 fast | fast / cold - 1 | "
          "steps cold | steps fast |", "|---|---|---|---|---|---|---|---|---|---|"]
@@ -181,7 +184,8 @@ def main(argv: list[str] | None = None) -> int:
           "tolerance | within | resolved |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for e in ens:
         L.append(f"| {e.state} | {e.quantity} | {e.ref_mean:.5g} | {e.ref_sd:.2g} | {e.mean:.5g} | {e.sd:.2g} | "
-                 f"{fmt_diff(e.diff, e.relative)} | {fmt_diff(e.se, e.relative)} | {fmt_diff(e.tol, e.relative).lstrip('+')} | "
+                 f"{fmt_diff(e.diff, e.relative)} | {fmt_diff(e.se, e.relative)} | "
+                 f"{fmt_diff(e.tol, e.relative).lstrip('+')} | "
                  f"{'yes' if e.within else 'no'} | {'yes' if e.resolved else 'no'} |")
     within = sum(e.within for e in ens)
     L += ["", f"{within} of {len(ens)} mean differences are within the tolerances.", ""]

@@ -31,6 +31,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "analysis"))
 from cellsph.measure.table import measure_dump  # noqa: E402
 from cellsph.runs.states import read_final  # noqa: E402
+from cellsph.studies.sameanswer import mean_sd  # noqa: E402
 
 SHAPES = (("A/A0", "A_m2", "A"), ("EL/EL0", "EL", "EL"), ("R/R0", "R", "R"), ("C/C0", "C", "C"))
 TAIL = 5e-4    # s: the window of the last range
@@ -70,11 +71,6 @@ def measure(out: Path, nw: int, state: str, fresh: dict) -> list[dict[str, float
 
 def nearest(rows: list[dict[str, float]], t: float) -> dict[str, float]:
     return min(rows, key=lambda r: abs(r["t"] - t))
-
-
-def mean_sd(v: list[float]) -> tuple[float, float]:
-    m = sum(v) / len(v)
-    return m, (sum((x - m) ** 2 for x in v) / (len(v) - 1)) ** 0.5 if len(v) > 1 else 0.0
 
 
 def block_stats(rows: list[dict[str, float]], start: float, length: float) \

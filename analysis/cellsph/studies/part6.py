@@ -221,12 +221,14 @@ def packing_lines(r: Result) -> list[str]:
     L = [f"Over {n} built cells (the fluid jittered by up to 0.01 x0 with the seeds {', '.join(r.seeds)}; the "
          "shipped cell is 12345), each seed's cold long run against its fast start (`scripts/packing_ensemble.py`, "
          "`packing.csv`; the page `docs/results/packing.md` has every seed): each quantity's mean and spread over "
-         "the seeds, and the mean of the paired differences with its standard error. One run's answer is known "
-         "only to the spread of the seeds: the outermost fluid layer packs differently in each.", ""]
+         "the seeds, and the mean of the paired differences with its standard error. The spread says how well one "
+         "run defines a state (the outermost fluid layer packs differently in each cell); a mean difference many "
+         "standard errors from zero is systematic.", ""]
     L += md_table(["state", "quantity", "cold mean", "cold spread", "fast mean", "fast spread", "fast - cold",
                    "standard error", "within"],
                   [[e.state, e.quantity, f"{e.ref_mean:.5g}", f"{e.ref_sd:.2g}", f"{e.mean:.5g}", f"{e.sd:.2g}",
-                    fmt_diff(e.diff, e.relative), fmt_diff(e.se, e.relative), "yes" if e.within else "no"] for e in r.packing])
+                    fmt_diff(e.diff, e.relative), fmt_diff(e.se, e.relative), "yes" if e.within else "no"]
+                   for e in r.packing])
     return L + ["", f"{sum(e.within for e in r.packing)} of {len(r.packing)} mean differences are within the "
                 "tolerances.", ""]
 
@@ -239,7 +241,8 @@ def write(r: Result) -> list[str]:
          "The README's main job (nine states, n_w = 100) against the cold-started long runs of the same model, its "
          "criterion, the cost of a step against LAMMPS' own SPH fluid, and a cell dried without stopping against "
          "the states. The tables are read from `docs/results/states.csv`, `cold_start.csv`, `packing.csv`, "
-         "`bench_cell.csv`, `dry.csv` and `dry_slow4.csv` (the module's docstring, `cellsph.studies.part6`, says how each is made).", "",
+         "`bench_cell.csv`, `dry.csv` and `dry_slow4.csv` (the module's docstring, `cellsph.studies.part6`, says "
+         "how each is made).", "",
          "### The steady-state criterion", "",
          f"Every {dt_check * 1e6:g} us of model time the deck samples the fluid mass, the area and the elongation of "
          f"the wall polygon and fits a least-squares line through the last {base} samples (a baseline of "

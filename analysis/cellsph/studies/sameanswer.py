@@ -120,7 +120,8 @@ def _quantities(stage: int) -> list[tuple[str, float, bool]]:
     return q + [("consistency_error_mean_pct", TOLCERR, False)]
 
 
-def _mean_sd(v: list[float]) -> tuple[float, float]:
+def mean_sd(v: list[float]) -> tuple[float, float]:
+    """Mean and sample standard deviation (nan for a single value)."""
     m = sum(v) / len(v)
     return m, (math.sqrt(sum((x - m) ** 2 for x in v) / (len(v) - 1)) if len(v) > 1 else float("nan"))
 
@@ -141,7 +142,7 @@ def ensemble(ref: list[dict[str, dict[str, str]]], other: list[dict[str, dict[st
             xs = [float(t[s][k]) for t in ref]
             ys = [float(t[s][k]) for t in other]
             ds = [(y / x - 1.0) if rel else (y - x) for x, y in zip(xs, ys)]
-            (mx, sx), (my, sy), (md, sd) = _mean_sd(xs), _mean_sd(ys), _mean_sd(ds)
+            (mx, sx), (my, sy), (md, sd) = mean_sd(xs), mean_sd(ys), mean_sd(ds)
             label = "cerr (%)" if k == "consistency_error_mean_pct" else k
             out.append(EnsembleRow(s, label, len(xs), mx, sx, my, sy, md, sd / math.sqrt(len(ds)), tol, rel))
     return out
