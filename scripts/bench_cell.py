@@ -137,10 +137,11 @@ def fluid_decks(tmp: Path, steps: int) -> dict[str, Path]:
     return out
 
 
-def run(cmd: list[str], nprocs: int) -> str:
+def run(cmd: list[str], nprocs: int, cwd: Path = REPO, env: dict[str, str] | None = None) -> str:
+    """The output of ``cmd`` on ``nprocs`` ranks, run in ``cwd`` (with ``env``, else this environment)."""
     if nprocs > 1:
         cmd = [str(BIN / "mpiexec"), "-n", str(nprocs)] + cmd
-    p = subprocess.run(cmd, capture_output=True, text=True, cwd=REPO)
+    p = subprocess.run(cmd, capture_output=True, text=True, cwd=cwd, env=env)
     if p.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)} failed:\n{p.stdout[-3000:]}\n{p.stderr[-1000:]}")
     return p.stdout

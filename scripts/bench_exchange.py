@@ -31,7 +31,6 @@ from __future__ import annotations
 import argparse
 import datetime
 import os
-import re
 import shutil
 import statistics
 import subprocess
@@ -42,7 +41,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "analysis"))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_cell import BIN, cell_cmd, loop_of, steady_start  # noqa: E402
+from bench_cell import cell_cmd, loop_of, run, steady_start  # noqa: E402
 from cellsph.mpistack import NAMES, run_problem, venv_stack  # noqa: E402
 
 #: the pair's two exchanges in lammps-plugin/pair_sph_cellfluid.cpp, each exactly once
@@ -114,16 +113,10 @@ def build_plugin(tmp: Path) -> Path:
 
 
 def timed(cmd: list[str], nprocs: int, cwd: Path, plugin: Path | None) -> tuple[float, int]:
-    """Loop time (s) and steps of one run of ``cmd`` on ``nprocs`` ranks in ``cwd``."""
-    if nprocs > 1:
-        cmd = [str(BIN / "mpiexec"), "-n", str(nprocs)] + cmd
-    env = dict(os.environ)
-    if plugin:
-        env["CELLSPH_PLUGIN_DIR"] = str(plugin)
-    p = subprocess.run(cmd, capture_output=True, text=True, cwd=cwd, env=env)
-    if p.returncode != 0:
-        raise RuntimeError(f"{' '.join(cmd)} failed:\n{p.stdout[-3000:]}\n{p.stderr[-1000:]}")
-    t, steps, _ = loop_of(p.stdout)
+    """Loop time (s) and steps of one run of ``cmd`` on ``nprocs`` ranks in ``cwd`` (with the plugin of
+    directory ``plugin``, else the environment's)."""
+    env = dict(os.environ, CELLSPH_PLUGIN_DIR=str(plugin)) if plugin else None
+    t, steps, _ = loop_of(run(cmd, nprocs, cwd=cwd, env=env))
     return t, steps
 
 
