@@ -21,7 +21,7 @@ already in ``--out``.
 
 Usage: .venv/bin/python scripts/turgor0_hold.py [--nw 40,60,100,160:8e-3] [--maxtime 2e-2]
 [--times 1e-3,2e-3,5e-3,1e-2,2e-2] [--window 4e-3] [--out runs/turgor0_hold] [--no-run]
-[-o docs/results/turgor0_hold.md]  (the shipped page: about 50 min on 1 core)
+[-o docs/results/turgor0_hold.md]  (the shipped page: about 25 min on 1 core)
 """
 
 from __future__ import annotations
@@ -79,8 +79,9 @@ def run(out: Path, nw: int, maxtime: float) -> None:
         subprocess.run(cmd, cwd=REPO, check=True)
 
 
-def summary(log: Path, fresh: dict, times: list[float], window: float) -> dict[str, object]:
-    """The held run's values at ``times`` and its last ``window`` (see the module's docstring)."""
+def summary(log: Path, fresh: dict, times: list[float], window: float, until: float = 0.0) -> dict[str, object]:
+    """The held run's values at ``times`` and over the ``window`` that ends at ``until`` (0: at the run's
+    end; see the module's docstring)."""
     th = thermo_series(log)
     t = th.column("Time")
     x = th.column("f_fl[1]") / float(fresh["mass"])
@@ -93,15 +94,29 @@ def summary(log: Path, fresh: dict, times: list[float], window: float) -> dict[s
         # a time more than one thermo interval beyond the run's end has no row
         gap = t[-1] - t[-2] if len(t) > 1 else 0.0
         at.append({name: float(v[k]) for name, v in cols.items()} if s <= t[-1] + gap else None)
-    sel = t >= t[-1] - window
+    stop = until if until > 0.0 else t[-1]
+    sel = (t >= stop - window - 1e-12) & (t <= stop + 1e-12)
     slope = np.polyfit(t[sel] * 1e3, x[sel], 1)[0] if sel.sum() >= 3 else float("nan")
-    return {"end": float(t[-1]), "steps": int(th.column("Step")[-1]), "at": at,
+    return {"end": float(t[-1]), "steps": int(th.column("Step")[-1]), "at": at, "until": float(stop),
             "P": float(th.column("v_Pm")[sel].mean()), "Pvir": float(th.column("v_Pvir")[sel].mean()),
-            "Fe": float(th.column("c_wt[4]")[sel].mean()), "slope": float(100 * slope / x[sel].mean())}
+            "Fe": float(th.column("c_wt[4]")[sel].mean()), "slope": float(100 * slope / x[sel].mean()),
+            "window": window}
 
 
-def page(rows: list[tuple[int, dict]], times: list[float], window: float) -> list[str]:
-    """The markdown page of the summaries, one resolution a row block."""
+def window_table(rows: list[tuple[int, dict]], head: str) -> list[str]:
+    """Markdown lines: each resolution's window means and drain."""
+    lines = ["", head, "", "| n_w | held to (ms) | steps | window (ms) | mean P (Pa) | virial P (Pa) | wall force F_e (N) "
+             "| X/X0 slope (% per ms) |", "|---|---|---|---|---|---|---|---|"]
+    for nw, s in rows:
+        lines.append(f"| {nw} | {s['end'] * 1e3:.1f} | {s['steps']} | {s['until'] * 1e3 - s['window'] * 1e3:g}-"
+                     f"{s['until'] * 1e3:g} | {s['P']:+.1f} | {s['Pvir']:+.1f} | {s['Fe']:.2e} | {s['slope']:+.3f} |")
+    return lines
+
+
+def page(rows: list[tuple[int, dict]], times: list[float], window: float,
+         common: list[tuple[int, dict]] | None = None) -> list[str]:
+    """The markdown page of the summaries, one resolution a row block (``common``: the same summaries over
+    one window for every resolution)."""
     names = ("X/X0", "A/A0", "R/R0", "EL/EL0", "P (Pa)", "vrms (m/s)")
     lines = ["# The 0 kPa state held for many guards", "",
              f"Measured {datetime.date.today()} by `scripts/turgor0_hold.py` (the module's docstring says what is "
@@ -114,12 +129,10 @@ def page(rows: list[tuple[int, dict]], times: list[float], window: float) -> lis
         for tm, a in zip(times, s["at"]):
             if a:
                 lines.append(f"| {nw} | {tm * 1e3:g} | " + " | ".join(fmt[n].format(a[n]) for n in names) + " |")
-    lines += ["", f"Over the last {window * 1e3:g} ms of each run (means; the slope of X/X0 a least-squares line):", "",
-              "| n_w | held to (ms) | steps | mean P (Pa) | virial P (Pa) | wall force F_e (N) | X/X0 slope (% per ms) |",
-              "|---|---|---|---|---|---|---|"]
-    for nw, s in rows:
-        lines.append(f"| {nw} | {s['end'] * 1e3:.1f} | {s['steps']} | {s['P']:+.1f} | {s['Pvir']:+.1f} | "
-                     f"{s['Fe']:.2e} | {s['slope']:+.3f} |")
+    lines += window_table(rows, f"Over the last {window * 1e3:g} ms of each run (means; the slope of X/X0 a "
+                          "least-squares line):")
+    if common:
+        lines += window_table(common, "Over one window for every resolution (ending where the shortest run ends):")
     lines += ["", "A stage-1 state may differ from a longer run by 0.1 % in X/X0 and A/A0 (the same-answer "
               "tolerances); Eq. 17 at P_T = Pi = 0 drains the cell while the mean pressure is above zero.", ""]
     return lines
@@ -137,16 +150,23 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("-o", "--output", type=Path, default=REPO / "docs" / "results" / "turgor0_hold.md")
     ns = ap.parse_args(argv)
     times = [float(x) for x in ns.times.split(",")]
-    rows = []
+    rows, logs = [], []
     for nw, maxtime in resolutions(ns.nw, ns.maxtime):
         out = ns.out / f"nw{nw}"
         if not ns.no_run:
             run(out, nw, maxtime)
         fresh = read_final(out / "fresh" / "final.txt")
-        rows.append((nw, summary(out / "turgor_000" / "log.lammps", fresh, times, ns.window)))
+        logs.append((nw, out / "turgor_000" / "log.lammps", fresh))
+        rows.append((nw, summary(logs[-1][1], fresh, times, ns.window)))
         print(f"n_w = {nw}: mean P {rows[-1][1]['P']:+.1f} Pa, X/X0 slope {rows[-1][1]['slope']:+.3f} % per ms",
               flush=True)
-    ns.output.write_text("\n".join(page(rows, times, ns.window)))
+    # runs of unequal length: their last windows sit at different times after the start, so the trend
+    # with n_w is also read over one window that every run has
+    shortest = min(s["end"] for _, s in rows)
+    common = None
+    if any(s["end"] > shortest + 1e-9 for _, s in rows):
+        common = [(nw, summary(log, fresh, times, ns.window, until=shortest)) for nw, log, fresh in logs]
+    ns.output.write_text("\n".join(page(rows, times, ns.window, common)))
     print(f"wrote {ns.output}")
     return 0
 

@@ -60,4 +60,15 @@ def test_page_lists_each_resolution(tmp_path) -> None:
     text = "\n".join(m.page([(40, s)], [1e-3, 2e-2], 4e-3))
     assert "| 40 | 1 | 0.8490 | 0.9000 |" in text
     assert "| 40 | 20 |" not in text
-    assert "| 40 | 10.0 | 2500000 | +4.0 | +2.0 | -1.50e-07 | -0.119 |" in text
+    assert "| 40 | 10.0 | 2500000 | 6-10 | +4.0 | +2.0 | -1.50e-07 | -0.119 |" in text
+    assert "Over one window for every resolution" not in text
+
+
+def test_a_common_window_ends_where_it_is_told(tmp_path) -> None:
+    m = _script()
+    _log(tmp_path / "log.lammps")
+    # 2-6 ms: nine rows, eight at 10 Pa and the one at 6 ms at 4 Pa
+    s = m.summary(tmp_path / "log.lammps", FRESH, [1e-3], 4e-3, until=6e-3)
+    assert s["until"] == pytest.approx(6e-3) and s["P"] == pytest.approx((8 * 10.0 + 4.0) / 9)
+    text = "\n".join(m.page([(40, s)], [1e-3], 4e-3, common=[(40, s)]))
+    assert "Over one window for every resolution" in text and "| 40 | 10.0 | 2500000 | 2-6 | +9.3 |" in text
