@@ -1,11 +1,14 @@
 #!/usr/bin/env python3
 """Benchmark: the whole cell model against LAMMPS' own SPH fluid on the same particles, with a profile.
 
-Four runs of the same fluid particles (the fluid of the shipped n_w = 100 cell,
+Five runs of the same fluid particles (the fluid of the shipped n_w = 100 cell,
 ``inputs/data/cell_nw100.data``: 794 particles on rings), the same time step and support 2h (h = 1.3 x0):
 
 * ``taitwater``: atom_style sph, ``pair_style sph/taitwater`` (artificial viscosity), ``fix sph``;
 * ``taitwater/morris``: the same with ``sph/taitwater/morris`` (laminar viscosity);
+* ``taitwater tiled``: ``taitwater`` with ``comm_style tiled``, the cell decks' communication pattern
+  (LAMMPS' default, which the other fluid runs keep, is ``brick``), so that the cell's ratio can also be
+  read against the SPH package run with the same pattern;
 * ``cellfluid``: ``pair_style sph/cellfluid`` alone (moment on), ``fix nve`` + ``fix cellfluid/drying``
   (Z and h fixed, no transfer): the cell fluid's own cost;
 * ``cell``: the fresh-state deck itself (``inputs/fresh.lmp``, the decks' defaults: wall bonds and
@@ -95,7 +98,7 @@ def shipped_cell() -> tuple[list[tuple[float, float, float]], float]:
 
 
 def fluid_decks(tmp: Path, steps: int) -> dict[str, Path]:
-    """The three fluid-only decks on the shipped cell's fluid particles."""
+    """The fluid-only decks on the shipped cell's fluid particles (by run name)."""
     fluid, x0 = shipped_cell()
     rho0, k, mu, z0 = param("rho0"), param("K"), param("mu"), param("Z0")
     c0 = (7.0 * k / rho0) ** 0.5
@@ -122,6 +125,9 @@ def fluid_decks(tmp: Path, steps: int) -> dict[str, Path]:
         d.write_text(head + f"atom_style sph\nread_data {sph}\npair_style {style}\npair_coeff 1 1 {coeff}\n"
                      "fix integ all sph\nfix 2d all enforce2d\n" + tail)
         out[name] = d
+        if name == "taitwater":
+            out["taitwater tiled"] = tmp / "taitwater_tiled.lmp"
+            out["taitwater tiled"].write_text(d.read_text().replace("newton on\n", "newton on\ncomm_style tiled\n", 1))
     cf = tmp / "cf.data"
     lines = ["cellfluid fluid of the shipped n_w = 100 cell", ""] + box + ["Atoms # atomic", ""]
     lines += [f"{i + 1} 1 {x!r} {y!r} 0.0" for i, (x, y, m) in enumerate(fluid)]

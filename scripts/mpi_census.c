@@ -15,9 +15,9 @@
 #include <time.h>
 
 #define NSITE 1024
-enum { ALLREDUCE, SEND, ISEND, IRECV, SENDRECV, WAIT, WAITALL, BCAST, REDUCE, BARRIER, RECV, NKIND };
-static const char *kind_name[NKIND] = {"Allreduce", "Send", "Isend",  "Irecv",   "Sendrecv", "Wait",
-                                       "Waitall",   "Bcast", "Reduce", "Barrier", "Recv"};
+enum { ALLREDUCE, SEND, ISEND, IRECV, SENDRECV, WAIT, WAITALL, WAITANY, BCAST, REDUCE, BARRIER, RECV, NKIND };
+static const char *kind_name[NKIND] = {"Allreduce", "Send",  "Isend",  "Irecv",   "Sendrecv", "Wait",
+                                       "Waitall",   "Waitany", "Bcast", "Reduce", "Barrier", "Recv"};
 static void *site_addr[NSITE];
 static int site_kind[NSITE];
 static long site_calls[NSITE];
@@ -84,6 +84,8 @@ int MPI_Sendrecv(const void *sb, int sn, MPI_Datatype st, int dst, int stag, voi
 }
 int MPI_Wait(MPI_Request *r, MPI_Status *s) { TIMED(WAIT, PMPI_Wait(r, s)); }
 int MPI_Waitall(int n, MPI_Request *r, MPI_Status *s) { TIMED(WAITALL, PMPI_Waitall(n, r, s)); }
+/* comm_style tiled waits for its receives one at a time */
+int MPI_Waitany(int n, MPI_Request *r, int *idx, MPI_Status *s) { TIMED(WAITANY, PMPI_Waitany(n, r, idx, s)); }
 int MPI_Bcast(void *b, int n, MPI_Datatype t, int root, MPI_Comm c) { TIMED(BCAST, PMPI_Bcast(b, n, t, root, c)); }
 int MPI_Reduce(const void *sb, void *rb, int n, MPI_Datatype t, MPI_Op op, int root, MPI_Comm c)
 {

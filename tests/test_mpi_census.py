@@ -36,5 +36,9 @@ def test_fresh_deck_has_two_reductions_a_step_and_the_moment_one_in_ten(tmp_path
     moment = [c for (site, fn), c in rate.items() if "apply_moment" in site and fn == "Allreduce"]
     assert len(moment) == 1 and 0.1 <= moment[0] < 0.12, moment
     assert not any("BondCellwallNeohookean" in r for r in reductions)
-    # the point-to-point exchanges: LAMMPS' forward and reverse communication and the fluid's own pair
-    assert len(per_step["Wait"]) == 4
+    # the point-to-point exchanges: LAMMPS' forward and reverse communication and the fluid's own pair,
+    # one message each way a step (comm_style tiled waits with Waitany, brick with Wait)
+    assert len(per_step["Send"]) == 4 and len(per_step["Irecv"]) == 4
+    waits = per_step.get("Wait", set()) | per_step.get("Waitany", set())
+    assert len(waits) == 4 and all("Comm" in w for w in waits), waits
+    assert all(rate[(s, "Send")] < 1.01 for s in per_step["Send"])
