@@ -23,7 +23,7 @@ quartiles and range.  On 1 rank the two styles have no ghosts to exchange (bound
 ``--nprocs 1 2`` shows the atom style's own cost there.
 
 Usage: .venv/bin/python scripts/bench_exchange.py [--steps 5000] [--repeats 10] [--nprocs 2]
-[-o docs/results/bench_exchange.md].  Never run it beside another job: timings here drift by 20-70 %.
+[--commstyle brick|tiled] [-o docs/results/bench_exchange.md].  Never run it beside another job: timings here drift by 20-70 %.
 """
 
 from __future__ import annotations
@@ -125,6 +125,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--steps", type=int, default=5000, help="timed steps per run (default %(default)s)")
     ap.add_argument("--repeats", type=int, default=10, help="interleaved repeats (default %(default)s)")
     ap.add_argument("--nprocs", type=int, nargs="+", default=[2], help="MPI rank counts (default 2)")
+    ap.add_argument("--commstyle", default="", help="LAMMPS comm_style of every run (-var commstyle; default: "
+                    "the decks', tiled; docs/results/bench_exchange.md was measured with brick)")
     ap.add_argument("-o", "--output", help="markdown page to write (default: print only)")
     ns = ap.parse_args(argv)
     stack = venv_stack()
@@ -134,7 +136,8 @@ def main(argv: list[str] | None = None) -> int:
     day = datetime.date.today().isoformat()
     lines = ["# The fluid pair's own exchanges against an atom style that carries the density", "",
              f"Measured {day} by `scripts/bench_exchange.py --steps {ns.steps} --repeats {ns.repeats} --nprocs "
-             f"{' '.join(map(str, ns.nprocs))}` with {NAMES[stack]} on the steady fresh cell (n_w = 100); the "
+             f"{' '.join(map(str, ns.nprocs))}{' --commstyle ' + ns.commstyle if ns.commstyle else ''}` with "
+             f"{NAMES[stack]} (comm_style {ns.commstyle or 'of the decks'}) on the steady fresh cell (n_w = 100); the "
              "script's docstring says what each run is. Medians of LAMMPS loop times; ratios to `angle` (the "
              "decks as shipped) are medians of runs paired within one repeat, with quartiles and range.", ""]
     with tempfile.TemporaryDirectory() as td:
@@ -149,7 +152,8 @@ def main(argv: list[str] | None = None) -> int:
             cost: dict[str, list[float]] = {k: [] for k in RUNS}
             for _ in range(ns.repeats):
                 for k, (cwd, data, plug) in setups.items():
-                    t, steps = timed(cell_cmd(data, tmp / f"out{n}", ns.steps), n, cwd, plug)
+                    extra = ["-var", "commstyle", ns.commstyle] if ns.commstyle else []
+                    t, steps = timed(cell_cmd(data, tmp / f"out{n}", ns.steps) + extra, n, cwd, plug)
                     cost[k].append(t / steps)
             lines += [f"## {n} MPI rank{'s' if n > 1 else ''}", "",
                       "| run | us per step | / angle | paired ratios: quartiles (range) |", "|---|---|---|---|"]

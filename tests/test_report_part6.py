@@ -33,7 +33,7 @@ def _states(path: Path, scale: dict[str, float], cerr: dict[str, float], steady:
 
 
 def _bench(path: Path, mpi: str | None = None, cell: tuple[float, float] = (0.97, 1.05),
-           latency: tuple[float, float] | None = None) -> Path:
+           latency: tuple[float, float] | None = None, extra: tuple[str, ...] = ()) -> Path:
     """A benchmark table: the cell at the given 1- and 2-rank ratios; without ``mpi`` in the format of
     before the stack's column (read as MPICH); with ``latency``, the message-cost rows (p2p, Allreduce)."""
     cols = (["date"] + (["mpi"] if mpi else []) + ["steps", "repeats", "kind", "nprocs", "run", "name", "atoms",
@@ -42,7 +42,8 @@ def _bench(path: Path, mpi: str | None = None, cell: tuple[float, float] = (0.97
     rows = [{"kind": "cost", "nprocs": n, "run": run, "atoms": a, "us_per_step": u, "ns_per_particle_step": 1e3 * u / a,
              "ratio": r, "q1": r - 0.01, "q3": r + 0.01, "lo": r - 0.02, "hi": r + 0.02}
             for n, run, a, u, r in ((1, "taitwater", 794, 74.0, 1.0), (1, "cell", 894, 81.0, cell[0]),
-                                    (2, "taitwater", 794, 47.0, 1.0), (2, "cell", 894, 58.0, cell[1]))]
+                                    (2, "taitwater", 794, 47.0, 1.0), (2, "cell", 894, 58.0, cell[1]))
+            + tuple((2, x, 894, 60.0, 1.02) for x in extra)]
     if latency:
         rows += [{"kind": "latency", "nprocs": 2, "run": "mpi_latency", "name": k, "us_per_step": v}
                  for k, v in zip(("p2p one-way", "Allreduce"), latency)]
@@ -209,3 +210,20 @@ def test_packing_ensemble_without_a_start_is_an_error(tmp_path) -> None:
     with pytest.raises(ValueError, match="no rows of 12345 fast, 1 fast, 2 fast"):
         part6.compute(tmp_path / "no.csv", tmp_path / "no2.csv", tmp_path / "no3.csv", dry_csvs=(),
                       bench_ompi_csv=None, packing_csv=pk)
+
+
+def test_the_extra_benchmark_runs_are_named(tmp_path) -> None:
+    """A 'taitwater tiled' or 'cell commstyle=brick' row in the benchmark's table is listed and said what it is;
+    without them the part says nothing of them."""
+    states = _states(tmp_path / "states.csv", {}, {}, {})
+    r = part6.compute(states, tmp_path / "no.csv", _bench(tmp_path / "b.csv", extra=("taitwater tiled",
+                      "cell commstyle=brick")), dry_csvs=(), packing_csv=None, bench_ompi_csv=None)
+    text = "\n".join(part6.write(r))
+    assert "| 2 | taitwater tiled | 894 | 60.0 |" in text and "| 2 | cell commstyle=brick | 894 | 60.0 |" in text
+    assert "`taitwater tiled`: `sph/taitwater` with `comm_style tiled`" in text
+    assert "`cell commstyle=brick`: the cell with `brick`" in text
+    assert part6.headline(r).endswith("per particle-step 0.97x / 1.05x `sph/taitwater` (1 / 2 ranks)")
+    plain = "\n".join(part6.write(part6.compute(states, tmp_path / "no.csv", _bench(tmp_path / "c.csv"), dry_csvs=(),
+                                                bench_ompi_csv=None,
+                                                packing_csv=None)))
+    assert "comm_style tiled" not in plain

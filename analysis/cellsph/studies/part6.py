@@ -48,6 +48,13 @@ STACK_NAMES = {"mpich": "MPICH (the PyPI wheel)", "openmpi": "Open MPI (the site
 #: the drying paths (label, dry.csv of cellsph-dry) in the order the part shows them
 DRY_CSVS = (("the default rate", RESULTS / "dry.csv"), ("a quarter of the default rate", RESULTS / "dry_slow4.csv"))
 RATIOS = (0.25, 0.5, 1.0, 2.0)      #: tau / T of the derivation's table
+#: the benchmark's runs besides taitwater, taitwater/morris, cellfluid and cell that need a word
+RUN_NOTES = {
+    "taitwater tiled": "`sph/taitwater` with `comm_style tiled`, the decks' communication pattern (LAMMPS' "
+                       "default, `brick`, is the other fluid runs')",
+    "cell commstyle=brick": "the cell with `brick` instead of the decks' `tiled`, interleaved with the rest",
+}
+
 #: what a 2-rank step synchronises on (scripts/mpi_census.py), beside sph/taitwater's (also bench_cell.py's page)
 EXCHANGES = ("A step of the cell on 2 ranks makes four point-to-point exchanges (LAMMPS' forward and reverse, the "
              "fluid pair's density and mass forward and its rate reverse) and two Allreduces (the neighbour check, "
@@ -286,6 +293,10 @@ def write(r: Result) -> list[str]:
               f"of {costs[0]['steps']} steps; medians of LAMMPS loop times; the ratio is the median of runs paired "
               "within a repeat):", ""]
         L += _cost_table(r.bench)
+        names = {b["run"] for b in r.bench + r.bench_ompi if b["kind"] == "cost"}
+        notes = [f"`{run}`: {what}" for run, what in RUN_NOTES.items() if run in names]
+        if notes:
+            L += ["", "; ".join(notes) + "."]
         secs = [b for b in r.bench if b["kind"] == "section" and b["run"] == "cell"]
         if secs:
             L += ["", "LAMMPS' timing sections of the `cell` run (us per step, % of the loop):", ""]
