@@ -39,6 +39,9 @@ sys.path.insert(0, str(REPO / "analysis"))
 from cellsph.measure.io import thermo_series  # noqa: E402
 from cellsph.runs.states import read_final  # noqa: E402
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from segment_contact import datafile  # noqa: E402  (the shipped cell, else one built as they are)
+
 BIN = Path(sys.executable).parent
 THERMO_EVERY = 25000
 
@@ -52,22 +55,9 @@ def resolutions(spec: str, maxtime: float) -> list[tuple[int, float]]:
     return out
 
 
-def data_file(out: Path, nw: int) -> Path:
-    """The shipped cell of ``nw``, else one built into ``out`` as the shipped ones are."""
-    shipped = REPO / "inputs" / "data" / f"cell_nw{nw}.data"
-    if shipped.is_file():
-        return shipped
-    built = out / f"cell_nw{nw}.data"
-    if not built.is_file():
-        out.mkdir(parents=True, exist_ok=True)
-        subprocess.run([str(BIN / "cellsph-build-cell"), "-o", str(built), "--nw", str(nw), "--jitter", "0.01"],
-                       check=True)
-    return built
-
-
 def run(out: Path, nw: int, maxtime: float) -> None:
     """The fresh state (defaults) and turgor_000 held for ``maxtime`` into ``out``."""
-    data = data_file(out, nw)
+    data = datafile(out, nw)
     common = [str(BIN / "lmp"), "-var", "nw", str(nw), "-var", "datafile", str(data), "-screen", "none"]
     for deck, sub, extra in (("fresh", "fresh", []),
                              ("turgor_000", "turgor_000", ["-var", "maxtime", f"{maxtime:g}", "-var", "tol", "0",
