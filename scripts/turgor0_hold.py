@@ -78,17 +78,15 @@ def summary(log: Path, fresh: dict, times: list[float], window: float, until: fl
     cols = {"X/X0": x, "A/A0": th.column("c_geo[1]") / float(fresh["A"]),
             "R/R0": th.column("c_geo[4]") / float(fresh["R"]), "EL/EL0": th.column("c_geo[5]") / float(fresh["EL"]),
             "P (Pa)": th.column("v_Pm"), "vrms (m/s)": th.column("v_vrms")}
-    at = []
-    for s in times:
-        k = int(np.argmin(np.abs(t - s)))
-        # a time more than one thermo interval beyond the run's end has no row
-        gap = t[-1] - t[-2] if len(t) > 1 else 0.0
-        at.append({name: float(v[k]) for name, v in cols.items()} if s <= t[-1] + gap else None)
+    # a time more than one thermo interval beyond the run's end has no row
+    gap = t[-1] - t[-2] if len(t) > 1 else 0.0
+    at = [{name: float(v[int(np.argmin(np.abs(t - s)))]) for name, v in cols.items()} if s <= t[-1] + gap else None
+          for s in times]
     stop = until if until > 0.0 else t[-1]
     sel = (t >= stop - window - 1e-12) & (t <= stop + 1e-12)
     slope = np.polyfit(t[sel] * 1e3, x[sel], 1)[0] if sel.sum() >= 3 else float("nan")
     return {"end": float(t[-1]), "steps": int(th.column("Step")[-1]), "at": at, "until": float(stop),
-            "P": float(th.column("v_Pm")[sel].mean()), "Pvir": float(th.column("v_Pvir")[sel].mean()),
+            "P": float(cols["P (Pa)"][sel].mean()), "Pvir": float(th.column("v_Pvir")[sel].mean()),
             "Fe": float(th.column("c_wt[4]")[sel].mean()), "slope": float(100 * slope / x[sel].mean()),
             "window": window}
 
